@@ -1,0 +1,131 @@
+# aerodaq - one hand-written Makefile (redis habit): object lists per
+# program, -MMD dependency files, quiet unless V=1, a flag change forces a
+# rebuild, warnings as errors, a sanitizer build with SANITIZE=1.
+#
+#   make                 build build/aerodaq
+#   make check           every test (unit, CLI, device); ends "N passed, N failed"
+#   make SANITIZE=1 check   the same under ASan + UBSan (in build-san/)
+#   make demo            simulated static fire -> analysis -> .eng -> plot
+#   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
+#   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
+#   make install PREFIX=/usr/local DESTDIR=
+
+PKGS := comedilib fftw3 sqlite3 gsl libcjson inih
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+ifeq ($(SANITIZE),1)
+BUILD ?= build-san
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+OPT := -O1
+else
+BUILD ?= build
+SANFLAGS :=
+OPT := -O2
+endif
+
+# The project installs its own dependencies (scripts/deps.sh): run it
+# when pkg-config cannot find a library. Skipped for clean/help.
+ifeq ($(filter clean distclean help,$(MAKECMDGOALS)),)
+ifneq ($(shell pkg-config --exists $(PKGS) 2>/dev/null && echo ok),ok)
+$(info aerodaq: build dependencies missing; running scripts/deps.sh build)
+DEPS_RC := $(shell scripts/deps.sh build >&2; echo $$?)
+ifneq ($(DEPS_RC),0)
+$(error scripts/deps.sh could not install the build dependencies (see above))
+endif
+endif
+endif
+
+CC ?= cc
+WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+	-Wformat=2 -Wno-format-nonliteral -Wundef -Wvla
+CPPFLAGS_ALL := -I. -D_GNU_SOURCE $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+CFLAGS_ALL := -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) $(CFLAGS)
+LDFLAGS_ALL := $(SANFLAGS) $(LDFLAGS)
+LIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm -lpthread
+
+ifneq ($(V),1)
+Q := @
+quiet = @printf '  %-6s %s\n' $(1) $(2);
+else
+Q :=
+quiet =
+endif
+
+LIB_SRCS := $(filter-out common/aerodaq.c,$(wildcard common/*.c daq/*.c analysis/*.c))
+LIB_OBJS := $(LIB_SRCS:%.c=$(BUILD)/%.o)
+MAIN_OBJ := $(BUILD)/common/aerodaq.o
+UNIT_SRCS := $(wildcard tests/unit/test_*.c)
+UNIT_BINS := $(UNIT_SRCS:tests/unit/%.c=$(BUILD)/tests/%)
+CLI_TESTS := $(wildcard tests/cli/test_*.sh)
+BENCH_SRCS := $(wildcard tests/bench/bench_*.c)
+BENCH_BINS := $(BENCH_SRCS:tests/bench/%.c=$(BUILD)/bench/%)
+BENCH_SCRIPTS := $(wildcard tests/bench/bench_*.sh)
+
+all: $(BUILD)/aerodaq
+
+# Every flag that changes code goes into this file; a change rebuilds all.
+$(BUILD)/.flags: FORCE
+	@mkdir -p $(BUILD)
+	@echo '$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' | cmp -s - $@ || \
+		echo '$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) $(LDFLAGS_ALL) $(LIBS)' > $@
+
+$(BUILD)/%.o: %.c $(BUILD)/.flags
+	@mkdir -p $(dir $@)
+	$(call quiet,CC,$<)$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c -o $@ $<
+
+$(BUILD)/libaerodaq.a: $(LIB_OBJS)
+	$(call quiet,AR,$@)rm -f $@ && ar rcs $@ $^
+
+# The front end links every object (not the archive) so that each
+# command's registration constructor is kept.
+$(BUILD)/aerodaq: $(MAIN_OBJ) $(LIB_OBJS)
+	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+
+$(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(BUILD)/tests/test_main.o $(BUILD)/libaerodaq.a
+	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $< $(BUILD)/tests/test_main.o $(BUILD)/libaerodaq.a $(LIBS)
+
+$(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
+	@mkdir -p $(dir $@)
+	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $< $(BUILD)/libaerodaq.a $(LIBS)
+
+export AERODAQ_SRCDIR := $(CURDIR)
+export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
+
+check: $(BUILD)/aerodaq $(UNIT_BINS)
+	@tests/run $(UNIT_BINS) $(CLI_TESTS)
+
+bench: $(BUILD)/aerodaq $(BENCH_BINS)
+	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
+		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
+
+demo: $(BUILD)/aerodaq
+	@scripts/demo.sh
+
+check-comedi: $(BUILD)/aerodaq
+	@scripts/check-comedi.sh
+
+install: $(BUILD)/aerodaq
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
+		$(DESTDIR)$(PREFIX)/share/aerodaq/rigs $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors
+	install -m 755 $(BUILD)/aerodaq $(DESTDIR)$(PREFIX)/bin/aerodaq
+	install -m 644 $(wildcard docs/man/*.1) $(DESTDIR)$(PREFIX)/share/man/man1/
+	install -m 644 $(wildcard rigs/*.rig) $(DESTDIR)$(PREFIX)/share/aerodaq/rigs/
+	install -m 644 $(wildcard fixtures/motors/*.eng) $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors/
+
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/bin/aerodaq
+	rm -f $(patsubst docs/man/%,$(DESTDIR)$(PREFIX)/share/man/man1/%,$(wildcard docs/man/*.1))
+	rm -rf $(DESTDIR)$(PREFIX)/share/aerodaq
+
+clean:
+	rm -rf build build-san
+
+help:
+	@sed -n '1,15p' Makefile
+
+FORCE:
+.PHONY: all check bench demo check-comedi install uninstall clean help FORCE
+.SECONDARY:
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

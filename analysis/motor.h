@@ -1,0 +1,77 @@
+/*
+ * motor.h - a motor's thrust curve and header data, and the RASP .eng /
+ * RockSim .rse formats (reference/static-test.md has the rules that
+ * OpenRocket, RockSim and ThrustCurve enforce).
+ */
+#ifndef AN_MOTOR_H
+#define AN_MOTOR_H
+
+#include <stddef.h>
+
+#include "common/err.h"
+
+struct motor_curve {
+	/* header (RASP field order) */
+	char name[64];		/* designation as written in the file, "F32" */
+	char manufacturer[64];	/* abbreviation or name, "AT", "AeroTech" */
+	double diameter_mm;
+	double length_mm;
+	char delays[64];	/* "5-10-15", "P", "0" */
+	double prop_mass_kg;
+	double total_mass_kg;
+	/* thrust points, strictly increasing time, (0,0) implied */
+	size_t n;
+	double *t_s;
+	double *f_n;
+	/* .rse extras (0/NULL when not given): remaining propellant mass, cg */
+	double *m_g;
+	double *cg_mm;
+	char comment[512];
+};
+
+/* Both free the arrays; the struct itself is the caller's. */
+void motor_curve_init(struct motor_curve *m);
+void motor_curve_free(struct motor_curve *m);
+
+/*
+ * Reads a RASP .eng file (ISO-8859-1 tolerated). Only the first motor is
+ * read unless index > 0 picks a later one; *count (may be NULL) receives
+ * the number of motors in the file. Malformed input: AD_ERR_FORMAT with
+ * "PATH:LINE: expected ..." in err.
+ */
+int motor_read_eng(const char *path, size_t index, struct motor_curve *out,
+		   size_t *count, struct ad_error *err);
+int motor_read_rse(const char *path, size_t index, struct motor_curve *out,
+		   size_t *count, struct ad_error *err);
+/* Either, by extension (.eng / .rse). */
+int motor_read(const char *path, size_t index, struct motor_curve *out,
+	       size_t *count, struct ad_error *err);
+
+/*
+ * Writes the curve as .eng / .rse obeying every rule of
+ * reference/static-test.md (7-field header, no t = 0 point, strictly
+ * increasing times, no exponent notation, last point zero). Header
+ * fields that are missing (empty name/manufacturer/delays, mass or size
+ * <= 0) are an error naming the option to give, never a placeholder.
+ */
+int motor_write_eng(const char *path, const struct motor_curve *m,
+		    struct ad_error *err);
+int motor_write_rse(const char *path, const struct motor_curve *m,
+		    struct ad_error *err);
+
+/* Whole-curve impulse by the trapezoid rule from the implied (0,0), N s. */
+double motor_total_impulse(const struct motor_curve *m);
+/* Thrust at time t by linear interpolation (0 outside the curve). */
+double motor_thrust_at(const struct motor_curve *m, double t_s);
+
+/*
+ * Reduces a dense curve (t, f; n points, t[0] may be 0) to at most
+ * max_points points for export: keeps the peak, ends at zero thrust, and
+ * chooses points so that the reduced impulse is within rel_tol (0.005)
+ * of the dense one. Fills out->n/t_s/f_n (allocated).
+ */
+int motor_reduce_curve(const double *t, const double *f, size_t n,
+		       size_t max_points, double rel_tol,
+		       struct motor_curve *out, struct ad_error *err);
+
+#endif

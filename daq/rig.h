@@ -1,0 +1,103 @@
+/*
+ * rig.h - rig files (rigs/*.rig, INI): the device, rate, channels with
+ * their calibration, trigger and stop rules, igniter wiring. Every key
+ * comes from one table in daq/rig.c (type, bounds, default, help) that
+ * validates and documents it (`aerodaq help rig`, docs/rigfile.md); an
+ * unknown key or a bad value is an error naming file:line.
+ *
+ *   [rig]
+ *   name = 50 kgf model-motor stand
+ *   device = sim:stand?motor=fixtures/motors/AeroTech_F32.eng
+ *   rate_hz = 5000
+ *   pretrigger_s = 1
+ *   trigger = command            ; command | threshold
+ *   trigger_threshold = 5        ; in the trigger channel's unit
+ *   tail_s = 1
+ *   max_duration_s = 30
+ *
+ *   [channel thrust]
+ *   quantity = force
+ *   unit = N
+ *   subdevice = 0
+ *   channel = 0
+ *   range = 0
+ *   aref = ground
+ *   cal_slope = 98.07            ; N per V (or cal_poly = c0 c1 c2 ...)
+ *   cal_offset = 0
+ *   cal_date = 2026-12-01
+ *   cal_uncertainty = 0.05       ; standard uncertainty of the slope, N/V
+ */
+#ifndef DAQ_RIG_H
+#define DAQ_RIG_H
+
+#include <stdio.h>
+
+#include "common/err.h"
+#include "daq/device.h"
+
+#define RIG_MAX_CHANNELS 16
+#define RIG_MAX_POLY 6
+
+enum rig_trigger { RIG_TRIGGER_COMMAND, RIG_TRIGGER_THRESHOLD, RIG_TRIGGER_NONE };
+
+struct rig_channel {
+	char name[32];		/* section name: [channel NAME] */
+	char quantity[32];	/* force, pressure, angle, temperature, voltage, ... */
+	char unit[16];		/* N, Pa, deg, degC, V, ... */
+	int subdevice, channel, range;
+	enum daq_aref aref;
+	/* physical = sum_i cal_poly[i] * v^i, v in the device's range units */
+	unsigned cal_order;
+	double cal_poly[RIG_MAX_POLY];
+	char cal_date[32];
+	double cal_uncertainty;	/* standard uncertainty of the slope (unit per V); 0 unknown */
+	int line;		/* line of the section header */
+};
+
+struct rig_igniter {
+	int present;		/* an [igniter] section exists */
+	struct daq_output_req output;
+	int continuity_present;
+	struct daq_channel_req continuity;	/* AI channel sensing the igniter */
+	double continuity_min, continuity_max;	/* acceptable reading, V */
+	double arm_timeout_s, countdown_s, pulse_s;
+	int line;
+};
+
+struct rig {
+	char path[512];
+	char name[128];
+	char device[1024];	/* device URI */
+	double rate_hz;
+	double pretrigger_s;
+	enum rig_trigger trigger;
+	char trigger_channel[32];	/* default: the first force channel */
+	double trigger_threshold;
+	double tail_s;
+	double max_duration_s;
+	int vertical;		/* vertical stand (motor weight on the cell) */
+	size_t n_channels;
+	struct rig_channel channels[RIG_MAX_CHANNELS];
+	struct rig_igniter igniter;
+};
+
+/* Parses path into *out. Errors: "PATH:LINE: ..." in err, AD_ERR_FORMAT. */
+int rig_load(const char *path, struct rig *out, struct ad_error *err);
+/* Index of the channel named name, or -1. */
+int rig_find_channel(const struct rig *r, const char *name);
+/* Index of the first channel with this quantity, or -1. */
+int rig_find_quantity(const struct rig *r, const char *quantity);
+/* Physical value from range units (volts) with the channel's calibration. */
+double rig_channel_to_physical(const struct rig_channel *ch, double v);
+/* Writes the key table as documentation (text or markdown). */
+void rig_print_keys(FILE *out, int markdown);
+/*
+ * Rewrites the calibration keys (cal_slope/cal_offset/cal_poly, cal_date,
+ * cal_uncertainty) of channel `name` in the rig file at path, keeping
+ * every other line as it was (comments, order, blank lines). Atomic:
+ * written to a temporary file and renamed.
+ */
+int rig_update_calibration(const char *path, const char *name,
+			   const struct rig_channel *cal, struct ad_error *err);
+
+#endif

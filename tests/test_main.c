@@ -1,0 +1,93 @@
+/* The runner linked into every unit-test binary (see tests/test.h). */
+#include "tests/test.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include "common/log.h"
+
+#define MAX_TESTS 512
+
+static const struct test_case *tests[MAX_TESTS];
+static size_t n_tests;
+static int current_failed;
+static char tmpdir[64];
+static char fixture_path[4096];
+
+void test_register(const struct test_case *tc)
+{
+	if (n_tests < MAX_TESTS)
+		tests[n_tests++] = tc;
+}
+
+void test_fail(const char *file, int line, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (current_failed++ > 20)
+		return;	/* one broken loop should not flood the log */
+	fprintf(stdout, "  %s:%d: ", file, line);
+	va_start(ap, fmt);
+	vfprintf(stdout, fmt, ap);
+	va_end(ap);
+	fputc('\n', stdout);
+}
+
+int test_failed(void)
+{
+	return current_failed;
+}
+
+const char *test_tmpdir(void)
+{
+	if (!tmpdir[0]) {
+		snprintf(tmpdir, sizeof(tmpdir), "/tmp/aerodaq-test-XXXXXX");
+		if (!mkdtemp(tmpdir)) {
+			perror("mkdtemp");
+			exit(1);
+		}
+	}
+	return tmpdir;
+}
+
+const char *test_fixture(const char *rel)
+{
+	const char *top = getenv("AERODAQ_SRCDIR");
+
+	snprintf(fixture_path, sizeof(fixture_path), "%s/fixtures/%s",
+		 top ? top : ".", rel);
+	return fixture_path;
+}
+
+static void remove_tmpdir(void)
+{
+	char cmd[128];
+
+	if (tmpdir[0] && !getenv("AERODAQ_KEEP_TMP")) {
+		snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
+		if (system(cmd) != 0)
+			fprintf(stderr, "could not remove %s\n", tmpdir);
+	}
+}
+
+int main(int argc, char **argv)
+{
+	size_t failed = 0;
+	const char *only = argc > 1 ? argv[1] : NULL;
+
+	atexit(remove_tmpdir);
+	ad_log_set_level(AD_LOG_ERR);
+	for (size_t i = 0; i < n_tests; i++) {
+		if (only && strcmp(only, tests[i]->name) != 0)
+			continue;
+		current_failed = 0;
+		tests[i]->fn();
+		printf("%s %s\n", current_failed ? "FAIL" : "PASS",
+		       tests[i]->name);
+		fflush(stdout);
+		if (current_failed)
+			failed++;
+	}
+	return failed ? 1 : 0;
+}
