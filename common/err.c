@@ -4,6 +4,11 @@
 #include <stdio.h>
 #include <string.h>
 
+static size_t ad_min_size(size_t a, size_t b)
+{
+	return a < b ? a : b;
+}
+
 static const struct {
 	int code;
 	const char *text;
@@ -58,7 +63,18 @@ void ad_error_prefix(struct ad_error *err, const char *fmt, ...)
 	vsnprintf(prefix, sizeof(prefix), fmt, ap);
 	va_end(ap);
 	memcpy(old, err->msg, sizeof(old));
-	snprintf(err->msg, sizeof(err->msg), "%s: %s", prefix, old);
+	/* Truncation is acceptable for a message; build it piecewise. */
+	size_t n = ad_min_size(strlen(prefix), sizeof(err->msg) - 1);
+	memcpy(err->msg, prefix, n);
+	size_t rest = sizeof(err->msg) - 1 - n;
+	const char *sep = ": ";
+	size_t m = ad_min_size(2, rest);
+	memcpy(err->msg + n, sep, m);
+	n += m;
+	rest -= m;
+	m = ad_min_size(strlen(old), rest);
+	memcpy(err->msg + n, old, m);
+	err->msg[n + m] = '\0';
 }
 
 void ad_error_clear(struct ad_error *err)

@@ -1,0 +1,3 @@
+build/common/aerodaq.o: common/aerodaq.c common/cli.h common/err.h
+common/cli.h:
+common/err.h:

@@ -1,0 +1,3 @@
+build/common/util.o: common/util.c common/util.h common/err.h
+common/util.h:
+common/err.h:
