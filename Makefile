@@ -92,14 +92,19 @@ $(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
 export AERODAQ_SRCDIR := $(CURDIR)
 export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
 
-check: $(BUILD)/aerodaq $(UNIT_BINS)
+# Runtime packages (gnuplot) are installed, like the build ones, by the
+# project's own script; it does nothing when they are present.
+deps-runtime:
+	@scripts/deps.sh runtime
+
+check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
 bench: $(BUILD)/aerodaq $(BENCH_BINS)
 	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
 		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
 
-demo: $(BUILD)/aerodaq
+demo: $(BUILD)/aerodaq | deps-runtime
 	@scripts/demo.sh
 
 check-comedi: $(BUILD)/aerodaq
@@ -125,7 +130,7 @@ help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: all check bench demo check-comedi install uninstall clean help FORCE
+.PHONY: deps-runtime all check bench demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
