@@ -50,5 +50,12 @@ int daq_uri_parse(const char *query, struct daq_uri_opts *o, struct ad_error *er
 const char *daq_uri_opt(const struct daq_uri_opts *o, const char *key);
 int daq_uri_check_known(const struct daq_uri_opts *o, const char *const *allowed,
 			const char *scheme, struct ad_error *err);
+/*
+ * Splits a backend's rest "PATH?QUERY" at the first '?': the path,
+ * percent-decoded, into path (size bytes); *query points at the text after
+ * '?' (or at "" when there is none), ready for daq_uri_parse().
+ */
+int daq_uri_split(const char *rest, char *path, size_t size, const char **query,
+		  struct ad_error *err);
 
 #endif

@@ -1,5 +1,5 @@
 /*
- * rig.h - rig files (rigs/*.rig, INI): the device, rate, channels with
+ * rig.h - rig files (rigs/NAME.rig, INI): the device, rate, channels with
  * their calibration, trigger and stop rules, igniter wiring. Every key
  * comes from one table in daq/rig.c (type, bounds, default, help) that
  * validates and documents it (`aerodaq help rig`, docs/rigfile.md); an
@@ -64,6 +64,19 @@ struct rig_igniter {
 	int line;
 };
 
+/* [balance]: the wind-tunnel yaw/damping balance (issue 4). */
+struct rig_balance {
+	int present;			/* a [balance] section exists */
+	double inertia_kgm2;		/* I_L of model + balance; 0: unknown */
+	char angle_channel[32];		/* channel names; "" when absent */
+	char pitot_channel[32];
+	char temperature_channel[32];
+	double release_threshold_deg;	/* angle change that counts as a release */
+	double ref_area_m2;		/* 0: unknown */
+	double ref_length_m;		/* 0: unknown */
+	int line;
+};
+
 struct rig {
 	char path[512];
 	char name[128];
@@ -79,6 +92,7 @@ struct rig {
 	size_t n_channels;
 	struct rig_channel channels[RIG_MAX_CHANNELS];
 	struct rig_igniter igniter;
+	struct rig_balance balance;
 };
 
 /* Parses path into *out. Errors: "PATH:LINE: ..." in err, AD_ERR_FORMAT. */

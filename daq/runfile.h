@@ -74,6 +74,21 @@ void runfile_abort(struct runfile_writer *w);
 /* Decimal digits so that one step of size lsb is resolved (at least 1). */
 int runfile_decimals_for(double lsb);
 
+struct rig_channel;
+struct daq_channel_info;
+/*
+ * Writes the metadata of one recorded channel, "channel.NAME.KEY: value",
+ * every key the replay backend and the analyses read back (docs/runfile.md,
+ * "Channel metadata"): quantity, unit, column (the physical-value column),
+ * raw_column (the raw-count column, NULL if none), subdevice, channel,
+ * range, aref and the calibration from rc; maxdata, range_min/max/unit and
+ * the device conversion from info. Call it once per channel, in scan
+ * order, before runfile_begin_data. Returns 0 or AD_ERR_ARG.
+ */
+int runfile_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
+			 const struct daq_channel_info *info, const char *column,
+			 const char *raw_column);
+
 /* ---- reader ---------------------------------------------------------- */
 
 /* A table of double columns read from a run file or a foreign file. */
@@ -88,6 +103,9 @@ struct ad_table {
 	char **meta_keys;	/* from "# key: value" lines, in file order */
 	char **meta_values;
 	size_t first_data_line;	/* 1-based line number of row 0, for messages */
+	/* private to the reader: rows whose line is not first_data_line + row */
+	size_t n_jumps;
+	size_t *jump_row, *jump_line;
 };
 
 struct table_read_opts {
@@ -99,6 +117,16 @@ struct table_read_opts {
 	size_t n_columns;
 	/* 0: auto-detect ',' '\t' ';' or whitespace; else that character. */
 	char delimiter;
+	/*
+	 * Optional, instead of columns: called once the header and the leading
+	 * metadata are known, before any row is parsed, to choose the columns
+	 * by looking at them (series_load does). want has t->n_cols entries,
+	 * all 0 on entry; set want[c] = 1 to load column c. A non-zero return
+	 * aborts the read with that code (the callback fills err).
+	 */
+	int (*select)(const struct ad_table *t, unsigned char *want, void *user,
+		      struct ad_error *err);
+	void *select_user;
 };
 
 /*
@@ -113,5 +141,7 @@ void table_free(struct ad_table *t);
 const char *table_meta(const struct ad_table *t, const char *key);
 /* Column index of a name or a 1-based index string; -1 if none. */
 int table_column(const struct ad_table *t, const char *name_or_index);
+/* 1-based line number in the file of data row `row` (0-based), for messages. */
+size_t table_row_line(const struct ad_table *t, size_t row);
 
 #endif
