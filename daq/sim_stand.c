@@ -63,6 +63,12 @@ static const char *const stand_keys[] = {
 /* AD8495-class K-type thermocouple amplifier: 5 mV per degC. */
 #define CASE_TC_V_PER_C 0.005
 
+/*
+ * Without pc_per_n the chamber pressure at peak thrust is 5 MPa (725 psi),
+ * typical of an APCP motor: Pc = F / (Cf At) with At chosen for it.
+ */
+#define PC_DEFAULT_PEAK_PA 5.0e6
+
 /* Default pressure transducer: 0-5 V over 0-1000 psi (6.894757 MPa). */
 #define PC_DEFAULT_V_PER_PA (5.0 / 6.894757e6)
 
@@ -365,6 +371,13 @@ static int stand_open(struct sim_ctx *ctx, const struct daq_uri_opts *o, void **
 		if (rc)
 			goto fail;
 		st->has_motor = 1;
+		if (!daq_uri_opt(o, "pc_per_n")) {
+			double fmax = 0;
+			for (size_t i = 0; i < st->n_pts; i++)
+				if (st->F[i] > fmax)
+					fmax = st->F[i];
+			st->pc_per_n = PC_DEFAULT_PEAK_PA / fmax;
+		}
 	} else if (st->vertical || st->fire_at_s >= 0) {
 		rc = ad_error_set(err, AD_ERR_ARG,
 				  "sim:stand: option '%s' needs a motor (option motor=PATH.eng)",

@@ -1,0 +1,192 @@
+/*
+ * cmd_fire.c - `aerodaq fire`: a static-fire acquisition with the rig's
+ * device into a run file (daq/acquire.h does the work; this file parses
+ * options, installs the signal handlers, shows the live status and
+ * prints the summary). Manual: docs/man/aerodaq-fire.1.
+ */
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common/cli.h"
+#include "common/log.h"
+#include "common/util.h"
+#include "daq/acquire.h"
+#include "daq/rig.h"
+
+int cmd_fire(int argc, char **argv);
+void help_fire(FILE *out);
+
+void help_fire(FILE *out)
+{
+	fprintf(out,
+		"Usage: aerodaq fire --rig RIG -o RUN.csv [options]\n"
+		"\n"
+		"Records a static fire with the rig's device: a pre-trigger ring buffer,\n"
+		"the trigger (fire command on the simulated stand, a force threshold, or at\n"
+		"once), and an automatic stop after burnout plus the tail, at the maximum\n"
+		"duration, or on Ctrl-C (the first keeps the data, a second cancels).\n"
+		"\n"
+		"  -r, --rig RIG        rig file (rigs/*.rig)\n"
+		"  -o, --output RUN     run file to write (refuses to overwrite)\n"
+		"  -f, --force          overwrite RUN if it exists (also --overwrite)\n"
+		"  -d, --device URI     use this device instead of the rig's [rig] device\n"
+		"      --duration S     stop after S seconds (instead of max_duration_s)\n"
+		"  -n, --note TEXT      a note written into the run file\n"
+		"  -q, --quiet          no live display or log lines, only the summary\n"
+		"\n"
+		"On a terminal the live line shows elapsed time, force now, peak, samples\n"
+		"and dropped scans; otherwise a log line is printed every second.\n"
+		"Exit status: 0 recorded (also after one Ctrl-C), 1 cancelled, overrun or\n"
+		"device failure (the data up to it is kept), 2 bad rig, device or options.\n");
+}
+
+static void on_signal(int sig)
+{
+	(void)sig;
+	acq_request_stop();
+}
+
+struct live {
+	int tty, quiet;
+	double last_print;
+	int printed;
+};
+
+static void show_status(const struct acq_status *st, void *user)
+{
+	struct live *lv = user;
+	char tbuf[32], pbuf[48];
+
+	if (lv->quiet)
+		return;
+	if (st->triggered)
+		snprintf(tbuf, sizeof(tbuf), "t=%+8.3f s", st->time_s);
+	else
+		snprintf(tbuf, sizeof(tbuf), "waiting %6.1f s", st->elapsed_s);
+	if (isfinite(st->peak))
+		snprintf(pbuf, sizeof(pbuf), "%9.2f %s", st->peak, st->unit);
+	else
+		snprintf(pbuf, sizeof(pbuf), "%9s %s", "-", st->unit);
+	if (lv->tty) {
+		fprintf(stderr, "\r%s  force %9.2f %s  peak %s  samples %llu  dropped %llu ",
+			tbuf, st->force_now, st->unit, pbuf, (unsigned long long)st->samples,
+			(unsigned long long)st->dropped);
+		lv->printed = 1;
+	} else {
+		double now = ad_now_s();
+		if (now - lv->last_print < 1.0 && lv->printed)
+			return;
+		lv->last_print = now;
+		lv->printed = 1;
+		fprintf(stderr, "aerodaq fire: %s force %.2f %s peak %s samples %llu dropped %llu\n",
+			tbuf, st->force_now, st->unit, pbuf, (unsigned long long)st->samples,
+			(unsigned long long)st->dropped);
+	}
+	fflush(stderr);
+}
+
+int cmd_fire(int argc, char **argv)
+{
+	static const struct option longopts[] = {
+		{ "rig", required_argument, NULL, 'r' },
+		{ "output", required_argument, NULL, 'o' },
+		{ "force", no_argument, NULL, 'f' },
+		{ "overwrite", no_argument, NULL, 'f' },
+		{ "device", required_argument, NULL, 'd' },
+		{ "duration", required_argument, NULL, 'D' },
+		{ "note", required_argument, NULL, 'n' },
+		{ "quiet", no_argument, NULL, 'q' },
+		{ NULL, 0, NULL, 0 },
+	};
+	struct acq_options o = { 0 };
+	struct acq_result res;
+	struct ad_error err = { 0 };
+	struct rig *rig = NULL;
+	struct live lv = { 0 };
+	const char *rig_path = NULL;
+	struct sigaction sa;
+	int c, rc;
+
+	o.status_interval_s = 0.1;
+	while ((c = getopt_long(argc, argv, "r:o:fd:n:q", longopts, NULL)) != -1) {
+		switch (c) {
+		case 'r': rig_path = optarg; break;
+		case 'o': o.out_path = optarg; break;
+		case 'f': o.overwrite = 1; break;
+		case 'd': o.device = optarg; break;
+		case 'D': o.duration_s = cli_double("--duration", optarg, 1e-3, 86400 * 7); break;
+		case 'n': o.note = optarg; break;
+		case 'q': lv.quiet = 1; break;
+		default: cli_usage_error("unknown option");
+		}
+	}
+	if (optind < argc)
+		cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (!rig_path)
+		cli_usage_error("--rig RIG is required");
+	if (!o.out_path)
+		cli_usage_error("-o RUN.csv is required");
+	cli_install_log(0);
+
+	rig = calloc(1, sizeof(*rig));
+	if (!rig)
+		cli_die(1, "out of memory");
+	rc = rig_load(rig_path, rig, &err);
+	if (rc)
+		cli_die_err(&err);
+	o.rig = rig;
+
+	lv.tty = isatty(STDERR_FILENO);
+	o.status = show_status;
+	o.status_user = &lv;
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_signal;
+	sigemptyset(&sa.sa_mask);
+	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	acq_reset_stop();
+
+	rc = acq_run(&o, &res, &err);
+	if (lv.tty && lv.printed && !lv.quiet)
+		fputc('\n', stderr);
+	signal(SIGINT, SIG_DFL);
+	signal(SIGTERM, SIG_DFL);
+	if (!res.finished) {
+		/* nothing recorded: a setup error names the rig key to fix */
+		free(rig);
+		cli_die(rc == AD_ERR_NOMEM || rc == AD_ERR_IO ? 1 : 2, "%s", err.msg);
+	}
+
+	printf("run file: %s\n", o.out_path);
+	printf("status: %s (%s)\n", res.complete ? "complete" : "incomplete", res.reason);
+	printf("rows: %llu at %.6g Hz, t = %.4f .. %.4f s\n",
+	       (unsigned long long)res.rows_written, res.rate_hz, res.first_time_s,
+	       res.last_time_s);
+	if (res.triggered && isfinite(res.peak))
+		printf("peak: %.2f %s at t = %.4f s\n", res.peak, res.trigger_unit, res.peak_time_s);
+	else if (!res.triggered)
+		printf("trigger: never came (times are from the start of the acquisition)\n");
+	if (res.clipped)
+		printf("clipped: %llu samples at the ends of the ADC range\n",
+		       (unsigned long long)res.clipped);
+	fflush(stdout);
+	free(rig);
+	if (rc) {
+		fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
+		return 1;
+	}
+	if (res.stop == ACQ_STOP_CANCEL) {
+		fprintf(stderr, "%s: cancelled; the data so far is in %s (marked incomplete)\n",
+			cli_command(), o.out_path);
+		return 1;
+	}
+	return 0;
+}
+
+AD_COMMAND(fire, "record a static fire from the rig's device into a run file")
