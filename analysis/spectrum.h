@@ -24,9 +24,12 @@ struct spectrum_peak {
 /*
  * Finds the largest spectral peak of x (n samples at rate_hz) between
  * fmin_hz and fmax_hz. The mean is removed; pad >= 1 zero-pads the
- * transform to pad * n points (coarse search); the peak is refined by
- * Jacobsen's three-bin estimator on the padded transform.
- * AD_ERR_NUMERIC when no peak stands above the noise (snr < min_snr_db).
+ * transform to at least pad * n points (rounded up to a product of
+ * 2, 3, 5, 7); the peak is refined by a parabola through the log
+ * magnitudes of the three bins around it (Gaussian interpolation). With
+ * pad >= 4 the refined frequency is within 0.05 bin_hz of a pure tone's
+ * (tested). AD_ERR_NUMERIC when no peak stands above the noise
+ * (snr < min_snr_db); *out is filled even then.
  */
 int spectrum_find_peak(const double *x, size_t n, double rate_hz,
 		       double fmin_hz, double fmax_hz, enum spectrum_window win,
@@ -45,8 +48,12 @@ int spectrum_amplitude(const double *x, size_t n, double rate_hz,
  * Zero-phase filtering in the frequency domain (forward FFT, multiply by
  * a real gain, inverse): a low-pass with cutoff_hz (raised-cosine edge of
  * width transition_hz) or a notch at centre_hz of width width_hz. The
- * signal is mirror-extended at both ends before the transform to avoid
- * wrap-around. x is filtered in place.
+ * signal is extended at both ends by its point reflection (odd
+ * extension, value and slope continue) before the transform to avoid
+ * wrap-around; within about 1.5 / width (notch) or 1.5 / transition
+ * (low-pass) seconds of an end the result is less exact. transition_hz
+ * <= 0 picks 0.2 * cutoff_hz; widths narrower than 4 bins of the
+ * extended record are widened to that. x is filtered in place.
  */
 int spectrum_lowpass(double *x, size_t n, double rate_hz, double cutoff_hz,
 		     double transition_hz, struct ad_error *err);
