@@ -1,0 +1,1298 @@
+/*
+ * oscill.c - estimators for a free decay and the coefficients that follow
+ * (see oscill.h; formulas from reference/dynamic-stability.md and seed 001).
+ */
+#include "analysis/oscill.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_vector.h>
+
+#include "analysis/spectrum.h"
+#include "common/util.h"
+
+/* Zero padding of the coarse spectral search, and a cap on its length. */
+#define FFT_PAD_MAX 16u
+#define FFT_PADDED_MAX (1u << 20)
+/* A peak-to-peak amplitude counts while it is this many of its own sigmas. */
+#define LOGDEC_MIN_PP_SIGMA 10.0
+/* NLS stopping rules (GSL driver): step and gradient tolerances. */
+#define NLS_XTOL 1e-12
+#define NLS_GTOL 1e-13
+#define NLS_MAXITER 200
+/* Clipping: a flat run at the record extreme longer than this fraction of a period. */
+#define CLIP_PERIOD_FRACTION 0.08
+
+static double sq(double v)
+{
+	return v * v;
+}
+
+void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_out)
+{
+	double m = 0.0, s = 0.0;
+
+	for (size_t i = 0; i < n; i++)
+		m += v[i];
+	m = n ? m / (double)n : NAN;
+	for (size_t i = 0; i < n; i++)
+		s += sq(v[i] - m);
+	*mean = m;
+	*stderr_out = n > 1 ? sqrt(s / (double)(n - 1) / (double)n) : 0.0;
+}
+
+/*
+ * Weighted straight-line fit y = a + b t. Returns the slope, its standard
+ * error (from the weighted residual variance, n - 2 degrees of freedom)
+ * and the intercept. w NULL: unit weights. -1 if degenerate.
+ */
+static int linfit(const double *t, const double *y, const double *w, size_t n, double *a,
+		  double *b, double *se_b, double *se_a, double *cov_ab)
+{
+	double sw = 0, st = 0, sy = 0, stt = 0, sty = 0, rss = 0, tm, ym, d;
+
+	if (n < 3)
+		return -1;
+	for (size_t i = 0; i < n; i++) {
+		double wi = w ? w[i] : 1.0;
+		sw += wi;
+		st += wi * t[i];
+		sy += wi * y[i];
+	}
+	tm = st / sw;
+	ym = sy / sw;
+	for (size_t i = 0; i < n; i++) {
+		double wi = w ? w[i] : 1.0;
+		stt += wi * sq(t[i] - tm);
+		sty += wi * (t[i] - tm) * (y[i] - ym);
+	}
+	if (!(stt > 0))
+		return -1;
+	*b = sty / stt;
+	*a = ym - *b * tm;
+	for (size_t i = 0; i < n; i++) {
+		double wi = w ? w[i] : 1.0;
+		rss += wi * sq(y[i] - *a - *b * t[i]);
+	}
+	d = rss / (double)(n - 2);
+	*se_b = sqrt(d / stt);
+	if (se_a)
+		*se_a = sqrt(d * (1.0 / sw + tm * tm / stt));
+	if (cov_ab)
+		*cov_ab = -tm * d / stt;
+	return 0;
+}
+
+/* ---- spectrum -------------------------------------------------------- */
+
+/*
+ * DTFT of y (mean already removed) at f: X = sum y_k e^{-i 2 pi f k / fs},
+ * and optionally its derivative in f. The phasor is advanced by complex
+ * multiplication and re-seeded from sincos every 256 samples to keep the
+ * rounding bounded.
+ */
+static void dtft(const double *y, size_t n, double rate_hz, double f, double *re, double *im,
+		 double *dre, double *dim)
+{
+	double th = -2.0 * AD_PI * f / rate_hz, cr = cos(th), ci = sin(th);
+	double pr = 1.0, pi = 0.0, xr = 0, xi = 0, dr = 0, di = 0;
+
+	for (size_t k = 0; k < n; k++) {
+		if ((k & 255u) == 0) {
+			pr = cos(th * (double)k);
+			pi = sin(th * (double)k);
+		}
+		xr += y[k] * pr;
+		xi += y[k] * pi;
+		if (dre) {
+			/* d/df of e^{-i 2 pi f t}: -i 2 pi t e^{...} */
+			double tk = (double)k / rate_hz;
+			dr += y[k] * tk * pi * 2.0 * AD_PI;
+			di += -y[k] * tk * pr * 2.0 * AD_PI;
+		}
+		double npr = pr * cr - pi * ci;
+		pi = pr * ci + pi * cr;
+		pr = npr;
+	}
+	*re = xr;
+	*im = xi;
+	if (dre) {
+		*dre = dr;
+		*dim = di;
+	}
+}
+
+static double dtft_power(const double *y, size_t n, double rate_hz, double f)
+{
+	double re, im;
+	dtft(y, n, rate_hz, f, &re, &im, NULL, NULL);
+	return re * re + im * im;
+}
+
+/*
+ * The FFT method. Coarse search: the analysis/spectrum.c peak on the
+ * zero-padded transform (rectangular window: the decay is its own
+ * window). Refinement: golden-section search of the record's DTFT power
+ * over +-1 padded bin, so the answer is the periodogram's true maximum and
+ * not an interpolation formula's approximation of it.
+ *
+ * Standard error: with x = s + e (white e, std sigma), the maximum f0 of
+ * P = |X|^2 moves by -dP'/P'' where dP' = sum e_k g_k,
+ * g_k = 2 Re(e^{+i th_k} X') + 2 Re(conj(X) (-i 2 pi t_k) e^{-i th_k}),
+ * so std(f0) = sigma sqrt(sum g_k^2) / |P''|.
+ */
+int oscill_fft_frequency(const double *x, size_t n, double rate_hz, double fmin_hz,
+			 double fmax_hz, double sigma, struct oscill_method *out,
+			 struct ad_error *err)
+{
+	struct spectrum_peak pk;
+	unsigned pad = FFT_PAD_MAX;
+	double *y = NULL, mean = 0, lo, hi, a, b, c1, c2, p1, p2;
+	const double gr = 0.6180339887498949;
+	int rc;
+
+	memset(out, 0, sizeof(*out));
+	if (n < 16)
+		return ad_error_set(err, AD_ERR_NUMERIC, "record too short for a spectrum (%zu samples)", n);
+	while (pad > 1 && (size_t)pad * n > FFT_PADDED_MAX)
+		pad /= 2;
+	rc = spectrum_find_peak(x, n, rate_hz, fmin_hz, fmax_hz, SPECTRUM_RECT, pad, 0.0, &pk, err);
+	if (rc < 0)
+		return rc;
+	y = malloc(n * sizeof(*y));
+	if (!y)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t i = 0; i < n; i++)
+		mean += x[i];
+	mean /= (double)n;
+	for (size_t i = 0; i < n; i++)
+		y[i] = x[i] - mean;
+
+	lo = pk.freq_hz - pk.bin_hz;
+	hi = pk.freq_hz + pk.bin_hz;
+	if (lo < fmin_hz)
+		lo = fmin_hz;
+	a = lo;
+	b = hi;
+	c1 = b - gr * (b - a);
+	c2 = a + gr * (b - a);
+	p1 = dtft_power(y, n, rate_hz, c1);
+	p2 = dtft_power(y, n, rate_hz, c2);
+	while (b - a > 1e-10 * pk.freq_hz + 1e-14) {
+		if (p1 > p2) {
+			b = c2;
+			c2 = c1;
+			p2 = p1;
+			c1 = b - gr * (b - a);
+			p1 = dtft_power(y, n, rate_hz, c1);
+		} else {
+			a = c1;
+			c1 = c2;
+			p1 = p2;
+			c2 = a + gr * (b - a);
+			p2 = dtft_power(y, n, rate_hz, c2);
+		}
+	}
+	out->freq_hz = 0.5 * (a + b);
+	out->valid = 1;
+	out->has_damping = 0;
+	snprintf(out->note, sizeof(out->note), "spectral peak (pad %ux, DTFT-refined)", pad);
+
+	if (sigma > 0) {
+		double f0 = out->freq_hz, xr, xi, dr, di, h, pp, g2 = 0;
+		double th = -2.0 * AD_PI * f0 / rate_hz;
+
+		dtft(y, n, rate_hz, f0, &xr, &xi, &dr, &di);
+		h = 1e-3 * rate_hz / (double)n;
+		pp = (dtft_power(y, n, rate_hz, f0 + h) - 2.0 * dtft_power(y, n, rate_hz, f0) +
+		      dtft_power(y, n, rate_hz, f0 - h)) / (h * h);
+		for (size_t k = 0; k < n; k++) {
+			double ang = th * (double)k, cs = cos(ang), sn = sin(ang);
+			double tk = (double)k / rate_hz;
+			/* ang = -theta_k: e^{+i theta_k} = cs - i sn; Re((cs - i sn) X') */
+			double t1 = cs * dr + sn * di;
+			/* conj(X) (-i 2 pi t) (cs + i sn) */
+			double wr = 2.0 * AD_PI * tk * sn, wi = -2.0 * AD_PI * tk * cs;
+			double t2 = xr * wr + xi * wi;	/* Re((xr - i xi)(wr + i wi)) */
+			double g = 2.0 * (t1 + t2);
+			g2 += g * g;
+		}
+		out->freq_stderr_hz = pp != 0 ? sigma * sqrt(g2) / fabs(pp) : NAN;
+	} else {
+		out->freq_stderr_hz = NAN;
+	}
+	free(y);
+	return 0;
+}
+
+/* ---- extrema and the decrements --------------------------------------- */
+
+/*
+ * Least-squares parabola x = a + b u + c u^2 over u = -q..q around sample
+ * i (symmetric, so b decouples). Returns 0 and the vertex offset (samples)
+ * and value, or -1 if the parabola is not an extremum of the expected
+ * kind inside the window.
+ */
+static int parabola(const double *x, size_t i, size_t q, int is_max, double *du, double *val,
+		    double *rms)
+{
+	double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, a, b, c, det, rss = 0;
+
+	for (long u = -(long)q; u <= (long)q; u++) {
+		double v = x[(long)i + u], uu = (double)u;
+		s0 += 1;
+		s2 += uu * uu;
+		s4 += uu * uu * uu * uu;
+		sx += v;
+		sux += uu * v;
+		su2x += uu * uu * v;
+	}
+	b = sux / s2;
+	det = s0 * s4 - s2 * s2;
+	a = (sx * s4 - s2 * su2x) / det;
+	c = (s0 * su2x - s2 * sx) / det;
+	if ((is_max && !(c < 0)) || (!is_max && !(c > 0)))
+		return -1;
+	*du = -b / (2.0 * c);
+	if (fabs(*du) > (double)q)
+		return -1;
+	*val = a - b * b / (4.0 * c);
+	for (long u = -(long)q; u <= (long)q; u++) {
+		double uu = (double)u;
+		rss += sq(x[(long)i + u] - a - b * uu - c * uu * uu);
+	}
+	*rms = sqrt(rss / (s0 - 3.0));
+	return 0;
+}
+
+int oscill_find_extrema(const double *x, size_t n, double rate_hz, double freq_hz,
+			double noise_floor, struct oscill_extremum **ext, size_t *n_ext,
+			struct ad_error *err)
+{
+	double period = rate_hz / freq_hz;	/* samples */
+	size_t w = (size_t)(period / 4.0), q = (size_t)lround(period / 8.0), cap, m = 0;
+	struct oscill_extremum *e;
+
+	*ext = NULL;
+	*n_ext = 0;
+	if (q < 2)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "%.1f samples per period: too few to locate extrema (need >= 16)",
+				    period);
+	if (w < q)
+		w = q;
+	cap = (size_t)(2.0 * (double)n / period) + 4;
+	e = calloc(cap, sizeof(*e));
+	if (!e)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t i = q; i + q < n && m < cap; i++) {
+		int is_max = 1, is_min = 1;
+		size_t lo = i >= w ? i - w : 0, hi = i + w < n ? i + w : n - 1;
+		double du, val, rms;
+
+		/* strict extremum over +-1/4 period (ties: the first sample wins) */
+		for (size_t k = lo; k <= hi && (is_max || is_min); k++) {
+			if (k == i)
+				continue;
+			if (k < i ? x[k] >= x[i] : x[k] > x[i])
+				is_max = 0;
+			if (k < i ? x[k] <= x[i] : x[k] < x[i])
+				is_min = 0;
+		}
+		if (!is_max && !is_min)
+			continue;
+		if (parabola(x, i, q, is_max, &du, &val, &rms) < 0)
+			continue;
+		if (m > 0 && e[m - 1].is_max == is_max) {
+			/* two of a kind in a row: keep the more extreme */
+			if ((is_max && val > e[m - 1].value) || (!is_max && val < e[m - 1].value)) {
+				e[m - 1].t_s = ((double)i + du) / rate_hz;
+				e[m - 1].value = val;
+			}
+			continue;
+		}
+		if (m > 0 && noise_floor > 0 && fabs(val - e[m - 1].value) < noise_floor)
+			break;
+		e[m].t_s = ((double)i + du) / rate_hz;
+		e[m].value = val;
+		e[m].is_max = is_max;
+		m++;
+		i += q;	/* the next extremum is half a period away */
+	}
+	*ext = e;
+	*n_ext = m;
+	return 0;
+}
+
+/*
+ * Peak-to-peak amplitudes of successive extrema and their mid times:
+ * P_k = |v_k - v_{k+1}|, a zero offset cancels.
+ */
+static void peak_to_peak(const struct oscill_extremum *ext, size_t n_ext, double *t, double *p)
+{
+	for (size_t k = 0; k + 1 < n_ext; k++) {
+		t[k] = 0.5 * (ext[k].t_s + ext[k + 1].t_s);
+		p[k] = fabs(ext[k].value - ext[k + 1].value);
+	}
+}
+
+/*
+ * ln P_k = const - D t_k. Weights P_k^2: var(ln P) = var(P) / P^2 with
+ * var(P) about the same for every pair. Successive P_k share an extremum
+ * (correlation 1/2), which doubles the variance of a smooth linear
+ * combination such as the slope: the standard error is scaled by sqrt 2.
+ */
+static int logdec_fit(const double *t, const double *p, size_t m, double sigma_pp, double *d,
+		      double *se)
+{
+	double *lp = calloc(m + 1, sizeof(*lp)), *w = calloc(m + 1, sizeof(*w)), a, b, s;
+	int rc = -1;
+
+	if (!lp || !w)
+		goto out;
+	for (size_t k = 0; k < m; k++) {
+		if (!(p[k] > 0))
+			goto out;
+		lp[k] = log(p[k]);
+		w[k] = p[k] * p[k];
+	}
+	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+		goto out;
+	/*
+	 * second pass: weights from the fitted envelope rather than from the
+	 * noisy amplitudes themselves (which would favour upward errors)
+	 */
+	for (size_t k = 0; k < m; k++)
+		w[k] = exp(2.0 * (a + b * t[k]));
+	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+		goto out;
+	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+		goto out;
+	*d = -b;
+	*se = s * sqrt(2.0);
+	if (sigma_pp > 0) {
+		/*
+		 * the standard error white noise alone would give: weights
+		 * 1/var(ln P_k) = P_k^2 / sigma_pp^2 (envelope values)
+		 */
+		double sw = 0, st = 0, stt = 0;
+		for (size_t k = 0; k < m; k++) {
+			double wk = w[k] / (sigma_pp * sigma_pp);
+			sw += wk;
+			st += wk * t[k];
+		}
+		for (size_t k = 0; k < m; k++)
+			stt += w[k] / (sigma_pp * sigma_pp) * sq(t[k] - st / sw);
+		*se = sqrt(2.0 / stt);
+	}
+	rc = 0;
+out:
+	free(lp);
+	free(w);
+	return rc;
+}
+
+int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill_method *out,
+		  struct ad_error *err)
+{
+	size_t m = n_ext ? n_ext - 1 : 0;
+	double *t = NULL, *p = NULL, *idx = NULL, *tt = NULL, a, b, se;
+	int rc = 0;
+
+	memset(out, 0, sizeof(*out));
+	if (n_ext < 4)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "only %zu extrema above the noise: need at least 4 for a decrement",
+				    n_ext);
+	t = malloc(m * sizeof(*t));
+	p = malloc(m * sizeof(*p));
+	idx = malloc(n_ext * sizeof(*idx));
+	tt = malloc(n_ext * sizeof(*tt));
+	if (!t || !p || !idx || !tt) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	peak_to_peak(ext, n_ext, t, p);
+	if (logdec_fit(t, p, m, 0.0, &out->damping_per_s, &out->damping_stderr_per_s) < 0) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: degenerate amplitudes");
+		goto out;
+	}
+	/* extrema are half a period apart: t_k = t_0 + k T/2 */
+	for (size_t k = 0; k < n_ext; k++) {
+		idx[k] = (double)k;
+		tt[k] = ext[k].t_s;
+	}
+	if (linfit(idx, tt, NULL, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: extremum times degenerate");
+		goto out;
+	}
+	out->freq_hz = 1.0 / (2.0 * b);
+	out->freq_stderr_hz = se / (2.0 * b * b);
+	out->has_damping = 1;
+	out->valid = 1;
+	snprintf(out->note, sizeof(out->note), "%zu extrema, %zu peak-to-peak amplitudes", n_ext, m);
+out:
+	free(t);
+	free(p);
+	free(idx);
+	free(tt);
+	return rc;
+}
+
+/*
+ * Feeny & Liang (1996), "A decrement method for the simultaneous
+ * estimation of Coulomb and viscous friction", J. Sound Vib. 195(1):
+ * with a dry-friction moment M_f the equilibrium shifts by
+ * Delta = M_f / C1 against the motion each half cycle, so peak-to-peak
+ * amplitudes obey P_{k+1} = r P_k - 2 Delta (1 + r), r = e^{-D pi / w_d}.
+ */
+int oscill_coulomb(const struct oscill_extremum *ext, size_t n_ext, double omega_d_rad_s,
+		   double *damping_per_s, double *damping_stderr, double *delta_rad,
+		   double *delta_stderr, struct ad_error *err)
+{
+	size_t m = n_ext > 2 ? n_ext - 2 : 0;
+	double *t = NULL, *p = NULL, r, b, se_r, se_b, cov;
+	int rc = 0;
+
+	if (n_ext < 6)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "Coulomb friction: %zu extrema, need at least 6", n_ext);
+	t = malloc((n_ext - 1) * sizeof(*t));
+	p = malloc((n_ext - 1) * sizeof(*p));
+	if (!t || !p) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	peak_to_peak(ext, n_ext, t, p);
+	/* regress P_{k+1} on P_k: x = p[0..m), y = p[1..m] */
+	if (linfit(p, p + 1, NULL, m, &b, &r, &se_r, &se_b, &cov) < 0 || !(r > 0) || !(r < 1.0 + 1e-9)) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "Coulomb friction: successive amplitudes do not decrease geometrically");
+		goto out;
+	}
+	*damping_per_s = -log(r) * omega_d_rad_s / AD_PI;
+	*damping_stderr = se_r * omega_d_rad_s / (AD_PI * r);
+	*delta_rad = -b / (2.0 * (1.0 + r));
+	{
+		/* Delta(b, r): dD/db = -1/(2(1+r)), dD/dr = b / (2 (1+r)^2) */
+		double gb = -1.0 / (2.0 * (1.0 + r)), grr = b / (2.0 * sq(1.0 + r));
+		double v = gb * gb * se_b * se_b + grr * grr * se_r * se_r + 2.0 * gb * grr * cov;
+		*delta_stderr = sqrt(v > 0 ? v : 0);
+	}
+out:
+	free(t);
+	free(p);
+	return rc;
+}
+
+/* ---- nonlinear least squares ------------------------------------------ */
+
+struct nls_data {
+	const double *x;
+	size_t n;
+	double dt, t0;	/* t_i = t0 + i dt */
+	int drift;
+};
+
+/* residual f_i = A e^{-D t} sin(w t + phi) + c (+ s t) - x_i */
+static int nls_f(const gsl_vector *p, void *params, gsl_vector *f)
+{
+	const struct nls_data *d = params;
+	double A = gsl_vector_get(p, 0), D = gsl_vector_get(p, 1), w = gsl_vector_get(p, 2);
+	double ph = gsl_vector_get(p, 3), c = gsl_vector_get(p, 4);
+	double s = d->drift ? gsl_vector_get(p, 5) : 0.0;
+
+	for (size_t i = 0; i < d->n; i++) {
+		double t = d->t0 + (double)i * d->dt;
+		gsl_vector_set(f, i, A * exp(-D * t) * sin(w * t + ph) + c + s * t - d->x[i]);
+	}
+	return GSL_SUCCESS;
+}
+
+/* Jacobian columns (reference): [e s, -A t e s, A t e c, A e c, 1, t]. */
+static int nls_df(const gsl_vector *p, void *params, gsl_matrix *J)
+{
+	const struct nls_data *d = params;
+	double A = gsl_vector_get(p, 0), D = gsl_vector_get(p, 1), w = gsl_vector_get(p, 2);
+	double ph = gsl_vector_get(p, 3);
+
+	for (size_t i = 0; i < d->n; i++) {
+		double t = d->t0 + (double)i * d->dt, e = exp(-D * t);
+		double sn = sin(w * t + ph), cs = cos(w * t + ph);
+		gsl_matrix_set(J, i, 0, e * sn);
+		gsl_matrix_set(J, i, 1, -A * t * e * sn);
+		gsl_matrix_set(J, i, 2, A * t * e * cs);
+		gsl_matrix_set(J, i, 3, A * e * cs);
+		gsl_matrix_set(J, i, 4, 1.0);
+		if (d->drift)
+			gsl_matrix_set(J, i, 5, t);
+	}
+	return GSL_SUCCESS;
+}
+
+/*
+ * Amplitude and phase for given (D, w): the model is linear in
+ * a = A cos phi, b = A sin phi and c (x = a e s0 + b e c0 + c with
+ * s0 = sin wt, c0 = cos wt): a 3x3 normal-equation solve.
+ */
+static int linear_start(const double *x, size_t n, double dt, double D, double w, double *A,
+			double *ph, double *c)
+{
+	double M[3][3] = { { 0 } }, v[3] = { 0 }, sol[3];
+
+	for (size_t i = 0; i < n; i++) {
+		double t = (double)i * dt, e = exp(-D * t);
+		double g[3] = { e * sin(w * t), e * cos(w * t), 1.0 };
+		for (int r = 0; r < 3; r++) {
+			v[r] += g[r] * x[i];
+			for (int k = 0; k < 3; k++)
+				M[r][k] += g[r] * g[k];
+		}
+	}
+	/* Gaussian elimination with partial pivoting */
+	for (int col = 0; col < 3; col++) {
+		int piv = col;
+		for (int r = col + 1; r < 3; r++)
+			if (fabs(M[r][col]) > fabs(M[piv][col]))
+				piv = r;
+		if (!(fabs(M[piv][col]) > 0))
+			return -1;
+		if (piv != col) {
+			for (int k = 0; k < 3; k++) {
+				double tmp = M[col][k];
+				M[col][k] = M[piv][k];
+				M[piv][k] = tmp;
+			}
+			double tmp = v[col];
+			v[col] = v[piv];
+			v[piv] = tmp;
+		}
+		for (int r = col + 1; r < 3; r++) {
+			double f = M[r][col] / M[col][col];
+			for (int k = col; k < 3; k++)
+				M[r][k] -= f * M[col][k];
+			v[r] -= f * v[col];
+		}
+	}
+	for (int r = 2; r >= 0; r--) {
+		double s = v[r];
+		for (int k = r + 1; k < 3; k++)
+			s -= M[r][k] * sol[k];
+		sol[r] = s / M[r][r];
+	}
+	/* a e sin + b e cos = A e sin(wt + phi) with a = A cos phi, b = A sin phi */
+	*A = hypot(sol[0], sol[1]);
+	*ph = atan2(sol[1], sol[0]);
+	*c = sol[2];
+	return 0;
+}
+
+static double wrap_pi(double a)
+{
+	while (a > AD_PI)
+		a -= 2.0 * AD_PI;
+	while (a <= -AD_PI)
+		a += 2.0 * AD_PI;
+	return a;
+}
+
+static int nls_fit(const double *x, size_t n, double rate_hz, int drift, double D0, double w0,
+		   struct oscill_result *res, struct ad_error *err)
+{
+	size_t p = drift ? 6 : 5;
+	struct nls_data d = { x, n, 1.0 / rate_hz, 0.0, drift };
+	gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
+	gsl_multifit_nlinear_fdf fdf;
+	gsl_multifit_nlinear_workspace *ws = NULL;
+	gsl_vector *p0 = NULL;
+	gsl_matrix *cov = NULL;
+	double A0, ph0, c0, chi2, s2;
+	int info = 0, st, rc = 0;
+
+	if (n <= p + 2)
+		return ad_error_set(err, AD_ERR_NUMERIC, "too few samples (%zu) for the fit", n);
+	if (linear_start(x, n, d.dt, D0, w0, &A0, &ph0, &c0) < 0)
+		return ad_error_set(err, AD_ERR_NUMERIC, "fit start: singular system");
+	prm.trs = gsl_multifit_nlinear_trs_lm;
+	prm.solver = gsl_multifit_nlinear_solver_cholesky;
+	prm.scale = gsl_multifit_nlinear_scale_more;
+	fdf.f = nls_f;
+	fdf.df = nls_df;
+	fdf.fvv = NULL;
+	fdf.n = n;
+	fdf.p = p;
+	fdf.params = &d;
+	ws = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &prm, n, p);
+	p0 = gsl_vector_alloc(p);
+	cov = gsl_matrix_alloc(p, p);
+	if (!ws || !p0 || !cov) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory for the fit (%zu samples)", n);
+		goto out;
+	}
+	gsl_vector_set(p0, 0, A0);
+	gsl_vector_set(p0, 1, D0);
+	gsl_vector_set(p0, 2, w0);
+	gsl_vector_set(p0, 3, ph0);
+	gsl_vector_set(p0, 4, c0);
+	if (drift)
+		gsl_vector_set(p0, 5, 0.0);
+	gsl_multifit_nlinear_init(p0, &fdf, ws);
+	st = gsl_multifit_nlinear_driver(NLS_MAXITER, NLS_XTOL, NLS_GTOL, 0.0, NULL, NULL, &info, ws);
+	if (st != GSL_SUCCESS && st != GSL_ENOPROG) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC, "nonlinear fit did not converge: %s",
+				  gsl_strerror(st));
+		goto out;
+	}
+	{
+		const gsl_vector *pv = gsl_multifit_nlinear_position(ws);
+		const gsl_vector *f = gsl_multifit_nlinear_residual(ws);
+		gsl_matrix *J = gsl_multifit_nlinear_jac(ws);
+		double A = gsl_vector_get(pv, 0), ph = gsl_vector_get(pv, 3);
+
+		gsl_blas_ddot(f, f, &chi2);
+		s2 = chi2 / (double)(n - p);
+		gsl_multifit_nlinear_covar(J, 0.0, cov);
+		if (A < 0) {
+			A = -A;
+			ph += AD_PI;
+		}
+		res->amplitude_rad = A;
+		res->damping_per_s = gsl_vector_get(pv, 1);
+		res->omega_d_rad_s = gsl_vector_get(pv, 2);
+		res->phase_rad = wrap_pi(ph);
+		res->offset_rad = gsl_vector_get(pv, 4);
+		res->drift_rad_per_s = drift ? gsl_vector_get(pv, 5) : 0.0;
+		res->amplitude_stderr_rad = sqrt(s2 * gsl_matrix_get(cov, 0, 0));
+		res->damping_stderr_per_s = sqrt(s2 * gsl_matrix_get(cov, 1, 1));
+		res->omega_d_stderr_rad_s = sqrt(s2 * gsl_matrix_get(cov, 2, 2));
+		res->cov_damping_omega = s2 * gsl_matrix_get(cov, 1, 2);
+		res->offset_stderr_rad = sqrt(s2 * gsl_matrix_get(cov, 4, 4));
+		res->drift_stderr_rad_per_s = drift ? sqrt(s2 * gsl_matrix_get(cov, 5, 5)) : 0.0;
+		res->residual_rms_rad = sqrt(s2);
+		res->nls_iterations = gsl_multifit_nlinear_niter(ws);
+		if (!isfinite(res->damping_per_s) || !isfinite(res->omega_d_rad_s) ||
+		    !(res->omega_d_rad_s > 0)) {
+			rc = ad_error_set(err, AD_ERR_NUMERIC, "nonlinear fit diverged");
+			goto out;
+		}
+	}
+out:
+	gsl_multifit_nlinear_free(ws);
+	gsl_vector_free(p0);
+	gsl_matrix_free(cov);
+	return rc;
+}
+
+/* ---- the whole analysis ----------------------------------------------- */
+
+/* Upward crossings of the mean: a rough frequency to choose the block length. */
+static double rough_freq_hz(const double *x, size_t n, double rate_hz)
+{
+	double mean = 0;
+	size_t first = 0, last = 0, count = 0;
+
+	for (size_t i = 0; i < n; i++)
+		mean += x[i];
+	mean /= (double)n;
+	for (size_t i = 1; i < n; i++)
+		if (x[i - 1] < mean && x[i] >= mean) {
+			if (!count)
+				first = i;
+			last = i;
+			count++;
+		}
+	if (count < 3)
+		return 0;
+	return (double)(count - 1) * rate_hz / (double)(last - first);
+}
+
+void oscill_result_free(struct oscill_result *res)
+{
+	if (!res)
+		return;
+	free(res->extrema);
+	res->extrema = NULL;
+	res->n_extrema = 0;
+}
+
+int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
+		   const struct oscill_opts *opts, struct oscill_result *res,
+		   struct ad_error *err)
+{
+	struct oscill_opts o = { 0 };
+	double *xb = NULL, fmin, fmax, fr, sigma, sigma_pp, pp_floor, w0, d0;
+	const double *x = x_in;
+	size_t n = n_in, q;
+	unsigned M = 1;
+	int rc = 0, spp;
+
+	gsl_set_error_handler_off();	/* GSL must return codes, never abort */
+	if (opts)
+		o = *opts;
+	memset(res, 0, sizeof(*res));
+	if (o.min_cycles <= 0)
+		o.min_cycles = OSCILL_MIN_CYCLES;
+	spp = o.samples_per_period == 0 ? 64 : o.samples_per_period;
+	if (!(rate_hz > 0) || n_in < 32)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "decay too short: %zu samples (need at least 32)", n_in);
+
+	/* block averaging of oversampled records (exact for the model) */
+	fr = rough_freq_hz(x_in, n_in, rate_hz);
+	if (spp > 0 && fr > 0 && rate_hz / fr > 2.0 * spp) {
+		M = (unsigned)(rate_hz / (fr * spp));
+		n = n_in / M;
+		xb = malloc(n * sizeof(*xb));
+		if (!xb)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		for (size_t j = 0; j < n; j++) {
+			double s = 0;
+			for (unsigned k = 0; k < M; k++)
+				s += x_in[j * M + k];
+			xb[j] = s / M;
+		}
+		x = xb;
+		rate_hz /= M;
+	}
+	res->decimation = M;
+	res->rate_hz = rate_hz;
+	res->n_samples = n;
+
+	fmin = o.fmin_hz > 0 ? o.fmin_hz : 0.05;
+	fmax = o.fmax_hz > 0 ? o.fmax_hz : rate_hz / 4.0;
+	if (fmin < 1.5 * rate_hz / (double)n)
+		fmin = 1.5 * rate_hz / (double)n;	/* at least ~1.5 cycles in the record */
+	if (!(fmax > fmin)) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC, "decay too short (%.3g s) for a frequency",
+				  (double)n / rate_hz);
+		goto out;
+	}
+	rc = oscill_fft_frequency(x, n, rate_hz, fmin, fmax, 0.0, &res->fft, err);
+	if (rc < 0) {
+		ad_error_prefix(err, "spectrum");
+		goto out;
+	}
+
+	/* noise: median parabola residual over candidate extrema (pass 1) */
+	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.0, &res->extrema,
+				 &res->n_extrema, err);
+	if (rc < 0)
+		goto out;
+	q = (size_t)lround(rate_hz / res->fft.freq_hz / 8.0);
+	{
+		size_t m = res->n_extrema, k = 0;
+		double *r = malloc((m + 1) * sizeof(*r));
+		if (!r) {
+			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+			goto out;
+		}
+		for (size_t j = 0; j < m; j++) {
+			double du, val, rms;
+			size_t i = (size_t)lround(res->extrema[j].t_s * rate_hz);
+			if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
+				r[k++] = rms;
+		}
+		/* the smallest third: late extrema, where misfit of the shape is least */
+		for (size_t a = 1; a < k; a++)
+			for (size_t b = a; b > 0 && r[b - 1] > r[b]; b--) {
+				double tmp = r[b];
+				r[b] = r[b - 1];
+				r[b - 1] = tmp;
+			}
+		sigma = k ? r[k / 3] : 0.0;
+		free(r);
+	}
+	/*
+	 * sigma of a parabola's value near its centre: var(a) =
+	 * sigma^2 S4 / (S0 S4 - S2^2) with S_j = sum u^j over u = -q..q; a
+	 * peak-to-peak amplitude has sqrt 2 times that
+	 */
+	{
+		double s0 = 0, s2 = 0, s4 = 0;
+		for (long u = -(long)q; u <= (long)q; u++) {
+			s0 += 1;
+			s2 += (double)(u * u);
+			s4 += (double)(u * u) * (double)(u * u);
+		}
+		sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
+	}
+	pp_floor = LOGDEC_MIN_PP_SIGMA * sigma_pp;
+	free(res->extrema);
+	res->extrema = NULL;
+	/*
+	 * Pass 2 reaches below the floor; the cut is then made where the
+	 * fitted envelope (not the noisy amplitude itself) meets the floor, so
+	 * that the last pairs kept are not selected for upward noise.
+	 */
+	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.5 * pp_floor, &res->extrema,
+				 &res->n_extrema, err);
+	if (rc < 0)
+		goto out;
+	res->cycles = res->n_extrema > 0 ? (double)(res->n_extrema - 1) / 2.0 : 0.0;
+	if (res->n_extrema < 4 || res->cycles < o.min_cycles) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "%.1f cycles above the noise (need %.0f): the decay is overdamped, "
+				  "too short or too noisy for a damping estimate",
+				  res->cycles, o.min_cycles);
+		goto out;
+	}
+	{
+		struct oscill_method m0;
+		struct ad_error e2;
+		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
+			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
+			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
+			size_t keep = 1;
+			while (keep < res->n_extrema) {
+				double tk = 0.5 * (res->extrema[keep - 1].t_s + res->extrema[keep].t_s);
+				if (p0 * exp(-m0.damping_per_s * (tk - t0)) < pp_floor)
+					break;
+				keep++;
+			}
+			res->n_extrema = keep < 4 ? 4 : keep;
+		}
+	}
+	rc = oscill_logdec(res->extrema, res->n_extrema, &res->logdec, err);
+	if (rc < 0)
+		goto out;
+
+	/* NLS started from the spectrum's frequency and the decrement's damping */
+	w0 = 2.0 * AD_PI * res->logdec.freq_hz;
+	d0 = res->logdec.damping_per_s;
+	rc = nls_fit(x, n, rate_hz, o.fit_drift, d0, w0, res, err);
+	if (rc < 0)
+		goto out;
+	if (M > 1) {
+		/*
+		 * Block k averages t_k + u, u = 0..M-1 samples: the mean of
+		 * A e^{-Dt} sin(wt + phi) is A e^{-Dt_k} Im(e^{i(w t_k + phi)} G)
+		 * with G = (1/M) sum_u e^{(-D + i w) u dt}; undo the factor |G|
+		 * and its phase so A and phi refer to the raw samples.
+		 */
+		double dt = 1.0 / (rate_hz * M), gr = 0, gi = 0;
+		for (unsigned u = 0; u < M; u++) {
+			double e = exp(-res->damping_per_s * u * dt);
+			gr += e * cos(res->omega_d_rad_s * u * dt);
+			gi += e * sin(res->omega_d_rad_s * u * dt);
+		}
+		gr /= M;
+		gi /= M;
+		res->amplitude_rad /= hypot(gr, gi);
+		res->amplitude_stderr_rad /= hypot(gr, gi);
+		res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
+	}
+	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
+				   (2.0 * sq(res->residual_rms_rad) * M));
+	res->nls.valid = 1;
+	res->nls.has_damping = 1;
+	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
+	res->nls.freq_stderr_hz = res->omega_d_stderr_rad_s / (2.0 * AD_PI);
+	res->nls.damping_per_s = res->damping_per_s;
+	res->nls.damping_stderr_per_s = res->damping_stderr_per_s;
+	snprintf(res->nls.note, sizeof(res->nls.note), "Levenberg-Marquardt, %zu iterations%s",
+		 res->nls_iterations, o.fit_drift ? ", with drift" : "");
+
+	/* FFT frequency standard error with the fitted noise level */
+	{
+		struct oscill_method fm;
+		struct ad_error e2;
+		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax, res->residual_rms_rad, &fm, &e2) == 0)
+			res->fft.freq_stderr_hz = fm.freq_stderr_hz;
+	}
+
+	/* Feeny-Liang and the early/late consistency check (optional results) */
+	{
+		struct ad_error e2;
+		if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
+				   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
+				   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
+			res->coulomb_valid = 1;
+	}
+	if (res->n_extrema >= 13) {
+		size_t m = res->n_extrema - 1, third = m / 3;
+		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p));
+		if (t && p) {
+			peak_to_peak(res->extrema, res->n_extrema, t, p);
+			if (logdec_fit(t, p, third, sigma_pp, &res->early_damping_per_s, &res->early_stderr_per_s) == 0 &&
+			    logdec_fit(t + m - third, p + m - third, third, sigma_pp,
+					       &res->late_damping_per_s,
+				       &res->late_stderr_per_s) == 0) {
+				double s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
+				res->consistency_valid = 1;
+				res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
+						    OSCILL_CONSISTENCY_SIGMA * s;
+			}
+		}
+		free(t);
+		free(p);
+	}
+out:
+	free(xb);
+	return rc;
+}
+
+/* ---- coefficients ----------------------------------------------------- */
+
+int oscill_coefficients(const struct oscill_coeff_input *in, struct oscill_coeffs *o,
+			struct ad_error *err)
+{
+	double w = in->omega_d_rad_s, D = in->damping_per_s, I = in->inertia_kgm2;
+	double sw = in->omega_d_stderr, sd = in->damping_stderr, cv = in->cov_damping_omega;
+	double si = in->inertia_stderr_kgm2, wn2, wn, v;
+
+	memset(o, 0, sizeof(*o));
+	if (!(I > 0))
+		return ad_error_set(err, AD_ERR_RANGE, "inertia must be > 0 kg m^2, got %g", I);
+	if (!(w > 0))
+		return ad_error_set(err, AD_ERR_RANGE, "damped frequency must be > 0, got %g rad/s", w);
+	wn2 = w * w + D * D;
+	wn = sqrt(wn2);
+	o->omega_n_rad_s = wn;
+	/* d wn = (w dw + D dD) / wn */
+	v = (w * w * sw * sw + D * D * sd * sd + 2 * w * D * cv) / wn2;
+	o->omega_n_stderr = sqrt(v > 0 ? v : 0);
+	o->natural_freq_hz = wn / (2 * AD_PI);
+	o->natural_freq_stderr_hz = o->omega_n_stderr / (2 * AD_PI);
+	o->damped_freq_hz = w / (2 * AD_PI);
+	o->damped_freq_stderr_hz = sw / (2 * AD_PI);
+	/* zeta = D / wn: dz/dD = w^2 / wn^3, dz/dw = -D w / wn^3 */
+	o->zeta = D / wn;
+	{
+		double gd = w * w / (wn2 * wn), gw = -D * w / (wn2 * wn);
+		v = gd * gd * sd * sd + gw * gw * sw * sw + 2 * gd * gw * cv;
+		o->zeta_stderr = sqrt(v > 0 ? v : 0);
+	}
+	/* C1 = I (w^2 + D^2); C2 = 2 I D (reference: exact inversion) */
+	o->c1_nm_per_rad = I * wn2;
+	v = I * I * (4 * w * w * sw * sw + 4 * D * D * sd * sd + 8 * w * D * cv) + sq(wn2 * si);
+	o->c1_stderr = sqrt(v > 0 ? v : 0);
+	o->c2_nms_per_rad = 2 * I * D;
+	o->c2_stderr = sqrt(sq(2 * I * sd) + sq(2 * D * si));
+	if (in->airspeed_mps > 0 && in->rho_kg_m3 > 0) {
+		double V = in->airspeed_mps, rho = in->rho_kg_m3, q = 0.5 * rho * V * V;
+		o->has_k = 1;
+		o->k1_m3 = o->c1_nm_per_rad / q;
+		o->k1_stderr = o->c1_stderr / q;
+		o->k2_m4 = o->c2_nms_per_rad / (0.5 * rho * V);
+		o->k2_stderr = o->c2_stderr / (0.5 * rho * V);
+		if (in->ref_area_m2 > 0 && in->ref_length_m > 0) {
+			double A = in->ref_area_m2, d = in->ref_length_m;
+			o->has_cm = 1;
+			o->cm_alpha_per_rad = -o->c1_nm_per_rad / (q * A * d);
+			o->cm_alpha_stderr = o->c1_stderr / (q * A * d);
+			o->cm_q_sum_per_rad = -8 * I * D / (rho * V * A * d * d);
+			o->cm_q_sum_stderr = 8 * hypot(I * sd, D * si) / (rho * V * A * d * d);
+			o->reduced_frequency = wn * d / (2 * V);
+		}
+	}
+	return 0;
+}
+
+/*
+ * Seed 001, Problems 2-4. Impulse H into a rocket at rest (eq 22: rate
+ * H/I_L at t = 0):
+ *  underdamped  alpha = H/(I w_d) e^{-Dt} sin(w_d t); alpha' = 0 where
+ *               tan(w_d t) = w_d / D, so t* = atan(w_d/D) / w_d and, as
+ *               sin(w_d t*) = w_d / w_n there, alpha* = H/(I w_n) e^{-D t*}
+ *               (eq 25 and its time of occurrence);
+ *  critical     alpha = (H/I) t e^{-Dt}: t* = 1/D, alpha* = H/(I D e) (eq 28);
+ *  overdamped   alpha = (H/I)(e^{-t/tau1} - e^{-t/tau2}) / (1/tau2 - 1/tau1):
+ *               t* = tau1 tau2 ln(tau1/tau2) / (tau1 - tau2) (eq 32).
+ */
+int oscill_responses(double I, double C1, double zeta, struct oscill_responses *o,
+		     struct ad_error *err)
+{
+	double wn, D;
+
+	memset(o, 0, sizeof(*o));
+	if (!(I > 0) || !(C1 > 0))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "responses need I_L > 0 and C1 > 0 (statically stable), got %g, %g",
+				    I, C1);
+	if (!(zeta >= 0))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "responses need zeta >= 0 (zeta %g: divergent)", zeta);
+	wn = sqrt(C1 / I);
+	D = zeta * wn;
+	o->step_final_rad_per_nm = 1.0 / C1;
+	o->impulse_rate_rad_s_per_nms = 1.0 / I;
+	if (zeta < OSCILL_ZETA_OPTIMUM) {
+		o->has_resonance = 1;
+		o->resonance_rad_s = wn * sqrt(1 - 2 * zeta * zeta);
+		o->resonance_ar_rad_per_nm = zeta > 0 ? 1.0 / (2 * C1 * zeta * sqrt(1 - zeta * zeta))
+						      : INFINITY;
+	}
+	if (zeta < 1) {
+		double wd = wn * sqrt(1 - zeta * zeta);
+		o->step_peak_rad_per_nm = (1.0 / C1) * (1 + exp(-AD_PI * zeta / sqrt(1 - zeta * zeta)));
+		o->step_peak_time_s = AD_PI / wd;
+		o->impulse_peak_time_s = (zeta > 0 ? atan(wd / D) : AD_PI / 2) / wd;
+		o->impulse_peak_rad_per_nms = exp(-D * o->impulse_peak_time_s) / (I * wn);
+	} else if (zeta == 1) {
+		o->step_peak_rad_per_nm = 1.0 / C1;
+		o->step_peak_time_s = INFINITY;
+		o->impulse_peak_time_s = 1.0 / D;
+		o->impulse_peak_rad_per_nms = 1.0 / (I * D * exp(1.0));
+	} else {
+		double r = sqrt(D * D - wn * wn), tau1 = 1.0 / (D - r), tau2 = 1.0 / (D + r), t;
+		o->step_peak_rad_per_nm = 1.0 / C1;
+		o->step_peak_time_s = INFINITY;
+		t = tau1 * tau2 * log(tau1 / tau2) / (tau1 - tau2);
+		o->impulse_peak_time_s = t;
+		o->impulse_peak_rad_per_nms = (exp(-t / tau1) - exp(-t / tau2)) /
+					      (I * (1.0 / tau2 - 1.0 / tau1));
+	}
+	return 0;
+}
+
+enum oscill_band oscill_band(double c1, double zeta)
+{
+	if (!(c1 > 0))
+		return OSCILL_UNSTABLE;
+	if (!(zeta > 0))
+		return OSCILL_DIVERGENT;
+	if (zeta < OSCILL_ZETA_SEVERE)
+		return OSCILL_SEVERE;
+	if (zeta < OSCILL_ZETA_MARGINAL)
+		return OSCILL_MARGINAL;
+	if (zeta < OSCILL_ZETA_OPTIMUM)
+		return OSCILL_UNDERDAMPED;
+	return OSCILL_OVERDAMPED;
+}
+
+const char *oscill_band_name(enum oscill_band b)
+{
+	static const char *const names[] = {
+		"unstable", "divergent", "severely underdamped", "marginal", "underdamped",
+		"overdamped",
+	};
+	return (unsigned)b < AD_ARRAY_SIZE(names) ? names[b] : "?";
+}
+
+const char *oscill_band_advice(enum oscill_band b)
+{
+	switch (b) {
+	case OSCILL_UNSTABLE:
+		return "no restoring moment (C1 <= 0): statically unstable, redesign";
+	case OSCILL_DIVERGENT:
+		return "zeta <= 0: oscillations grow, dynamically unstable";
+	case OSCILL_SEVERE:
+		return "zeta < 0.02: severely underdamped, oscillations persist for many cycles";
+	case OSCILL_MARGINAL:
+		return "0.02 <= zeta < 0.05: marginal damping";
+	case OSCILL_UNDERDAMPED:
+		return "underdamped (zeta below the optimum 0.7071): oscillates but settles";
+	case OSCILL_OVERDAMPED:
+		return "at or above the optimum 0.7071: sluggish return, overdamped side";
+	}
+	return "?";
+}
+
+/* ---- releases ----------------------------------------------------------- */
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+/* Noise from the median |second difference| (1.4826 MAD, var(d2) = 6 sigma^2). */
+static double noise_sigma(const double *x, size_t n)
+{
+	size_t step = n > 40000 ? n / 20000 : 1, m = 0;
+	double *d = malloc((n / step + 2) * sizeof(*d)), s;
+
+	if (!d || n < 3) {
+		free(d);
+		return 0;
+	}
+	for (size_t i = 1; i + 1 < n; i += step)
+		d[m++] = fabs(x[i + 1] - 2 * x[i] + x[i - 1]);
+	qsort(d, m, sizeof(*d), cmp_double);
+	s = 1.4826 * d[m / 2] / sqrt(6.0);
+	free(d);
+	return s;
+}
+
+struct still_run {
+	size_t start, end;	/* [start, end) */
+	double level;
+};
+
+int oscill_find_releases(const double *x, size_t n, double rate_hz,
+			 const struct oscill_release_opts *opts, struct oscill_release **out,
+			 size_t *n_out, struct ad_error *err)
+{
+	double thr = opts && opts->threshold_rad > 0 ? opts->threshold_rad : 3.0 * AD_PI / 180.0;
+	double hold_s = opts && opts->min_hold_s > 0 ? opts->min_hold_s : 0.3;
+	size_t W = (size_t)(hold_s * rate_hz), nr = 0, cap = 16, nrel = 0;
+	struct still_run *runs = NULL;
+	struct oscill_release *rel = NULL;
+	double sigma, tol, rest = 0, *lv = NULL;
+	size_t *dqmax = NULL, *dqmin = NULL;
+	int rc = 0;
+
+	*out = NULL;
+	*n_out = 0;
+	if (W < 4)
+		W = 4;
+	if (n < 2 * W)
+		return 0;
+	sigma = noise_sigma(x, n);
+	tol = 8.0 * sigma;
+	if (tol < 0.02 * thr)
+		tol = 0.02 * thr;
+	runs = malloc(cap * sizeof(*runs));
+	dqmax = malloc(n * sizeof(*dqmax));
+	dqmin = malloc(n * sizeof(*dqmin));
+	if (!runs || !dqmax || !dqmin) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	/* still windows [i, i+W) by sliding min/max (monotonic deques) */
+	{
+		size_t hmax = 0, tmax = 0, hmin = 0, tmin = 0, run_start = 0;
+		int in_run = 0;
+		for (size_t j = 0; j < n; j++) {
+			while (tmax > hmax && x[dqmax[tmax - 1]] <= x[j])
+				tmax--;
+			dqmax[tmax++] = j;
+			while (tmin > hmin && x[dqmin[tmin - 1]] >= x[j])
+				tmin--;
+			dqmin[tmin++] = j;
+			if (j + 1 < W)
+				continue;
+			size_t i = j + 1 - W;	/* window [i, j] */
+			while (dqmax[hmax] < i)
+				hmax++;
+			while (dqmin[hmin] < i)
+				hmin++;
+			int still = x[dqmax[hmax]] - x[dqmin[hmin]] <= tol;
+			if (still && !in_run) {
+				in_run = 1;
+				run_start = i;
+			}
+			if ((!still || j + 1 == n) && in_run) {
+				size_t end = still ? n : j;	/* last still window ended at j-1 */
+				in_run = 0;
+				if (nr == cap) {
+					struct still_run *nrn = realloc(runs, 2 * cap * sizeof(*runs));
+					if (!nrn) {
+						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+						goto out;
+					}
+					runs = nrn;
+					cap *= 2;
+				}
+				double s = 0;
+				for (size_t k = run_start; k < end; k++)
+					s += x[k];
+				runs[nr].start = run_start;
+				runs[nr].end = end;
+				runs[nr].level = s / (double)(end - run_start);
+				nr++;
+			}
+		}
+	}
+	/* rest angle: median level of still stretches within thr of zero */
+	lv = malloc((nr + 1) * sizeof(*lv));
+	if (!lv) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	{
+		size_t m = 0;
+		for (size_t k = 0; k < nr; k++)
+			if (fabs(runs[k].level) < thr)
+				lv[m++] = runs[k].level;
+		if (m) {
+			qsort(lv, m, sizeof(*lv), cmp_double);
+			rest = lv[m / 2];
+		}
+	}
+	rel = calloc(nr + 1, sizeof(*rel));
+	if (!rel) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	for (size_t k = 0; k < nr; k++) {
+		struct oscill_release *r;
+		size_t end, i;
+		double prev_amp = 0, amp = 0;
+		int sign = 0, half = 0;
+
+		if (fabs(runs[k].level - rest) < thr || runs[k].end >= n)
+			continue;
+		/* the release: the last sample still within tol of the hold level */
+		i = runs[k].end;
+		while (i + 1 < n && fabs(x[i] - runs[k].level) <= tol)
+			i++;
+		i = i > runs[k].end ? i - 1 : runs[k].end - 1;
+		end = k + 1 < nr ? runs[k + 1].start : n;
+		/*
+		 * cut where a half cycle (between crossings of the rest angle,
+		 * with hysteresis tol) is clearly larger than the one before:
+		 * the operator is taking hold of the model again
+		 */
+		for (size_t j = i; j < end; j++) {
+			double d = x[j] - rest;
+			int s = d > tol ? 1 : d < -tol ? -1 : sign;
+			if (s != sign && sign != 0) {
+				if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol) {
+					end = j;
+					break;
+				}
+				prev_amp = half ? amp : fabs(runs[k].level - rest);
+				amp = 0;
+				half++;
+			}
+			sign = s;
+			if (fabs(d) > amp)
+				amp = fabs(d);
+		}
+		r = &rel[nrel++];
+		r->hold_start = runs[k].start;
+		r->release = i;
+		r->end = end;
+		r->hold_angle_rad = runs[k].level;
+		r->rest_angle_rad = k + 1 < nr && fabs(runs[k + 1].level - rest) < thr ? runs[k + 1].level
+											 : NAN;
+	}
+	*out = rel;
+	*n_out = nrel;
+	rel = NULL;
+out:
+	free(rel);
+	free(runs);
+	free(lv);
+	free(dqmax);
+	free(dqmin);
+	return rc;
+}
+
+int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
+			  double record_min, double record_max, struct ad_error *err)
+{
+	size_t lim = (size_t)(CLIP_PERIOD_FRACTION * rate_hz / freq_hz), run = 0;
+
+	if (lim < 3)
+		lim = 3;
+	for (size_t i = 0; i < n; i++) {
+		if (x[i] == record_max || x[i] == record_min) {
+			if (++run > lim)
+				return ad_error_set(err, AD_ERR_RANGE,
+						    "the angle sits at the end of the sensor's range "
+						    "(%.4g) for %zu samples at t=%.3f s: clipped sensor",
+						    x[i], run, (double)i / rate_hz);
+		} else {
+			run = 0;
+		}
+	}
+	return 0;
+}
