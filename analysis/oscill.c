@@ -886,6 +886,8 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		res->amplitude_rad /= hypot(gr, gi);
 		res->amplitude_stderr_rad /= hypot(gr, gi);
 		res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
+		/* a block's mean of s t sits at its centre, (M - 1)/2 samples in */
+		res->offset_rad -= res->drift_rad_per_s * (M - 1) * dt / 2.0;
 	}
 	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
 				   (2.0 * sq(res->residual_rms_rad) * M));
@@ -944,36 +946,61 @@ int oscill_coefficients(const struct oscill_coeff_input *in, struct oscill_coeff
 {
 	double w = in->omega_d_rad_s, D = in->damping_per_s, I = in->inertia_kgm2;
 	double sw = in->omega_d_stderr, sd = in->damping_stderr, cv = in->cov_damping_omega;
-	double si = in->inertia_stderr_kgm2, wn2, wn, v;
+	double si = in->inertia_stderr_kgm2, wn2, vwn2, vd, cwd, wn, v;
 
 	memset(o, 0, sizeof(*o));
 	if (!(I > 0))
 		return ad_error_set(err, AD_ERR_RANGE, "inertia must be > 0 kg m^2, got %g", I);
 	if (!(w > 0))
 		return ad_error_set(err, AD_ERR_RANGE, "damped frequency must be > 0, got %g rad/s", w);
+	/*
+	 * Work in (w_n^2, D): w_n^2 = w_d^2 + D^2 (exact inversion), with
+	 * var(w_n^2) = 4 w^2 sw^2 + 4 D^2 sd^2 + 8 w D cov and
+	 * cov(w_n^2, D) = 2 w cov + 2 D sd^2.
+	 */
 	wn2 = w * w + D * D;
+	vwn2 = 4 * w * w * sw * sw + 4 * D * D * sd * sd + 8 * w * D * cv;
+	vd = sd * sd;
+	cwd = 2 * w * cv + 2 * D * sd * sd;
+	if (in->has_tare) {
+		wn2 -= in->tare_omega_n2;
+		vwn2 += sq(in->tare_omega_n2_stderr);
+		D -= in->tare_damping_per_s;
+		vd += sq(in->tare_damping_stderr);
+		if (!(wn2 > 0))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "after the tare the aerodynamic stiffness is not positive "
+					    "(w_n^2 on - off = %.4g rad^2/s^2): unstable or the tare is wrong",
+					    wn2);
+	}
+	if (vwn2 < 0)
+		vwn2 = 0;
 	wn = sqrt(wn2);
+	o->damping_per_s = D;
+	o->damping_stderr = sqrt(vd);
 	o->omega_n_rad_s = wn;
-	/* d wn = (w dw + D dD) / wn */
-	v = (w * w * sw * sw + D * D * sd * sd + 2 * w * D * cv) / wn2;
-	o->omega_n_stderr = sqrt(v > 0 ? v : 0);
+	o->omega_n_stderr = sqrt(vwn2) / (2 * wn);
 	o->natural_freq_hz = wn / (2 * AD_PI);
 	o->natural_freq_stderr_hz = o->omega_n_stderr / (2 * AD_PI);
-	o->damped_freq_hz = w / (2 * AD_PI);
-	o->damped_freq_stderr_hz = sw / (2 * AD_PI);
-	/* zeta = D / wn: dz/dD = w^2 / wn^3, dz/dw = -D w / wn^3 */
+	if (wn2 > D * D) {
+		double wd = sqrt(wn2 - D * D);
+		/* d wd = (d wn2 - 2 D dD) / (2 wd) */
+		v = (vwn2 + 4 * D * D * vd - 4 * D * cwd) / (4 * wd * wd);
+		o->damped_freq_hz = wd / (2 * AD_PI);
+		o->damped_freq_stderr_hz = sqrt(v > 0 ? v : 0) / (2 * AD_PI);
+	}
+	/* zeta = D / sqrt(wn2): dz/dD = 1/wn, dz/dwn2 = -D / (2 wn^3) */
 	o->zeta = D / wn;
 	{
-		double gd = w * w / (wn2 * wn), gw = -D * w / (wn2 * wn);
-		v = gd * gd * sd * sd + gw * gw * sw * sw + 2 * gd * gw * cv;
+		double gd = 1 / wn, gq = -D / (2 * wn2 * wn);
+		v = gd * gd * vd + gq * gq * vwn2 + 2 * gd * gq * cwd;
 		o->zeta_stderr = sqrt(v > 0 ? v : 0);
 	}
-	/* C1 = I (w^2 + D^2); C2 = 2 I D (reference: exact inversion) */
+	/* C1 = I (w_d^2 + D^2); C2 = 2 I D (reference: exact inversion) */
 	o->c1_nm_per_rad = I * wn2;
-	v = I * I * (4 * w * w * sw * sw + 4 * D * D * sd * sd + 8 * w * D * cv) + sq(wn2 * si);
-	o->c1_stderr = sqrt(v > 0 ? v : 0);
+	o->c1_stderr = sqrt(I * I * vwn2 + sq(wn2 * si));
 	o->c2_nms_per_rad = 2 * I * D;
-	o->c2_stderr = sqrt(sq(2 * I * sd) + sq(2 * D * si));
+	o->c2_stderr = sqrt(4 * I * I * vd + sq(2 * D * si));
 	if (in->airspeed_mps > 0 && in->rho_kg_m3 > 0) {
 		double V = in->airspeed_mps, rho = in->rho_kg_m3, q = 0.5 * rho * V * V;
 		o->has_k = 1;
@@ -986,8 +1013,9 @@ int oscill_coefficients(const struct oscill_coeff_input *in, struct oscill_coeff
 			o->has_cm = 1;
 			o->cm_alpha_per_rad = -o->c1_nm_per_rad / (q * A * d);
 			o->cm_alpha_stderr = o->c1_stderr / (q * A * d);
+			/* -8 I D / (rho V A d^2) = -2 V C2 / (q A d^2) */
 			o->cm_q_sum_per_rad = -8 * I * D / (rho * V * A * d * d);
-			o->cm_q_sum_stderr = 8 * hypot(I * sd, D * si) / (rho * V * A * d * d);
+			o->cm_q_sum_stderr = 4 * o->c2_stderr / (rho * V * A * d * d);
 			o->reduced_frequency = wn * d / (2 * V);
 		}
 	}

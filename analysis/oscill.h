@@ -167,6 +167,16 @@ struct oscill_coeff_input {
 	double damping_per_s, damping_stderr;
 	double cov_damping_omega;
 	double inertia_kgm2, inertia_stderr_kgm2;	/* stderr 0: exact */
+	/*
+	 * Tare (reference, "Tare"): a wind-off record with a spring gives
+	 * (w_n^2)_off and D_off, subtracted so that only the aerodynamic part
+	 * remains: K_aero = I_L [(w_d^2 + D^2)_on - (w_d^2 + D^2)_off],
+	 * D_aero = D_on - D_off. A coast-down's mechanical viscous term
+	 * c_mech / (2 I_L) is added to tare_damping_per_s by the caller.
+	 */
+	int has_tare;
+	double tare_omega_n2, tare_omega_n2_stderr;	/* (rad/s)^2 */
+	double tare_damping_per_s, tare_damping_stderr;
 	double airspeed_mps;	/* 0: unknown (no K1, K2, Cm) */
 	double rho_kg_m3;	/* 0: unknown */
 	double ref_area_m2;	/* 0: no Cm_alpha, Cm_q */
@@ -174,6 +184,7 @@ struct oscill_coeff_input {
 };
 
 struct oscill_coeffs {
+	double damping_per_s, damping_stderr;	/* D (after any tare) */
 	double omega_n_rad_s, omega_n_stderr;
 	double natural_freq_hz, natural_freq_stderr_hz;
 	double damped_freq_hz, damped_freq_stderr_hz;

@@ -608,6 +608,31 @@ TEST(coefficients_and_scaling)
 	CHECK_INT(oscill_coefficients(&in, &k, &err), AD_ERR_RANGE);
 }
 
+TEST(tare_subtracts_spring)
+{
+	/* aero C1a, C2a plus a spring k, c: wind on sees both, wind off the spring */
+	double I = 9.1e-4, C1a = 0.146, C2a = 1.575e-3, ks = 0.05, cs = 2e-4;
+	double wn2_on = (C1a + ks) / I, D_on = (C2a + cs) / (2 * I);
+	double wn2_off = ks / I, D_off = cs / (2 * I);
+	struct oscill_coeff_input in = { 0 };
+	struct oscill_coeffs k;
+	struct ad_error err;
+
+	in.omega_d_rad_s = sqrt(wn2_on - D_on * D_on);
+	in.damping_per_s = D_on;
+	in.inertia_kgm2 = I;
+	in.has_tare = 1;
+	in.tare_omega_n2 = wn2_off;
+	in.tare_damping_per_s = D_off;
+	CHECK_INT(oscill_coefficients(&in, &k, &err), 0);
+	CHECK_REL(k.c1_nm_per_rad, C1a, 1e-12);
+	CHECK_REL(k.c2_nms_per_rad, C2a, 1e-12);
+	CHECK_REL(k.zeta, C2a / (2 * sqrt(C1a * I)), 1e-12);
+	/* a tare stiffer than the run: no aerodynamic stiffness left */
+	in.tare_omega_n2 = 2 * wn2_on;
+	CHECK_INT(oscill_coefficients(&in, &k, &err), AD_ERR_RANGE);
+}
+
 /* ---- release detection -------------------------------------------------- */
 
 TEST(releases_found)
