@@ -1,0 +1,1112 @@
+/*
+ * predict.c - closed-form flight prediction (seed 000, Gearhart 1992,
+ * eqs 1-19), Caporaso's approximation (seed 001), Cd fits, optimum mass,
+ * numerical integration (GSL odeiv2) and Mandell's dynamic stability
+ * along the flight. See predict.h for the contract of each function.
+ */
+#include "analysis/predict.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_min.h>
+#include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_roots.h>
+
+#include "common/util.h"
+
+#define LN2 0.69314718055994530942
+
+/*
+ * GSL's default error handler aborts the process; a library must return
+ * codes instead. Turning it off is process-wide and idempotent.
+ */
+static void gsl_quiet(void)
+{
+	static int done;
+
+	if (!done) {
+		gsl_set_error_handler_off();
+		done = 1;
+	}
+}
+
+void predict_input_init(struct predict_input *in)
+{
+	memset(in, 0, sizeof(*in));
+	in->rho_kg_m3 = PREDICT_RHO0_KG_M3;
+	in->g_mps2 = AD_G0;
+}
+
+double predict_drag_k(double rho_kg_m3, double cd, double diameter_m)
+{
+	return AD_PI / 8.0 * rho_kg_m3 * cd * diameter_m * diameter_m;	/* eq 4 */
+}
+
+double predict_density_eq19(double temp_f, double site_alt_m)
+{
+	/* eq 19: ideal-gas temperature correction, exponential altitude fit */
+	return PREDICT_RHO0_KG_M3 * (PREDICT_T0_RANKINE / (459.67 + temp_f)) *
+	       exp(-site_alt_m / PREDICT_DENSITY_SCALE_M);
+}
+
+double predict_fahrenheit_to_kelvin(double temp_f)
+{
+	return (temp_f - 32.0) * 5.0 / 9.0 + 273.15;
+}
+
+double predict_speed_of_sound(double temp_k)
+{
+	return sqrt(PREDICT_GAMMA_AIR * PREDICT_R_AIR_J_KGK * temp_k);
+}
+
+/*
+ * ln cosh x without overflow for large x and without the cancellation of
+ * log(cosh x) for small x (cosh x - 1 = 2 sinh^2(x/2)).
+ */
+static double lncosh(double x)
+{
+	x = fabs(x);
+	if (x < 20.0) {
+		double s = sinh(0.5 * x);
+		return log1p(2.0 * s * s);
+	}
+	return x - LN2 + log1p(exp(-2.0 * x));
+}
+
+static int finite_nonneg(double v)
+{
+	return isfinite(v) && v >= 0.0;
+}
+
+static int finite_pos(double v)
+{
+	return isfinite(v) && v > 0.0;
+}
+
+/*
+ * Checks the inputs shared by every model; need_motor_avg: thrust and
+ * burn time must be given (not for a thrust curve). Fills the masses
+ * and k.
+ */
+static int check_input(const struct predict_input *in, int need_motor_avg,
+		       double *m_avg, double *m_b, double *m0, double *k,
+		       struct ad_error *err)
+{
+	if (need_motor_avg) {
+		if (!finite_pos(in->thrust_n))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "average thrust must be > 0 N, got %g", in->thrust_n);
+		if (!finite_pos(in->burn_time_s))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "burn time must be > 0 s, got %g", in->burn_time_s);
+	}
+	if (!finite_nonneg(in->empty_mass_kg))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "empty mass must be >= 0 kg, got %g", in->empty_mass_kg);
+	if (!finite_pos(in->motor_mass_kg))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "motor mass must be > 0 kg, got %g", in->motor_mass_kg);
+	if (!finite_nonneg(in->prop_mass_kg))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "propellant mass must be >= 0 kg, got %g", in->prop_mass_kg);
+	if (in->prop_mass_kg >= in->motor_mass_kg)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "propellant mass %g kg must be less than the motor mass %g kg",
+				    in->prop_mass_kg, in->motor_mass_kg);
+	if (!finite_pos(in->g_mps2))
+		return ad_error_set(err, AD_ERR_RANGE, "g must be > 0 m/s^2, got %g", in->g_mps2);
+	if (!finite_pos(in->rho_kg_m3))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "air density must be > 0 kg/m^3, got %g", in->rho_kg_m3);
+	if (in->k_kg_per_m != 0.0) {
+		if (!finite_pos(in->k_kg_per_m))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "drag constant k must be > 0 kg/m, got %g", in->k_kg_per_m);
+		*k = in->k_kg_per_m;
+	} else {
+		if (!finite_pos(in->diameter_m))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "body diameter must be > 0 m, got %g", in->diameter_m);
+		if (!finite_pos(in->cd))
+			return ad_error_set(err, AD_ERR_RANGE,
+					    "drag coefficient must be > 0, got %g", in->cd);
+		*k = predict_drag_k(in->rho_kg_m3, in->cd, in->diameter_m);
+	}
+	*m0 = in->empty_mass_kg + in->motor_mass_kg;
+	*m_avg = *m0 - 0.5 * in->prop_mass_kg;		/* eq 2 */
+	*m_b = *m0 - in->prop_mass_kg;			/* eq 10 */
+	return 0;
+}
+
+/* The closed form on already-checked numbers (the hot path of the fits). */
+static void closed_form(double F, double t_b, double m, double m_b, double m0, double k,
+			double g, struct predict_result *r)
+{
+	double w = F - m * g;				/* net boost force without drag */
+	double a = sqrt(w * k) / m;			/* eqs 6, 8 */
+	double x = a * t_b;
+	double vtc = sqrt(m_b * g / k);
+
+	r->avg_boost_mass_kg = m;
+	r->burnout_mass_kg = m_b;
+	r->launch_mass_kg = m0;
+	r->k_kg_per_m = k;
+	r->thrust_to_weight = F / (m0 * g);
+	r->boost_terminal_mps = sqrt(w / k);
+	r->boost_rate_per_s = a;
+	r->coast_terminal_mps = vtc;
+	r->burnout_velocity_mps = r->boost_terminal_mps * tanh(x);	/* eq 6 */
+	r->burnout_altitude_m = m / k * lncosh(x);			/* eq 8 */
+	r->coast_time_s = sqrt(m_b / (g * k)) *
+			  atan(r->burnout_velocity_mps / vtc);		/* eq 13 */
+	r->coast_height_m = m_b / (2.0 * k) *
+			    log1p(k * r->burnout_velocity_mps * r->burnout_velocity_mps /
+				  (m_b * g));				/* eq 17 */
+	r->apogee_m = r->burnout_altitude_m + r->coast_height_m;
+	r->time_to_apogee_s = t_b + r->coast_time_s;			/* eq 14 */
+	r->warnings = 0;
+	if (r->thrust_to_weight < PREDICT_MIN_THRUST_TO_WEIGHT)
+		r->warnings |= PREDICT_WARN_LOW_TW;
+	if (F <= m0 * g)
+		r->warnings |= PREDICT_WARN_STICKS;
+}
+
+static int no_liftoff(double F, double m, double g, struct ad_error *err)
+{
+	return ad_error_set(err, AD_ERR_NUMERIC,
+			    "no liftoff: average thrust %.4g N does not exceed the weight "
+			    "%.4g N of the average boost mass %.4g kg (F <= m g)",
+			    F, m * g, m);
+}
+
+int predict_closed_form(const struct predict_input *in, struct predict_result *r,
+			struct ad_error *err)
+{
+	double m, m_b, m0, k;
+	int rc = check_input(in, 1, &m, &m_b, &m0, &k, err);
+
+	if (rc)
+		return rc;
+	if (in->thrust_n <= m * in->g_mps2)
+		return no_liftoff(in->thrust_n, m, in->g_mps2, err);
+	closed_form(in->thrust_n, in->burn_time_s, m, m_b, m0, k, in->g_mps2, r);
+	return 0;
+}
+
+void predict_state_at(const struct predict_input *in, const struct predict_result *r,
+		      double t, double *alt, double *vel)
+{
+	double g = in->g_mps2, k = r->k_kg_per_m, m_b = r->burnout_mass_kg;
+	double w = sqrt(g * k / m_b);
+
+	if (t <= 0.0) {
+		*alt = 0.0;
+		*vel = 0.0;
+	} else if (t <= in->burn_time_s) {
+		double x = r->boost_rate_per_s * t;
+		*vel = r->boost_terminal_mps * tanh(x);				/* eq 6 */
+		*alt = r->avg_boost_mass_kg / k * lncosh(x);			/* eq 8 */
+	} else if (t <= r->time_to_apogee_s) {
+		double c = w * (r->time_to_apogee_s - t);
+		*vel = r->coast_terminal_mps * tan(c);				/* eq 15 */
+		*alt = r->burnout_altitude_m +
+		       m_b / k * log(cos(c) / cos(w * r->coast_time_s));	/* eq 16 */
+	} else {
+		/* after apogee: fall from rest against drag, m_b dv/dt = -m_b g + k v^2 */
+		double x = w * (t - r->time_to_apogee_s);
+		*vel = -r->coast_terminal_mps * tanh(x);
+		*alt = r->apogee_m - m_b / k * lncosh(x);
+		if (*alt < 0.0)
+			*alt = 0.0;
+	}
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+int predict_parse_delays(const char *text, double *delays_s, size_t max)
+{
+	static const char seps[] = "-,/ ";
+	char buf[128], *p;
+	size_t n = 0;
+
+	if (!text)
+		return 0;
+	if (strlen(text) >= sizeof(buf))
+		return AD_ERR_FORMAT;
+	ad_strlcpy(buf, text, sizeof(buf));
+	p = ad_strtrim(buf);
+	if (*p == '\0' || ((p[0] == 'P' || p[0] == 'p') && p[1] == '\0'))
+		return 0;
+	for (;;) {
+		size_t len = strcspn(p, seps);
+		char save;
+		double v;
+
+		if (len == 0)
+			return AD_ERR_FORMAT;	/* empty item: "5--10", "-5", "5-" */
+		save = p[len];
+		p[len] = '\0';
+		if ((p[0] == 'P' || p[0] == 'p') && p[1] == '\0') {
+			/* "0-P": plugged is no delay to choose */
+		} else {
+			if (ad_parse_double(p, &v) != 0 || v < 0.0 || v > 1000.0)
+				return AD_ERR_FORMAT;
+			if (v > 0.0) {	/* "0" means plugged in RASP files */
+				if (n >= max)
+					return AD_ERR_FORMAT;
+				delays_s[n++] = v;
+			}
+		}
+		if (save == '\0')
+			break;
+		p += len + 1;
+	}
+	qsort(delays_s, n, sizeof(*delays_s), cmp_double);
+	return (int)n;
+}
+
+int predict_nearest_delay(const struct predict_input *in, const struct predict_result *r,
+			  const double *delays_s, size_t n, double *delay_s,
+			  double *deploy_alt, double *deploy_vel)
+{
+	size_t best = 0;
+
+	if (n == 0)
+		return AD_ERR_NOTFOUND;
+	for (size_t i = 1; i < n; i++)
+		if (fabs(delays_s[i] - r->coast_time_s) < fabs(delays_s[best] - r->coast_time_s))
+			best = i;
+	*delay_s = delays_s[best];
+	/* a motor's delay runs from burnout */
+	predict_state_at(in, r, in->burn_time_s + delays_s[best], deploy_alt, deploy_vel);
+	return (int)best;
+}
+
+/* ---- Cd from tracked apogees ---- */
+
+struct cd_ctx {
+	double F, t_b, m, m_b, m0, g, kcoef, target;	/* k = kcoef * Cd */
+};
+
+static double apogee_of_cd(double cd, void *p)
+{
+	const struct cd_ctx *c = p;
+	struct predict_result r;
+
+	closed_form(c->F, c->t_b, c->m, c->m_b, c->m0, c->kcoef * cd, c->g, &r);
+	return r.apogee_m - c->target;
+}
+
+/* Apogee without drag: the limit k -> 0 of eqs 6, 8, 17. */
+static double vacuum_apogee(const struct cd_ctx *c)
+{
+	double acc = c->F / c->m - c->g;
+	double vb = acc * c->t_b;
+
+	return 0.5 * acc * c->t_b * c->t_b + vb * vb / (2.0 * c->g);
+}
+
+static int cd_ctx_init(const struct predict_input *in, double apogee_m, struct cd_ctx *c,
+		       struct ad_error *err)
+{
+	struct predict_input tmp = *in;
+	double k;
+	int rc;
+
+	if (in->k_kg_per_m != 0.0)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "a fixed k cannot be fitted through Cd: give diameter and density");
+	tmp.cd = 1.0;	/* the fitted value; only its positivity is checked here */
+	rc = check_input(&tmp, 1, &c->m, &c->m_b, &c->m0, &k, err);
+	if (rc)
+		return rc;
+	if (!finite_pos(apogee_m))
+		return ad_error_set(err, AD_ERR_RANGE, "tracked apogee must be > 0 m, got %g",
+				    apogee_m);
+	if (in->thrust_n <= c->m * in->g_mps2)
+		return no_liftoff(in->thrust_n, c->m, in->g_mps2, err);
+	c->F = in->thrust_n;
+	c->t_b = in->burn_time_s;
+	c->g = in->g_mps2;
+	c->kcoef = predict_drag_k(in->rho_kg_m3, 1.0, in->diameter_m);
+	c->target = apogee_m;
+	return 0;
+}
+
+/* Root of apogee(Cd) = target with c already set up. */
+static int fit_cd_ctx(struct cd_ctx *c, double *cd, struct ad_error *err)
+{
+	double lo = 1e-9, hi = 1.0, vac = vacuum_apogee(c);
+	gsl_function fn = { apogee_of_cd, c };
+	gsl_root_fsolver *s;
+	int status, iter = 0;
+
+	if (c->target >= vac || apogee_of_cd(lo, c) <= 0.0)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "tracked apogee %.1f m is not reachable: even without drag "
+				    "this motor and mass reach only %.1f m", c->target, vac);
+	while (apogee_of_cd(hi, c) > 0.0) {
+		lo = hi;
+		hi *= 2.0;
+		if (hi > 1e6)
+			return ad_error_set(err, AD_ERR_NUMERIC,
+					    "tracked apogee %.3g m needs a drag coefficient above 1e6",
+					    c->target);
+	}
+	gsl_quiet();
+	s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+	if (!s)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	gsl_root_fsolver_set(s, &fn, lo, hi);
+	do {
+		status = gsl_root_fsolver_iterate(s);
+		if (status)
+			break;
+		lo = gsl_root_fsolver_x_lower(s);
+		hi = gsl_root_fsolver_x_upper(s);
+		status = gsl_root_test_interval(lo, hi, 0.0, 1e-13);
+	} while (status == GSL_CONTINUE && ++iter < 200);
+	*cd = gsl_root_fsolver_root(s);
+	gsl_root_fsolver_free(s);
+	if (status != GSL_SUCCESS)
+		return ad_error_set(err, AD_ERR_NUMERIC, "Cd root finding did not converge (%s)",
+				    gsl_strerror(status));
+	return 0;
+}
+
+int predict_fit_cd(const struct predict_input *in, double apogee_m, double *cd,
+		   struct ad_error *err)
+{
+	struct cd_ctx c;
+	int rc = cd_ctx_init(in, apogee_m, &c, err);
+
+	return rc ? rc : fit_cd_ctx(&c, cd, err);
+}
+
+struct ls_ctx {
+	struct cd_ctx *c;
+	const double *w;
+	size_t n;
+};
+
+static double ls_sum(double cd, void *p)
+{
+	const struct ls_ctx *l = p;
+	double s = 0.0;
+
+	for (size_t i = 0; i < l->n; i++) {
+		double r = apogee_of_cd(cd, &l->c[i]);
+		s += l->w[i] * r * r;
+	}
+	return s;
+}
+
+int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
+			   struct predict_cd_fit *fit, double *per_flight_cd,
+			   struct ad_error *err)
+{
+	struct cd_ctx *c = NULL;
+	double *w = NULL, *cds = NULL;
+	struct ls_ctx l;
+	int rc = 0, weighted = 1;
+	double best;
+
+	memset(fit, 0, sizeof(*fit));
+	if (n == 0)
+		return ad_error_set(err, AD_ERR_NOTFOUND, "no tracked flights to fit Cd to");
+	c = calloc(n, sizeof(*c));
+	w = calloc(n, sizeof(*w));
+	cds = calloc(n, sizeof(*cds));
+	if (!c || !w || !cds) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	for (size_t i = 0; i < n; i++) {
+		rc = cd_ctx_init(&flights[i].in, flights[i].apogee_m, &c[i], err);
+		if (!rc)
+			rc = fit_cd_ctx(&c[i], &cds[i], err);
+		if (rc) {
+			ad_error_prefix(err, "flight %zu (tracked %.1f m)", i + 1,
+					flights[i].apogee_m);
+			goto out;
+		}
+		if (!(flights[i].sigma_m > 0.0))
+			weighted = 0;
+	}
+	for (size_t i = 0; i < n; i++)
+		w[i] = weighted ? 1.0 / (flights[i].sigma_m * flights[i].sigma_m) : 1.0;
+	fit->n = n;
+	fit->cd_min = fit->cd_max = cds[0];
+	for (size_t i = 0; i < n; i++) {
+		fit->cd_min = fmin(fit->cd_min, cds[i]);
+		fit->cd_max = fmax(fit->cd_max, cds[i]);
+		fit->cd_mean += cds[i] / (double)n;
+	}
+	if (n >= 2) {
+		double s = 0.0;
+		for (size_t i = 0; i < n; i++)
+			s += (cds[i] - fit->cd_mean) * (cds[i] - fit->cd_mean);
+		fit->cd_stddev = sqrt(s / (double)(n - 1));
+	}
+	l.c = c;
+	l.w = w;
+	l.n = n;
+	best = cds[0];
+	if (fit->cd_max > fit->cd_min) {
+		/*
+		 * The minimum is strictly inside [cd_min, cd_max] (every
+		 * residual falls with Cd); a scan gives Brent a valid bracket.
+		 */
+		enum { SCAN = 16 };
+		double lo = fit->cd_min, hi = fit->cd_max, step = (hi - lo) / SCAN;
+		double fbest = INFINITY;
+		int ib = 0, iter = 0, status;
+		gsl_function fn = { ls_sum, &l };
+		gsl_min_fminimizer *m;
+
+		for (int i = 0; i <= SCAN; i++) {
+			double f = ls_sum(lo + i * step, &l);
+			if (f < fbest) {
+				fbest = f;
+				ib = i;
+			}
+		}
+		best = lo + ib * step;
+		if (ib > 0 && ib < SCAN) {
+			double a = lo + (ib - 1) * step, b = lo + (ib + 1) * step;
+			gsl_quiet();
+			m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+			if (!m) {
+				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+				goto out;
+			}
+			status = gsl_min_fminimizer_set(m, &fn, best, a, b);
+			while (status == GSL_SUCCESS || status == GSL_CONTINUE) {
+				status = gsl_min_fminimizer_iterate(m);
+				if (status)
+					break;
+				a = gsl_min_fminimizer_x_lower(m);
+				b = gsl_min_fminimizer_x_upper(m);
+				status = gsl_min_test_interval(a, b, 0.0, 1e-10);
+				if (status == GSL_SUCCESS || ++iter >= 200)
+					break;
+			}
+			if (status == GSL_SUCCESS)
+				best = gsl_min_fminimizer_x_minimum(m);
+			gsl_min_fminimizer_free(m);
+		}
+	}
+	fit->cd = best;
+	{
+		/* residuals, and the Jacobian dy_i/dCd by central differences */
+		double ssr = 0.0, sw = 0.0, sjj = 0.0, h = 1e-6 * best;
+		for (size_t i = 0; i < n; i++) {
+			double r = apogee_of_cd(best, &c[i]);
+			double jac = (apogee_of_cd(best + h, &c[i]) -
+				      apogee_of_cd(best - h, &c[i])) / (2.0 * h);
+			ssr += r * r;
+			sw += w[i] * r * r;
+			sjj += w[i] * jac * jac;
+		}
+		fit->rms_residual_m = sqrt(ssr / (double)n);
+		if (n >= 2 && sjj > 0.0)
+			fit->cd_stderr = sqrt(sw / (double)(n - 1) / sjj);
+		else if (weighted && sjj > 0.0)
+			fit->cd_stderr = 1.0 / sqrt(sjj);	/* one flight: from its tracking error */
+	}
+	if (per_flight_cd)
+		memcpy(per_flight_cd, cds, n * sizeof(*cds));
+out:
+	free(c);
+	free(w);
+	free(cds);
+	return rc;
+}
+
+/* ---- optimum empty mass ---- */
+
+struct mass_ctx {
+	const struct predict_input *in;
+	double k;
+};
+
+static double neg_apogee_of_mass(double me, void *p)
+{
+	const struct mass_ctx *c = p;
+	const struct predict_input *in = c->in;
+	double m0 = me + in->motor_mass_kg;
+	double m = m0 - 0.5 * in->prop_mass_kg, m_b = m0 - in->prop_mass_kg;
+	struct predict_result r;
+
+	if (in->thrust_n <= m * in->g_mps2)
+		return 0.0;	/* no liftoff: apogee 0 */
+	closed_form(in->thrust_n, in->burn_time_s, m, m_b, m0, c->k, in->g_mps2, &r);
+	return -r.apogee_m;
+}
+
+int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,
+			 double *apogee_m, int *at_bound, struct ad_error *err)
+{
+	enum { SCAN = 200 };
+	struct predict_input tmp = *in;
+	double m, m_b, m0, k, me_max, step, fbest = INFINITY, best = 0.0;
+	struct mass_ctx c;
+	gsl_function fn = { neg_apogee_of_mass, &c };
+	int rc, ib = 0;
+
+	tmp.empty_mass_kg = 0.0;
+	rc = check_input(&tmp, 1, &m, &m_b, &m0, &k, err);
+	if (rc)
+		return rc;
+	me_max = in->thrust_n / in->g_mps2 - in->motor_mass_kg + 0.5 * in->prop_mass_kg;
+	if (me_max <= 0.0)
+		return no_liftoff(in->thrust_n, m, in->g_mps2, err);
+	c.in = in;
+	c.k = k;
+	*at_bound = 0;
+	step = me_max / SCAN;
+	for (int i = 0; i < SCAN; i++) {
+		double f = neg_apogee_of_mass(i * step, &c);
+		if (f < fbest) {
+			fbest = f;
+			ib = i;
+		}
+	}
+	{
+		double a, b, x;
+		if (ib == 0) {
+			/* maximum in [0, step]: halve until a point beats the ends */
+			double f0 = fbest, h = step;
+			for (int j = 0; j < 60; j++) {
+				h *= 0.5;
+				if (neg_apogee_of_mass(h, &c) < f0)
+					break;
+			}
+			if (neg_apogee_of_mass(h, &c) >= f0) {
+				*empty_mass_kg = 0.0;
+				*apogee_m = -f0;
+				*at_bound = 1;
+				return 0;
+			}
+			a = 0.0;
+			b = 2.0 * h;
+			x = h;
+			/* b may still beat x; extend to the scan point if so */
+			if (neg_apogee_of_mass(b, &c) <= neg_apogee_of_mass(x, &c))
+				b = step;
+			while (neg_apogee_of_mass(x, &c) >= neg_apogee_of_mass(b, &c) && x < b)
+				x = 0.5 * (x + b);
+		} else {
+			a = (ib - 1) * step;
+			b = (ib + 1) * step;
+			x = ib * step;
+		}
+		gsl_quiet();
+		gsl_min_fminimizer *s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+		int status, iter = 0;
+
+		if (!s)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		status = gsl_min_fminimizer_set(s, &fn, x, a, b);
+		best = x;
+		while (status == GSL_SUCCESS) {
+			status = gsl_min_fminimizer_iterate(s);
+			if (status)
+				break;
+			best = gsl_min_fminimizer_x_minimum(s);
+			status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(s),
+						       gsl_min_fminimizer_x_upper(s), 1e-10, 0.0);
+			if (status == GSL_SUCCESS || ++iter >= 200)
+				break;
+			status = GSL_SUCCESS;
+		}
+		gsl_min_fminimizer_free(s);
+		if (status != GSL_SUCCESS && iter < 200)
+			return ad_error_set(err, AD_ERR_NUMERIC,
+					    "optimum mass search failed (%s)", gsl_strerror(status));
+	}
+	*empty_mass_kg = best;
+	*apogee_m = -neg_apogee_of_mass(best, &c);
+	return 0;
+}
+
+/* ---- Caporaso (seed 001) ---- */
+
+int predict_caporaso(double F, double m, double m_b, double k, double t_b, double g,
+		     struct predict_caporaso *out, struct ad_error *err)
+{
+	double w, root;
+
+	if (!finite_pos(F) || !finite_pos(m) || !finite_pos(m_b) || !finite_pos(k) ||
+	    !finite_pos(t_b) || !finite_pos(g))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "Caporaso's approximation needs thrust, masses, k, burn time "
+				    "and g all > 0");
+	if (m_b > m)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "burnout mass %g exceeds the average mass %g", m_b, m);
+	w = F - m * g;
+	if (w <= 0.0)
+		return no_liftoff(F, m, g, err);
+	root = sqrt(m * m + k * t_b * t_b * w);
+	out->burnout_velocity = t_b * w / root;
+	out->burnout_altitude = (root - m) / k;
+	out->coast_height = m_b / (2.0 * k) *
+			    log1p(k * out->burnout_velocity * out->burnout_velocity / (m_b * g));
+	out->coast_time_s = sqrt(m_b / (g * k)) * atan(sqrt(k / (m_b * g)) * out->burnout_velocity);
+	out->apogee = out->burnout_altitude + out->coast_height;
+	return 0;
+}
+
+/* ---- numerical integration ---- */
+
+void predict_numeric_options_init(struct predict_numeric_options *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->thrust_model = PREDICT_THRUST_CURVE;
+}
+
+void predict_numeric_result_free(struct predict_numeric_result *r)
+{
+	free(r->sample_t_s);
+	free(r->sample_alt_m);
+	free(r->sample_vel_mps);
+	r->sample_t_s = r->sample_alt_m = r->sample_vel_mps = NULL;
+	r->n_samples = 0;
+}
+
+struct ode_ctx {
+	/* knots including the implied (0, 0) start; cumulative impulse */
+	double *t, *f, *imp;
+	size_t n;		/* knots */
+	size_t seg;		/* current segment [t[seg], t[seg+1]] */
+	double t_burn, imp_total;
+	double m0, m_avg, m_b, m_prop, k_pad, g;
+	int constant_mass, constant_density;
+	int coasting;
+};
+
+/* Thrust and mass at time t within the current segment (or coast). */
+static void thrust_mass(const struct ode_ctx *c, double t, double *F, double *m)
+{
+	if (c->coasting || t >= c->t_burn) {
+		*F = 0.0;
+		*m = c->m_b;
+		return;
+	}
+	size_t s = c->seg;
+	double dt = c->t[s + 1] - c->t[s], u = t - c->t[s];
+	double slope = (c->f[s + 1] - c->f[s]) / dt;
+
+	*F = c->f[s] + slope * u;
+	if (c->constant_mass) {
+		*m = c->m_avg;
+	} else {
+		/* burned impulse: trapezoid area from the knot, exact for a linear segment */
+		double imp = c->imp[s] + c->f[s] * u + 0.5 * slope * u * u;
+		*m = c->m0 - c->m_prop * imp / c->imp_total;
+	}
+}
+
+static double accel(const struct ode_ctx *c, double t, double y, double v)
+{
+	double F, m, k = c->k_pad;
+
+	thrust_mass(c, t, &F, &m);
+	if (!c->constant_density)
+		k *= exp(-y / PREDICT_DENSITY_SCALE_M);	/* rho falls as eq 19's fit */
+	return (F - m * c->g - k * v * fabs(v)) / m;
+}
+
+static int ode_rhs(double t, const double y[], double dydt[], void *p)
+{
+	dydt[0] = y[1];
+	dydt[1] = accel(p, t, y[0], y[1]);
+	return GSL_SUCCESS;
+}
+
+/* With u = v_start - v as independent variable: dt/du = -1/a, dy/du = -v/a. */
+struct apo_ctx {
+	struct ode_ctx *c;
+	double v_start;
+};
+
+static int apo_rhs(double u, const double s[], double dsdu[], void *p)
+{
+	struct apo_ctx *a = p;
+	double v = a->v_start - u;
+	double acc = accel(a->c, s[0], s[1], v);	/* s = (t, y) */
+
+	if (acc >= 0.0)
+		return GSL_EBADFUNC;
+	dsdu[0] = -1.0 / acc;
+	dsdu[1] = -v / acc;
+	return GSL_SUCCESS;
+}
+
+static int record(struct predict_numeric_result *r, size_t *cap, double t, double y, double v)
+{
+	if (r->n_samples == *cap) {
+		size_t nc = *cap ? 2 * *cap : 256;
+		double *a = realloc(r->sample_t_s, nc * sizeof(double));
+		if (!a)
+			return -1;
+		r->sample_t_s = a;
+		a = realloc(r->sample_alt_m, nc * sizeof(double));
+		if (!a)
+			return -1;
+		r->sample_alt_m = a;
+		a = realloc(r->sample_vel_mps, nc * sizeof(double));
+		if (!a)
+			return -1;
+		r->sample_vel_mps = a;
+		*cap = nc;
+	}
+	r->sample_t_s[r->n_samples] = t;
+	r->sample_alt_m[r->n_samples] = y;
+	r->sample_vel_mps[r->n_samples] = v;
+	r->n_samples++;
+	return 0;
+}
+
+/* F(t) - m(t) g on the segment seg (for the liftoff search). */
+static double net_on_pad(struct ode_ctx *c, size_t seg, double t)
+{
+	double F, m;
+
+	c->seg = seg;
+	thrust_mass(c, t, &F, &m);
+	return F - m * c->g;
+}
+
+int predict_numeric(const struct predict_input *in, const struct predict_numeric_options *o,
+		    struct predict_numeric_result *r, struct ad_error *err)
+{
+	struct ode_ctx c;
+	double m_avg, m_b, m0, k, tol = o->rel_tol > 0.0 ? o->rel_tol : 1e-10;
+	double t, y[2], t_lift = -1.0;
+	gsl_odeiv2_system sys = { ode_rhs, NULL, 2, &c };
+	gsl_odeiv2_step *step = NULL;
+	gsl_odeiv2_control *ctl = NULL;
+	gsl_odeiv2_evolve *ev = NULL;
+	size_t cap = 0, lift_seg = 0;
+	int rc;
+
+	memset(r, 0, sizeof(*r));
+	memset(&c, 0, sizeof(c));
+	rc = check_input(in, o->thrust_model == PREDICT_THRUST_CONSTANT, &m_avg, &m_b, &m0, &k,
+			 err);
+	if (rc)
+		return rc;
+	c.m0 = m0;
+	c.m_avg = m_avg;
+	c.m_b = m_b;
+	c.m_prop = in->prop_mass_kg;
+	c.k_pad = k;
+	c.g = in->g_mps2;
+	c.constant_mass = o->constant_mass;
+	c.constant_density = o->constant_density;
+
+	/* knots: (0, F) .. (t_b, F) for constant thrust, (0, 0) + curve otherwise */
+	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
+		c.n = 2;
+	} else if (o->thrust_model == PREDICT_THRUST_CURVE) {
+		if (!o->curve_t_s || !o->curve_f_n || o->curve_n < 1)
+			return ad_error_set(err, AD_ERR_ARG, "no thrust curve given");
+		c.n = o->curve_n + 1;
+	} else {
+		return ad_error_set(err, AD_ERR_ARG, "unknown thrust model %d", o->thrust_model);
+	}
+	c.t = malloc(c.n * sizeof(double));
+	c.f = malloc(c.n * sizeof(double));
+	c.imp = malloc(c.n * sizeof(double));
+	if (!c.t || !c.f || !c.imp) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
+		c.t[0] = 0.0;
+		c.f[0] = in->thrust_n;
+		c.t[1] = in->burn_time_s;
+		c.f[1] = in->thrust_n;
+	} else {
+		c.t[0] = 0.0;
+		c.f[0] = 0.0;
+		for (size_t i = 0; i < o->curve_n; i++) {
+			double ti = o->curve_t_s[i], fi = o->curve_f_n[i];
+			if (!isfinite(ti) || !isfinite(fi) || fi < 0.0 || ti <= c.t[i]) {
+				rc = ad_error_set(err, AD_ERR_FORMAT,
+						  "thrust curve point %zu (t %g s, F %g N): times must "
+						  "increase from 0 and thrust be >= 0", i + 1, ti, fi);
+				goto out;
+			}
+			c.t[i + 1] = ti;
+			c.f[i + 1] = fi;
+		}
+	}
+	c.imp[0] = 0.0;
+	for (size_t i = 1; i < c.n; i++)
+		c.imp[i] = c.imp[i - 1] + 0.5 * (c.f[i] + c.f[i - 1]) * (c.t[i] - c.t[i - 1]);
+	c.imp_total = c.imp[c.n - 1];
+	c.t_burn = c.t[c.n - 1];
+	if (!(c.imp_total > 0.0)) {
+		rc = ad_error_set(err, AD_ERR_RANGE, "the thrust curve has no impulse");
+		goto out;
+	}
+
+	/* liftoff: the first instant thrust exceeds the weight */
+	for (size_t s = 0; s + 1 < c.n && t_lift < 0.0; s++) {
+		double a = c.t[s], b = c.t[s + 1];
+		if (net_on_pad(&c, s, a) > 0.0) {
+			t_lift = a;
+			lift_seg = s;
+		} else if (net_on_pad(&c, s, b) > 0.0) {
+			for (int i = 0; i < 100 && b - a > 1e-15 * c.t_burn; i++) {
+				double mid = 0.5 * (a + b);
+				if (net_on_pad(&c, s, mid) > 0.0)
+					b = mid;
+				else
+					a = mid;
+			}
+			t_lift = b;
+			lift_seg = s;
+		}
+	}
+	if (t_lift < 0.0) {
+		double fmax = 0.0;
+		for (size_t i = 0; i < c.n; i++)
+			fmax = fmax > c.f[i] ? fmax : c.f[i];
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "no liftoff: the thrust (peak %.4g N) never exceeds the weight "
+				  "(launch mass %.4g kg, %.4g N)", fmax, m0, m0 * c.g);
+		goto out;
+	}
+	r->liftoff_time_s = t_lift;
+
+	gsl_quiet();
+	step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, 2);
+	ctl = gsl_odeiv2_control_y_new(tol, tol);	/* abs in m and m/s */
+	ev = gsl_odeiv2_evolve_alloc(2);
+	if (!step || !ctl || !ev) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+
+	t = t_lift;
+	y[0] = 0.0;
+	y[1] = 0.0;
+	if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	/* boost, knot by knot */
+	for (size_t s = lift_seg; s + 1 < c.n; s++) {
+		double t1 = c.t[s + 1], h = (t1 - t) / 8.0;
+		c.seg = s;
+		gsl_odeiv2_evolve_reset(ev);
+		gsl_odeiv2_step_reset(step);
+		while (t < t1) {
+			double t_prev = t, yp[2] = { y[0], y[1] };
+			double a_prev = accel(&c, t, y[0], y[1]);
+			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t1, &h, y);
+			if (st != GSL_SUCCESS) {
+				rc = ad_error_set(err, AD_ERR_NUMERIC, "integration failed at t = %g s (%s)",
+						  t, gsl_strerror(st));
+				goto out;
+			}
+			if (y[1] <= 0.0 && t > t_lift) {
+				rc = ad_error_set(err, AD_ERR_NUMERIC,
+						  "the rocket stops climbing during the burn (t = %.3g s): "
+						  "thrust too low for this mass", t);
+				goto out;
+			}
+			if (y[1] > r->max_velocity_mps) {
+				r->max_velocity_mps = y[1];
+				r->max_velocity_time_s = t;
+				r->max_velocity_altitude_m = y[0];
+			}
+			/* a peak inside the step: bisect the time where a = 0 */
+			double a_now = accel(&c, t, y[0], y[1]);
+			if (a_prev > 0.0 && a_now < 0.0) {
+				double lo = t_prev, hi = t, ym[2];
+				for (int i = 0; i < 60 && hi - lo > 1e-13 * (1.0 + t); i++) {
+					double mid = 0.5 * (lo + hi), tm = t_prev, hh = (mid - t_prev) / 4;
+					gsl_odeiv2_evolve *e2 = gsl_odeiv2_evolve_alloc(2);
+					if (!e2) {
+						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+						goto out;
+					}
+					memcpy(ym, yp, sizeof(ym));
+					while (tm < mid && gsl_odeiv2_evolve_apply(e2, ctl, step, &sys, &tm,
+										   mid, &hh, ym) == GSL_SUCCESS)
+						;
+					gsl_odeiv2_evolve_free(e2);
+					if (accel(&c, mid, ym[0], ym[1]) > 0.0)
+						lo = mid;
+					else
+						hi = mid;
+					if (ym[1] > r->max_velocity_mps) {
+						r->max_velocity_mps = ym[1];
+						r->max_velocity_time_s = mid;
+						r->max_velocity_altitude_m = ym[0];
+					}
+				}
+				gsl_odeiv2_step_reset(step);
+			}
+			if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
+				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+				goto out;
+			}
+		}
+	}
+	r->burnout_time_s = c.t_burn;
+	r->burnout_velocity_mps = y[1];
+	r->burnout_altitude_m = y[0];
+
+	/* coast until v changes sign, then the last step in v */
+	c.coasting = 1;
+	gsl_odeiv2_evolve_reset(ev);
+	gsl_odeiv2_step_reset(step);
+	{
+		double h = 0.1, t_end = t + 1e5;
+		for (;;) {
+			double tp = t, yp[2] = { y[0], y[1] };
+			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t_end, &h, y);
+			if (st != GSL_SUCCESS || t >= t_end) {
+				rc = ad_error_set(err, AD_ERR_NUMERIC, "coast integration failed (%s)",
+						  gsl_strerror(st));
+				goto out;
+			}
+			if (y[1] > 0.0) {
+				if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
+					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+					goto out;
+				}
+				continue;
+			}
+			/* apogee between tp and t: integrate (t, y) over u in [0, v(tp)] */
+			{
+				struct apo_ctx a = { &c, yp[1] };
+				gsl_odeiv2_system as = { apo_rhs, NULL, 2, &a };
+				gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(
+					&as, gsl_odeiv2_step_rk8pd, yp[1] / 8.0, 1e-12, tol);
+				double u = 0.0, s2[2] = { tp, yp[0] };
+				if (!d) {
+					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+					goto out;
+				}
+				st = gsl_odeiv2_driver_apply(d, &u, yp[1], s2);
+				gsl_odeiv2_driver_free(d);
+				if (st != GSL_SUCCESS) {
+					rc = ad_error_set(err, AD_ERR_NUMERIC,
+							  "apogee location failed (%s)", gsl_strerror(st));
+					goto out;
+				}
+				r->time_to_apogee_s = s2[0];
+				r->apogee_m = s2[1];
+			}
+			break;
+		}
+	}
+	if (o->record_steps &&
+	    record(r, &cap, r->time_to_apogee_s, r->apogee_m, 0.0)) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+out:
+	if (ev)
+		gsl_odeiv2_evolve_free(ev);
+	if (ctl)
+		gsl_odeiv2_control_free(ctl);
+	if (step)
+		gsl_odeiv2_step_free(step);
+	free(c.t);
+	free(c.f);
+	free(c.imp);
+	if (rc)
+		predict_numeric_result_free(r);
+	return rc;
+}
+
+/* ---- dynamic stability ---- */
+
+int predict_stability_at(const struct predict_stability_vehicle *v, double speed_mps,
+			 double rho_kg_m3, double mass_flow_kg_s,
+			 struct predict_stability_point *p, struct ad_error *err)
+{
+	double q_over_v;
+
+	if (!finite_pos(v->inertia_kgm2))
+		return ad_error_set(err, AD_ERR_RANGE, "I_L must be > 0 kg m^2, got %g",
+				    v->inertia_kgm2);
+	if (!isfinite(v->k1_m3) || !isfinite(v->k2_m4))
+		return ad_error_set(err, AD_ERR_RANGE, "K1 and K2 must be finite");
+	if (!finite_nonneg(speed_mps) || !finite_pos(rho_kg_m3) || !finite_nonneg(mass_flow_kg_s))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "stability point needs speed >= 0, density > 0, mass flow >= 0");
+	memset(p, 0, sizeof(*p));
+	p->speed_mps = speed_mps;
+	p->rho_kg_m3 = rho_kg_m3;
+	p->mass_flow_kg_s = mass_flow_kg_s;
+	q_over_v = 0.5 * rho_kg_m3 * speed_mps;
+	p->c1_nm_per_rad = v->k1_m3 * q_over_v * speed_mps;		/* C1 = K1 1/2 rho V^2 */
+	/* jet damping mdot (L_ne - W)^2 (Mandell; reference/dynamic-stability.md) */
+	if (v->nozzle_to_cg_m > 0.0)
+		p->c2_jet_nms_per_rad = mass_flow_kg_s * v->nozzle_to_cg_m * v->nozzle_to_cg_m;
+	p->c2_nms_per_rad = v->k2_m4 * q_over_v + p->c2_jet_nms_per_rad;
+	if (p->c1_nm_per_rad <= 0.0) {
+		p->band = PREDICT_BAND_UNSTABLE;
+		return 0;
+	}
+	p->natural_freq_rad_s = sqrt(p->c1_nm_per_rad / v->inertia_kgm2);
+	p->natural_freq_hz = p->natural_freq_rad_s / (2.0 * AD_PI);
+	p->damping_ratio = p->c2_nms_per_rad / (2.0 * sqrt(p->c1_nm_per_rad * v->inertia_kgm2));
+	/* OpenRocket's bands (users.md: #2498, #3128) */
+	if (p->damping_ratio <= 0.0)
+		p->band = PREDICT_BAND_DIVERGENT;
+	else if (p->damping_ratio < 0.02)
+		p->band = PREDICT_BAND_SEVERE;
+	else if (p->damping_ratio < 0.05)
+		p->band = PREDICT_BAND_MARGINAL;
+	else if (p->damping_ratio <= 1.0)
+		p->band = PREDICT_BAND_OK;
+	else
+		p->band = PREDICT_BAND_OVERDAMPED;
+	return 0;
+}
+
+const char *predict_band_name(int band)
+{
+	static const char *const names[] = {
+		"unstable", "divergent", "severely underdamped", "marginal", "ok", "overdamped",
+	};
+
+	if (band < 0 || band >= (int)AD_ARRAY_SIZE(names))
+		return "?";
+	return names[band];
+}
+
+int predict_guide_exit(const struct predict_input *in, const struct predict_result *r,
+		       double guide_length_m, double *time_s, double *speed_mps,
+		       struct ad_error *err)
+{
+	double x;
+
+	if (!finite_pos(guide_length_m) || guide_length_m >= r->burnout_altitude_m)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "launch guide length must be > 0 m and below the burnout "
+				    "altitude %.1f m, got %g", r->burnout_altitude_m, guide_length_m);
+	/* eq 8 inverted: cosh(a t) = exp(L k / m) */
+	x = acosh(exp(guide_length_m * r->k_kg_per_m / r->avg_boost_mass_kg));
+	*time_s = x / r->boost_rate_per_s;
+	*speed_mps = r->boost_terminal_mps * tanh(x);
+	(void)in;
+	return 0;
+}
