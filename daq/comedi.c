@@ -76,13 +76,16 @@ struct comedi_priv {
 /*
  * The rig section and key prefix a channel request came from, for
  * messages. The igniter's continuity request is named "igniter" (its keys
- * are continuity_subdevice, ...); every other name is a [channel NAME].
+ * are continuity_subdevice, ...); a NULL name is a command-line reading
+ * (`aerodaq devices --read`); every other name is a [channel NAME].
  */
 static void key_of(const struct daq_channel_req *ch, const char *key, char *buf,
 		   size_t size)
 {
 	if (ch->name && strcmp(ch->name, "igniter") == 0)
 		snprintf(buf, size, "[igniter] continuity_%s", key);
+	else if (!ch->name)
+		snprintf(buf, size, "%s", key);
 	else
 		snprintf(buf, size, "[channel %s] %s", ch->name ? ch->name : "?", key);
 }
@@ -278,7 +281,7 @@ static const char *aref_name(enum daq_aref a)
 
 /* Checks subdevice/channel/range/aref of one request against the board. */
 static int check_channel(struct comedi_priv *c, const struct daq_channel_req *ch,
-			 unsigned *sub_out, struct ad_error *err)
+			 int need_ai, unsigned *sub_out, struct ad_error *err)
 {
 	char key[96];
 	int nsub = comedi_get_n_subdevices(c->dev);
@@ -299,7 +302,7 @@ static int check_channel(struct comedi_priv *c, const struct daq_channel_req *ch
 				    key, sub, c->board, nsub, nsub - 1);
 	}
 	int type = comedi_get_subdevice_type(c->dev, (unsigned)sub);
-	if (type != COMEDI_SUBD_AI && !(ch->name && strcmp(ch->name, "igniter") == 0)) {
+	if (need_ai && type != COMEDI_SUBD_AI) {
 		key_of(ch, "subdevice", key, sizeof(key));
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "%s = %d: subdevice %d is %s, not analog input", key, sub,
@@ -414,6 +417,29 @@ static double cmd_rate_hz(const comedi_cmd *cmd)
 }
 
 /*
+ * comedi_get_cmd_generic_timed may pace the scans by the conversion
+ * timer alone (scan_begin TRIG_FOLLOW, convert_arg = period / n): the
+ * driver then rounds the conversion period (comedi_test: to 1 us) and the
+ * error is multiplied by the channel count (20 kHz x 8 channels came out
+ * as 20.833 kHz). The rig asks for a scan rate, so when the subdevice has
+ * a scan timer, pace the scans by it and leave the conversions inside the
+ * scan to the conversion timer.
+ */
+static void pace_by_scan_timer(comedi_t *dev, unsigned sub, comedi_cmd *cmd,
+			       unsigned period_ns)
+{
+	comedi_cmd mask;
+	if (cmd->scan_begin_src != TRIG_FOLLOW)
+		return;
+	memset(&mask, 0, sizeof(mask));
+	if (comedi_get_cmd_src_mask(dev, sub, &mask) < 0 ||
+	    !(mask.scan_begin_src & TRIG_TIMER))
+		return;
+	cmd->scan_begin_src = TRIG_TIMER;
+	cmd->scan_begin_arg = period_ns;
+}
+
+/*
  * comedi_command_test until it accepts (returns 0). Returns the last
  * result: 0 accepted, > 0 the stage that still failed, < 0 an error.
  */
@@ -493,7 +519,7 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	for (size_t i = 0; i < cfg->n_channels; i++) {
 		const struct daq_channel_req *ch = &cfg->channels[i];
 		unsigned sub;
-		rc = check_channel(c, ch, &sub, err);
+		rc = check_channel(c, ch, 1, &sub, err);
 		if (rc < 0)
 			return rc;
 		if (i == 0) {
@@ -533,6 +559,7 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		return ad_error_set(err, AD_ERR_DEVICE,
 				    "%s: subdevice %u cannot do timed acquisitions: %s",
 				    c->path, sub0, cmderr());
+	pace_by_scan_timer(c->dev, sub0, &c->cmd, period_ns);
 	c->cmd.chanlist = c->chanlist;
 	c->cmd.chanlist_len = c->n_chan;
 	c->cmd.scan_end_arg = c->n_chan;
@@ -816,7 +843,7 @@ static int comedi_read_single_op(void *p, const struct daq_channel_req *ch, doub
 	struct comedi_priv *c = p;
 	unsigned sub;
 	struct daq_channel_info info;
-	int rc = check_channel(c, ch, &sub, err);
+	int rc = check_channel(c, ch, 0, &sub, err);
 	if (rc < 0)
 		return rc;
 	rc = channel_conversion(c, sub, (unsigned)ch->channel, (unsigned)ch->range, &info, err);
@@ -1004,6 +1031,7 @@ int daq_comedi_bare_read(const char *path_in, unsigned n_channels, double rate_h
 	if (comedi_get_cmd_generic_timed(dev, (unsigned)sub, &cmd, n_channels,
 					 (unsigned)llround(1e9 / rate_hz)) < 0)
 		goto out;
+	pace_by_scan_timer(dev, (unsigned)sub, &cmd, (unsigned)llround(1e9 / rate_hz));
 	cmd.chanlist = chans;
 	cmd.chanlist_len = n_channels;
 	cmd.scan_end_arg = n_channels;

@@ -1,0 +1,67 @@
+#!/bin/sh
+# guest-tests.sh - runs inside the check-comedi guest, against comedi_test
+# attached as /dev/comedi0 with AMP_UV / PERIOD_US. Each check prints one
+# "PASS name: detail" or "FAIL name: why" line (the host greps them).
+# aerodaq itself is under test: no separate test program.
+MODE=${1:-check}
+AMP_UV=2500000		# attached amplitude, microvolts
+PERIOD_US=40000		# attached period, microseconds
+DEV=/dev/comedi0
+URI=comedi:$DEV
+W=/tmp/w
+mkdir -p $W
+cd /vm || exit 1
+
+pass() { echo "PASS $*"; }
+fail() { echo "FAIL $*"; }
+
+if ! comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US; then
+	fail "setup: comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US"
+	exit 0
+fi
+
+if [ "$MODE" = bench ]; then
+	. /vm/guest-bench.sh
+	exit 0
+fi
+
+# ---- (4) aerodaq devices reports the board ----------------------------
+check_devices() {
+	aerodaq devices $URI > $W/dev.txt 2> $W/dev.err
+	rc=$?
+	aerodaq devices $URI --json > $W/dev.json 2>> $W/dev.err
+	rcj=$?
+	aerodaq devices > $W/list.txt 2>> $W/dev.err
+	if [ $rc != 0 ] || [ $rcj != 0 ]; then
+		fail "devices: exit $rc/$rcj: $(head -2 $W/dev.err)"; return
+	fi
+	for want in "board: comedi_test" "driver: comedi_test" "subdevices: 2" \
+		"subdevice 0: ai, 8 channels, maxdata 65535" "subdevice 1: ao, 8 channels" \
+		"0: -10..10 V  1: -5..5 V" "streaming: input" ; do
+		grep -qF "$want" $W/dev.txt || { fail "devices: text lacks '$want'"; cat $W/dev.txt; return; }
+	done
+	grep -q '"board":[[:space:]]*"comedi_test"' $W/dev.json &&
+		grep -q '"type":[[:space:]]*"ai"' $W/dev.json &&
+		grep -q '"read":[[:space:]]*true' $W/dev.json ||
+		{ fail "devices: JSON lacks board/ai/read"; return; }
+	grep -q "comedi:$DEV  board comedi_test" $W/list.txt ||
+		{ fail "devices: the list lacks $DEV"; cat $W/list.txt; return; }
+	# A missing node and a bad range are refused with the key to fix.
+	aerodaq devices comedi:/dev/comedi3 > /dev/null 2> $W/miss.err
+	[ $? != 0 ] && grep -q 'comedi3' $W/miss.err ||
+		{ fail "devices: /dev/comedi3 (unattached) was not refused: $(cat $W/miss.err)"; return; }
+	pass "devices: board comedi_test, 2 subdevices (ai 8 ch, ao 8 ch), ranges +-10/+-5 V, streaming ai"
+}
+
+# ---- --read round trip through the AO loopback -------------------------
+# (used by the igniter check: comedi_test returns the AO value written)
+ao_read() { aerodaq devices $URI --read 1/0 2>/dev/null; }
+
+check_devices
+if [ -x /vm/guest-acq.sh ] || [ -f /vm/guest-acq.sh ]; then
+	. /vm/guest-acq.sh
+else
+	for c in counted continuous overrun igniter; do
+		fail "$c: not run (guest-acq.sh missing)"
+	done
+fi
