@@ -2,7 +2,11 @@
 # deps.sh - installs what aerodaq needs, by group:
 #   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, pkg-config
 #   runtime  gnuplot (plots; the numbers come out without it)
-#   vm       qemu, busybox and cpio for `make check-comedi`
+#   vm       qemu, busybox and cpio for `make check-comedi`, and the kernel:
+#            the current Debian cloud kernel (resolved through the
+#            linux-image-cloud-amd64 metapackage) is downloaded into
+#            $AERODAQ_VM_DIR (default build/vm) and only boot/vmlinuz-*,
+#            comedi.ko and comedi_test.ko are extracted from it
 #   all      all of the above
 # On Debian as root it runs `apt-get install --no-upgrade`; otherwise it
 # prints the exact command to run. `deps.sh --check GROUP` only reports.
@@ -27,13 +31,58 @@ for g in $groups; do
 	esac
 done
 
+# Fetches the kernel and the two comedi modules for the VM test (vm
+# group). The cache survives between runs; a new kernel version is picked
+# up by deleting $AERODAQ_VM_DIR/kernel.
+fetch_kernel() {
+	dir=${AERODAQ_VM_DIR:-$(cd "$(dirname "$0")/.." && pwd)/build/vm}/kernel
+	if [ -s "$dir/vmlinuz" ] && [ -s "$dir/comedi.ko" ] && [ -s "$dir/comedi_test.ko" ]; then
+		return 0
+	fi
+	if [ "$check_only" = 1 ]; then
+		echo "missing: the VM kernel in $dir"
+		return 1
+	fi
+	if [ "$(id -u)" != 0 ] && ! command -v apt-get >/dev/null; then
+		echo "deps.sh: cannot fetch the VM kernel without apt-get" >&2
+		return 1
+	fi
+	meta=linux-image-cloud-amd64
+	pkg=$(apt-cache depends "$meta" 2>/dev/null | awk '/Depends: linux-image-/ {print $2; exit}')
+	if [ -z "$pkg" ] && [ "$(id -u)" = 0 ]; then
+		apt-get update >&2
+		pkg=$(apt-cache depends "$meta" 2>/dev/null | awk '/Depends: linux-image-/ {print $2; exit}')
+	fi
+	if [ -z "$pkg" ]; then
+		echo "deps.sh: cannot resolve $meta (run apt-get update as root)" >&2
+		return 1
+	fi
+	mkdir -p "$dir/deb" "$dir/x" || return 1
+	echo "deps.sh: fetching $pkg for the VM test into $dir" >&2
+	(cd "$dir/deb" && rm -f ./*.deb && apt-get download "$pkg" >&2) || return 1
+	deb=$(ls "$dir"/deb/*.deb | head -1)
+	dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$dir/x" --wildcards \
+		'./boot/vmlinuz-*' '*/drivers/comedi/comedi.ko' \
+		'*/drivers/comedi/drivers/comedi_test.ko' || return 1
+	cp "$(ls "$dir"/x/boot/vmlinuz-* | head -1)" "$dir/vmlinuz" &&
+	cp "$(find "$dir/x" -name comedi.ko | head -1)" "$dir/comedi.ko" &&
+	cp "$(find "$dir/x" -name comedi_test.ko | head -1)" "$dir/comedi_test.ko" || return 1
+	echo "$pkg" > "$dir/package"
+	rm -rf "$dir/x" "$dir/deb"
+}
+
 missing=""
 for p in $want; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'ok installed'; then
 		missing="$missing $p"
 	fi
 done
-[ -z "$missing" ] && exit 0
+want_kernel=0
+for g in $groups; do case $g in vm|all) want_kernel=1 ;; esac; done
+if [ -z "$missing" ]; then
+	[ "$want_kernel" = 1 ] && { fetch_kernel || exit 1; }
+	exit 0
+fi
 
 if [ "$check_only" = 1 ]; then
 	echo "missing packages:$missing"
@@ -55,3 +104,5 @@ export DEBIAN_FRONTEND=noninteractive
 apt-get install -y --no-upgrade $missing >&2 || {
 	apt-get update >&2 && apt-get install -y --no-upgrade $missing >&2
 }
+[ "$want_kernel" = 1 ] && { fetch_kernel || exit 1; }
+exit 0
