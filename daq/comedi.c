@@ -132,6 +132,12 @@ static const char *cmderr(void)
 static comedi_t *open_node(const char *path, struct ad_error *err)
 {
 	struct stat st;
+	if (stat(path, &st) != 0 && (errno == EACCES || errno == EPERM)) {
+		ad_error_set(err, AD_ERR_DEVICE,
+			     "%s: permission denied: add your user to the iocard group "
+			     "(sudo adduser $USER iocard, then log in again)", path);
+		return NULL;
+	}
 	if (stat(path, &st) != 0) {
 		ad_error_set(err, AD_ERR_DEVICE,
 			     "%s: no such device (is the board's driver loaded and the "

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# test_devices.sh - `aerodaq devices` without hardware: the refusals a
+# user meets before a board works (no such node, not a comedi node,
+# permission, bad URI options, bad --read), and the shape of the output.
+# The board description itself is checked against the real comedi_test
+# driver under qemu (make check-comedi).
+. "$(dirname "$0")/lib.sh"
+
+test_missing_node_is_named() {
+	run_prog "$AERODAQ" devices comedi:/dev/comedi97
+	status_is 1
+	error_contains "/dev/comedi97: no such device"
+	error_contains "comedi_config"
+}
+
+test_not_a_comedi_node() {
+	# /dev/null is a character device that answers no comedi ioctl.
+	run_prog "$AERODAQ" devices comedi:/dev/null
+	status_is 1
+	error_contains "/dev/null"
+	run_prog "$AERODAQ" devices comedi:$TMP
+	status_is 1
+	error_contains "not a comedi device node"
+}
+
+test_permission_names_the_iocard_group() {
+	# Needs root to make the node and to drop to nobody; CI runs as root.
+	[ "$(id -u)" = 0 ] && command -v setpriv >/dev/null || { fail "needs root and setpriv"; return; }
+	mkdir -m 755 "$TMP/dev"
+	mknod -m 600 "$TMP/dev/comedi0" c 98 0
+	cp "$AERODAQ" "$TMP/dev/aerodaq" && chmod 755 "$TMP" "$TMP/dev/aerodaq"
+	run_prog setpriv --reuid=65534 --regid=65534 --clear-groups "$TMP/dev/aerodaq" devices "comedi:$TMP/dev/comedi0"
+	status_is 1
+	error_contains "permission denied"
+	error_contains "iocard group"
+}
+
+test_unknown_uri_option() {
+	run_prog "$AERODAQ" devices "comedi:/dev/comedi0?bufer_kb=4"
+	status_is 2
+	error_contains "bufer_kb"
+}
+
+test_bad_buffer_kb() {
+	run_prog "$AERODAQ" devices "comedi:/dev/null?buffer_kb=0" --read 0/0
+	status_is 2
+	error_contains "buffer_kb"
+	run_prog "$AERODAQ" devices "comedi:/dev/null?buffer_kb=4k" --read 0/0
+	status_is 2
+	error_contains "buffer_kb"
+}
+
+test_empty_path() {
+	run_prog "$AERODAQ" devices "comedi:"
+	status_is 2
+	error_contains "expected a device node"
+}
+
+test_bad_read_spec() {
+	run_prog "$AERODAQ" devices comedi:/dev/comedi0 --read 0
+	status_is 2
+	error_contains "SUBDEVICE/CHANNEL"
+	run_prog "$AERODAQ" devices comedi:/dev/comedi0 --read 0/x
+	status_is 2
+	run_prog "$AERODAQ" devices --read 0/1
+	status_is 2
+	error_contains "need a URI"
+}
+
+test_bad_read_bench_spec() {
+	run_prog "$AERODAQ" devices comedi:/dev/comedi0 --read-bench 8,0,1
+	status_is 2
+	error_contains "CHANNELS,RATE_HZ,SECONDS"
+}
+
+test_two_uris_is_usage() {
+	run_prog "$AERODAQ" devices comedi:/dev/comedi0 comedi:/dev/comedi1
+	status_is 2
+}
+
+test_list_without_boards() {
+	# No /dev/comedi* on a machine without boards: the list says how to get one.
+	if ls /dev/comedi* >/dev/null 2>&1; then return; fi
+	run_prog "$AERODAQ" devices
+	status_is 0
+	output_contains "no comedi devices"
+	output_contains "sim:stand"
+	run_prog "$AERODAQ" devices --json
+	status_is 0
+	echo "$out" | jq -e '.devices | length == 0' >/dev/null || fail "JSON: $out"
+}
+
+test_help() {
+	run_prog "$AERODAQ" devices --help
+	status_is 0
+	output_contains "aerodaq devices [URI] [--json]"
+}
+
+run_tests
