@@ -10,7 +10,7 @@
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
 #   make install PREFIX=/usr/local DESTDIR=
 
-PKGS := comedilib fftw3 sqlite3 gsl libcjson inih
+PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
 PREFIX ?= /usr/local
 DESTDIR ?=
 
