@@ -7,6 +7,7 @@
 #   make SANITIZE=1 check   the same under ASan + UBSan (in build-san/)
 #   make demo            simulated static fire -> analysis -> .eng -> plot
 #   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
+#   make thrustcurve-db  fetch ThrustCurve.org's motors with npm (optional data)
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
 #   make install PREFIX=/usr/local DESTDIR=
 
@@ -99,6 +100,9 @@ bench: $(BUILD)/aerodaq $(BENCH_BINS)
 	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
 		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
 
+thrustcurve-db:
+	@scripts/deps.sh npm
+
 demo: $(BUILD)/aerodaq
 	@scripts/demo.sh
 
@@ -125,7 +129,7 @@ help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: all check bench demo check-comedi install uninstall clean help FORCE
+.PHONY: all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

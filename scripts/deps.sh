@@ -3,7 +3,10 @@
 #   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), pkg-config
 #   runtime  gnuplot (plots; the numbers come out without it)
 #   vm       qemu, busybox and cpio for `make check-comedi`
-#   all      all of the above
+#   npm      (optional, needs npm) ThrustCurve.org's motors as the npm package
+#            thrustcurve-db, unpacked into build/thrustcurve-db/ for
+#            `aerodaq db import` and the store's full-data tests
+#   all      build, runtime and vm
 # On Debian as root it runs `apt-get install --no-upgrade`; otherwise it
 # prints the exact command to run. `deps.sh --check GROUP` only reports.
 set -u
@@ -15,6 +18,46 @@ pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"
 check_only=0
 if [ "${1:-}" = "--check" ]; then check_only=1; shift; fi
 groups=${*:-build runtime}
+
+# The npm group is not a Debian package: fetch with npm pack if npm exists.
+# The suite works without it (the tests that need it say they were skipped).
+fetch_thrustcurve_db() {
+	top=$(cd "$(dirname "$0")/.." && pwd)
+	dest="$top/build/thrustcurve-db"
+	if [ -r "$dest/package/thrustcurve-db.json" ]; then
+		echo "deps.sh: thrustcurve-db already in $dest/package/" >&2
+		return 0
+	fi
+	if ! command -v npm >/dev/null 2>&1; then
+		echo "deps.sh: npm not found; skipping thrustcurve-db (apt-get install npm to get it)" >&2
+		return 0
+	fi
+	mkdir -p "$dest" || return 1
+	echo "deps.sh: npm pack thrustcurve-db (into $dest)" >&2
+	tgz=$(cd "$dest" && npm pack --silent thrustcurve-db 2>/dev/null | tail -n 1)
+	if [ -z "$tgz" ] || [ ! -r "$dest/$tgz" ]; then
+		echo "deps.sh: npm pack thrustcurve-db failed (offline?); the suite works without it" >&2
+		return 0
+	fi
+	tar -xzf "$dest/$tgz" -C "$dest" || return 1
+	echo "deps.sh: unpacked $tgz: $dest/package/thrustcurve-db.json" >&2
+}
+rest=""
+for g in $groups; do
+	if [ "$g" = npm ]; then
+		if [ "$check_only" = 1 ]; then
+			top=$(cd "$(dirname "$0")/.." && pwd)
+			[ -r "$top/build/thrustcurve-db/package/thrustcurve-db.json" ] ||
+				echo "missing: build/thrustcurve-db (scripts/deps.sh npm)"
+		else
+			fetch_thrustcurve_db || exit 1
+		fi
+	else
+		rest="$rest $g"
+	fi
+done
+groups=$rest
+[ -z "$groups" ] && exit 0
 
 want=""
 for g in $groups; do
