@@ -162,8 +162,8 @@ int store_load_curve(struct store *st, int64_t motor_id, int64_t curve_id,
 
 /*
  * Adds a motor with no curve (stated values only, as from a data sheet).
- * Fails with AD_ERR_ARG if the same manufacturer + designation + source
- * exists. *id (may be NULL) gets the new id.
+ * Fails with AD_ERR_ARG if the same manufacturer + designation exists
+ * (a motor's identity; its curves each have their own source). *id (may be NULL) gets the new id.
  */
 int store_add_motor(struct store *st, const struct store_motor *m, int64_t *id,
 		    struct ad_error *err);
@@ -267,6 +267,18 @@ int store_vehicle_set(struct store_vehicle *v, const char *key, const char *valu
 int store_motor_set(struct store_motor *m, const char *key, const char *value,
 		    struct ad_error *err);
 
+/* The same field tables by kind, for the commands and the records files. */
+enum store_record_kind { STORE_REC_VEHICLE, STORE_REC_MOTOR, STORE_REC_FLIGHT };
+/*
+ * rec is a struct store_vehicle / store_motor / store_flight. *converted
+ * (may be NULL) is set when the key was a non-SI spelling that was
+ * converted (so the caller can keep the original in a note).
+ */
+int store_record_set(enum store_record_kind kind, void *rec, const char *key,
+		     const char *value, int *converted, struct ad_error *err);
+/* The i-th settable key of a kind and its help (units); NULL past the end. */
+const char *store_record_key(enum store_record_kind kind, size_t i, const char **help);
+
 /* ---- balance runs ---------------------------------------------------- */
 
 /* Every number `aerodaq damping` reports for one run (its summary). */
@@ -368,13 +380,19 @@ struct store_import_result {
  * motor in the file), the thrustcurve-db JSON array, or an aerodaq
  * records file (INI; fixtures/db/ files, docs/database.md). Re-importing
  * the same file adds nothing (file SHA-256, then motor identity:
- * manufacturer + designation + source, and curve identity: SHA-256 of
- * the points). A malformed file adds nothing and fails with
+ * manufacturer + designation, and curve identity: SHA-256 of the
+ * points; a file's curve of a motor already stored becomes another
+ * curve of that motor). A malformed file adds nothing and fails with
  * "PATH:LINE: ..." (AD_ERR_FORMAT). After the import, flights whose
  * motor was known only by name are linked if the name now resolves.
  */
 int store_import(struct store *st, const char *path, struct store_import_result *res,
 		 struct ad_error *err);
+/*
+ * Source recorded for motors and curves from .eng / .rse files
+ * ("cert", "mfr", "user"; default "user"). NULL restores the default.
+ */
+int store_set_import_source(struct store *st, const char *source, struct ad_error *err);
 
 /* ---- summary and helpers ------------------------------------------- */
 
