@@ -1,3 +1,0 @@
-build/common/util.o: common/util.c common/util.h common/err.h
-common/util.h:
-common/err.h:
