@@ -32,8 +32,9 @@
 /* Rows between clock checks inside one write_rows call (cheap at any rate). */
 #define RUNFILE_CLOCK_CHECK_ROWS 4096
 /*
- * Above this magnitude the integer fast path could overflow int64 once
- * scaled, so the value goes through snprintf("%.*f") instead.
+ * Above this magnitude (or when |x| * 10^decimals reaches 2^52, where the
+ * scaled double can no longer hold half units) the value goes through
+ * snprintf("%.*f") instead of the integer fast path.
  */
 #define RUNFILE_FAST_LIMIT 1e15
 /* Longest field snprintf can make: sign, 309 digits, point, decimals. */
@@ -102,7 +103,7 @@ static char *format_fixed(char *p, double x, int dec, double scale)
 	int d = dec < 0 ? 0 : dec;
 
 	scaled = ax * scale;
-	if (!(ax < RUNFILE_FAST_LIMIT) || !(scaled < 9.0e18)) {
+	if (!(ax < RUNFILE_FAST_LIMIT) || !(scaled < 4.5e15)) {
 		int w = snprintf(p, RUNFILE_MAX_FIELD, "%.*f", d, x);
 		return p + (w > 0 ? w : 0);
 	}
@@ -431,20 +432,33 @@ static const char *aref_name(enum daq_aref a)
 	return "ground";
 }
 
+/* The shortest %g text that reads back as exactly x (15, 16 or 17 digits). */
+static const char *exact_text(double x, char *buf, size_t size)
+{
+	for (int digits = 15; digits <= 17; digits++) {
+		snprintf(buf, size, "%.*g", digits, x);
+		if (strtod(buf, NULL) == x)
+			break;
+	}
+	return buf;
+}
+
 /* "c0 c1 ..." with round-trip precision. */
 static void poly_text(const double *c, unsigned order, char *buf, size_t size)
 {
 	size_t len = 0;
+	char num[32];
 	buf[0] = '\0';
 	for (unsigned i = 0; i <= order && len < size; i++)
-		len += (size_t)snprintf(buf + len, size - len, "%s%.17g", i ? " " : "", c[i]);
+		len += (size_t)snprintf(buf + len, size - len, "%s%s", i ? " " : "",
+					exact_text(c[i], num, sizeof(num)));
 }
 
 int runfile_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
 			 const struct daq_channel_info *info, const char *column,
 			 const char *raw_column)
 {
-	char key[128], poly[512];
+	char key[128], poly[512], num[32];
 	const char *n = rc->name;
 	int rc2 = 0;
 
@@ -469,11 +483,11 @@ int runfile_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
 	META("aref", "%s", aref_name(rc->aref));
 	if (info) {
 		META("maxdata", "%u", (unsigned)info->maxdata);
-		META("range_min", "%.17g", info->range_min);
-		META("range_max", "%.17g", info->range_max);
+		META("range_min", "%s", exact_text(info->range_min, num, sizeof(num)));
+		META("range_max", "%s", exact_text(info->range_max, num, sizeof(num)));
 		META("range_unit", "%s", info->range_unit);
 		META("conversion_order", "%u", info->conv.order);
-		META("conversion_origin", "%.17g", info->conv.origin);
+		META("conversion_origin", "%s", exact_text(info->conv.origin, num, sizeof(num)));
 		poly_text(info->conv.coef, info->conv.order < 4 ? info->conv.order : 3,
 			  poly, sizeof(poly));
 		META("conversion_coef", "%s", poly);
@@ -484,7 +498,7 @@ int runfile_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
 	META("calibration", "%s", poly);
 	if (rc->cal_date[0])
 		META("cal_date", "%s", rc->cal_date);
-	META("cal_uncertainty", "%.17g", rc->cal_uncertainty);
+	META("cal_uncertainty", "%s", exact_text(rc->cal_uncertainty, num, sizeof(num)));
 #undef META
 	return rc2;
 }

@@ -103,6 +103,7 @@ struct ad_table {
 	char **meta_keys;	/* from "# key: value" lines, in file order */
 	char **meta_values;
 	size_t first_data_line;	/* 1-based line number of row 0, for messages */
+	int has_header;		/* the file had a header line (else names are "colN") */
 	/* private to the reader: rows whose line is not first_data_line + row */
 	size_t n_jumps;
 	size_t *jump_row, *jump_line;

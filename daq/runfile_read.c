@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -144,28 +145,58 @@ struct reader {
 	struct ad_error *err;
 };
 
-static int read_file(const char *path, char **out, size_t *size, struct ad_error *err)
+/*
+ * Maps the whole file read-only (MAP_POPULATE: the page-cache pages are
+ * mapped in one go, which costs a fraction of copying them into a fresh
+ * buffer, whose page faults dominate a one-shot read of a large file).
+ * Falls back to read() where mmap is not possible (pipes, /proc).
+ */
+static int read_file(const char *path, char **out, size_t *size, int *mapped,
+		     struct ad_error *err)
 {
 	struct stat st;
 	char *buf;
-	size_t got = 0;
+	size_t got = 0, cap;
 	int fd = open(path, O_RDONLY | O_CLOEXEC);
 
+	*mapped = 0;
 	if (fd < 0)
 		return ad_error_set(err, errno == ENOENT ? AD_ERR_ARG : AD_ERR_IO,
 				    "%s: cannot open: %s", path, strerror(errno));
-	if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+	if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
 		close(fd);
-		return ad_error_set(err, AD_ERR_IO, "%s: not a regular file", path);
+		return ad_error_set(err, AD_ERR_IO, "%s: not a file", path);
 	}
-	buf = malloc((size_t)st.st_size + 1);
+	if (S_ISREG(st.st_mode) && st.st_size > 0) {
+		buf = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE | MAP_POPULATE,
+			   fd, 0);
+		if (buf != MAP_FAILED) {
+			close(fd);
+			*out = buf;
+			*size = (size_t)st.st_size;
+			*mapped = 1;
+			return 0;
+		}
+	}
+	cap = S_ISREG(st.st_mode) ? (size_t)st.st_size + 1 : 65536;
+	buf = malloc(cap);
 	if (!buf) {
 		close(fd);
 		return ad_error_set(err, AD_ERR_NOMEM, "%s: out of memory (%lld bytes)",
 				    path, (long long)st.st_size);
 	}
-	while (got < (size_t)st.st_size) {
-		ssize_t k = read(fd, buf + got, (size_t)st.st_size - got);
+	for (;;) {
+		ssize_t k;
+		if (got + 1 >= cap) {
+			char *nb = realloc(buf, cap *= 2);
+			if (!nb) {
+				free(buf);
+				close(fd);
+				return ad_error_set(err, AD_ERR_NOMEM, "%s: out of memory", path);
+			}
+			buf = nb;
+		}
+		k = read(fd, buf + got, cap - 1 - got);
 		if (k < 0 && errno == EINTR)
 			continue;
 		if (k < 0) {
@@ -176,7 +207,7 @@ static int read_file(const char *path, char **out, size_t *size, struct ad_error
 					    strerror(e));
 		}
 		if (k == 0)
-			break;	/* shrank while we read: take what is there */
+			break;
 		got += (size_t)k;
 	}
 	close(fd);
@@ -184,6 +215,34 @@ static int read_file(const char *path, char **out, size_t *size, struct ad_error
 	*out = buf;
 	*size = got;
 	return 0;
+}
+
+/*
+ * A column array. Large ones are 2 MiB aligned and marked for transparent
+ * huge pages: filling a fresh 8 MB array otherwise costs ~2000 page
+ * faults, which on a VM is as much time as parsing the numbers.
+ */
+#define HUGE_PAGE_BYTES (2u << 20)
+static double *column_alloc(size_t n)
+{
+	size_t bytes = n * sizeof(double);
+	void *p = NULL;
+
+	if (bytes < 2 * HUGE_PAGE_BYTES)
+		return malloc(bytes ? bytes : 1);
+	bytes = (bytes + HUGE_PAGE_BYTES - 1) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
+	if (posix_memalign(&p, HUGE_PAGE_BYTES, bytes) != 0)
+		return NULL;
+	madvise(p, bytes, MADV_HUGEPAGE);	/* advice only: failure is harmless */
+	return p;
+}
+
+static void release_file(char *buf, size_t size, int mapped)
+{
+	if (mapped)
+		munmap(buf, size);
+	else
+		free(buf);
 }
 
 static const char *line_end(const char *p, const char *end)
@@ -415,11 +474,11 @@ static long parse_row(const struct reader *r, const char *p, const char *e,
 		if (c < nc && want[c]) {
 			double v;
 			const char *q;
-			while (p < e && (*p == ' ' || *p == '\t'))
+			while (p < e && (*p == ' ' || *p == '\t') && *p != delim)
 				p++;
 			q = parse_number(p, e, &v);
 			if (q)
-				while (q < e && is_blank(*q))
+				while (q < e && is_blank(*q) && *q != delim)
 					q++;
 			if (!q || (q < e && *q != delim)) {
 				/* maybe a quoted number: "1.5" */
@@ -496,11 +555,14 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	char *fields[MAX_COLUMNS];
 	size_t nf = 0;
 	int truncated_nul = 0;
+	size_t header_line = 0, map_size = 0;
+	int mapped = 0;
 
 	*out = NULL;
 	memset(fields, 0, sizeof(fields));
-	if ((rc = read_file(path, &buf, &size, err)))
+	if ((rc = read_file(path, &buf, &size, &mapped, err)))
 		return rc;
+	map_size = size;
 	t = calloc(1, sizeof(*t));
 	if (!t || !(t->path = ad_strdup(path))) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -535,7 +597,6 @@ int table_read(const char *path, const struct table_read_opts *opts,
 				goto fail;
 			}
 			size = (size_t)(nul - buf);
-			buf[size] = '\0';
 			truncated_nul = 1;
 			ad_warn("%s:%zu: the file ends in NUL bytes (interrupted write?); ignored them",
 				path, ln);
@@ -624,6 +685,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 		goto fail;
 	}
 	t->n_cols = nf;
+	t->has_header = header;
 	t->col_names = calloc(nf, sizeof(char *));
 	if (!t->col_names) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -643,12 +705,8 @@ int table_read(const char *path, const struct table_read_opts *opts,
 			}
 		}
 	}
+	header_line = r.line;
 	if (header) {
-		if (e >= end) {
-			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s:%zu: header only, no data rows", path, r.line);
-			goto fail;
-		}
 		p = e + 1;
 		r.line++;
 	}
@@ -666,7 +724,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	for (const char *q = p; q < end && (q = memchr(q, '\n', (size_t)(end - q))); q++)
 		max_rows++;
 	for (size_t c = 0; c < nf; c++)
-		if (want[c] && !(t->cols[c] = malloc(max_rows * sizeof(double)))) {
+		if (want[c] && !(t->cols[c] = column_alloc(max_rows))) {
 			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory (%zu rows)", max_rows);
 			goto fail;
 		}
@@ -733,8 +791,11 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	}
 	t->n_rows = row;
 	if (row == 0) {
-		rc = ad_error_set(err, AD_ERR_FORMAT, "%s: no data rows%s", path,
-				  header ? " after the header" : "");
+		if (header)
+			rc = ad_error_set(err, AD_ERR_FORMAT,
+					  "%s:%zu: header only, no data rows", path, header_line);
+		else
+			rc = ad_error_set(err, AD_ERR_FORMAT, "%s: no data rows", path);
 		goto fail;
 	}
 
@@ -756,7 +817,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	free(want);
 	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
 		free(fields[i]);
-	free(buf);
+	release_file(buf, map_size, mapped);
 	*out = t;
 	return 0;
 
@@ -764,7 +825,8 @@ fail:
 	free(want);
 	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
 		free(fields[i]);
-	free(buf);
+	if (buf)
+		release_file(buf, map_size, mapped);
 	table_free(t);
 	return rc;
 }

@@ -1,0 +1,188 @@
+/* series_load: column and unit choice, SI conversion, errors. */
+#include "tests/test.h"
+
+#include <stdlib.h>
+
+#include "common/util.h"
+#include "daq/series.h"
+
+static int load(const char *fixture, const struct series_opts *o, struct series *s,
+		struct ad_error *err)
+{
+	return series_load(test_fixture(fixture), o, s, err);
+}
+
+TEST(header_time_s_thrust_n_needs_no_options)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+
+	CHECK_INT(load("foreign/time_s-thrust_n.csv", NULL, &s, &err), 0);
+	CHECK_INT(s.n, 5);
+	CHECK_NEAR(s.t_s[2], 0.002, 0);
+	CHECK_NEAR(s.v[2], 21.0, 0);
+	CHECK_NEAR(s.rate_hz, 1000.0, 1e-9);
+	CHECK_STR(s.value_column, "thrust_n");
+	series_free(&s);
+}
+
+TEST(bracket_units_tsv_crlf)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+
+	CHECK_INT(load("foreign/hx711-ms-kgf.tsv", NULL, &s, &err), 0);
+	CHECK_INT(s.n, 4);
+	CHECK_NEAR(s.t_s[3], 0.006, 1e-15);
+	CHECK_NEAR(s.v[1], 1.5 * AD_G0, 1e-12);	/* kgf -> N with g0 = 9.80665 */
+	CHECK_NEAR(s.rate_hz, 500.0, 1e-9);
+	series_free(&s);
+}
+
+TEST(headerless_needs_both_units)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	struct series_opts o = { .time_unit = "ms" };
+
+	CHECK_INT(load("foreign/headerless-ms-gf.txt", NULL, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "--time-unit") && strstr(err.msg, "--force-unit"));
+	CHECK_INT(load("foreign/headerless-ms-gf.txt", &o, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "--force-unit") && !strstr(err.msg, "--time-unit"));
+	o.value_unit = "gf";
+	CHECK_INT(load("foreign/headerless-ms-gf.txt", &o, &s, &err), 0);
+	CHECK_INT(s.n, 4);
+	CHECK_NEAR(s.t_s[1], 0.010, 1e-15);
+	CHECK_NEAR(s.v[2], 400 * AD_G0 / 1000, 1e-12);
+	CHECK_STR(s.value_column, "col2");
+	series_free(&s);
+	o.value_unit = "stone";
+	CHECK_INT(load("foreign/headerless-ms-gf.txt", &o, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "'stone'") != NULL);
+}
+
+TEST(semicolon_microseconds_picks_by_name)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+
+	/* index column first: the time column is found by its name t_us */
+	CHECK_INT(load("foreign/semicolon-us.csv", NULL, &s, &err), 0);
+	CHECK_STR(s.value_column, "load_n");
+	CHECK_NEAR(s.t_s[3], 1500e-6, 1e-18);
+	CHECK_NEAR(s.v[3], 4.0, 0);
+	CHECK_NEAR(s.rate_hz, 2000.0, 1e-6);
+	series_free(&s);
+}
+
+TEST(explicit_columns_and_units)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	struct series_opts o = { .time_col = "1", .value_col = "temp_c",
+				 .quantity = "temperature" };
+
+	/* column 1 ("index") has no time unit in its name */
+	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "'index'") && strstr(err.msg, "--time-unit"));
+	o.time_col = "2";	/* by index; the unit still comes from its name t_us */
+	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), 0);
+	CHECK_NEAR(s.v[2], 21, 0);
+	series_free(&s);
+	o.value_col = "nope";
+	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), AD_ERR_NOTFOUND);
+	CHECK(strstr(err.msg, "'nope'") && strstr(err.msg, "index, t_us, load_n, temp_c"));
+}
+
+TEST(no_units_in_header)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	struct series_opts o = { .time_unit = "s", .value_unit = "lbf" };
+
+	CHECK_INT(load("foreign/no-units.csv", NULL, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "'time'") && strstr(err.msg, "'force'"));
+	CHECK_INT(load("foreign/unknown-names.csv", NULL, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "--time-unit s|ms|us and --force-unit") != NULL);
+	CHECK_INT(load("foreign/no-units.csv", &o, &s, &err), 0);
+	CHECK_NEAR(s.v[2], 3 * AD_LBF_N, 1e-12);
+	series_free(&s);
+}
+
+TEST(angle_degrees_to_radians)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	struct series_opts o = { .quantity = "angle" };
+
+	CHECK_INT(load("foreign/angle-deg.csv", &o, &s, &err), 0);
+	CHECK_NEAR(s.v[0], 10.0 * AD_PI / 180.0, 1e-15);
+	CHECK_STR(s.value_column, "angle_deg");
+	series_free(&s);
+	o.value_unit = "rad";
+	CHECK_INT(load("foreign/angle-deg.csv", &o, &s, &err), 0);	/* option wins */
+	CHECK_NEAR(s.v[0], 10.0, 0);
+	series_free(&s);
+}
+
+TEST(runfile_metadata_choice)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	struct series_opts o = { .quantity = "pressure" };
+
+	CHECK_INT(load("runs/replay-2ch.csv", NULL, &s, &err), 0);
+	CHECK_STR(s.value_column, "thrust_n");
+	CHECK_INT(s.n, 1500);
+	CHECK_NEAR(s.rate_hz, 1000, 0);
+	CHECK_NEAR(s.t_s[0], -0.5, 0);
+	/* row 10: raw 32768 + 370, written with enough decimals for one LSB */
+	CHECK_NEAR(s.v[10], 0.25 + 98.0665 * (-10 + 33138 * 20.0 / 65535), 0.0005);
+	CHECK(s.table->cols[2] == NULL);	/* the raw column was not parsed */
+	CHECK_STR(table_meta(s.table, "channel.thrust.cal_date"), "2026-12-01");
+	series_free(&s);
+	CHECK_INT(load("runs/replay-2ch.csv", &o, &s, &err), 0);
+	CHECK_STR(s.value_column, "chamber_pa");
+	series_free(&s);
+	o.quantity = "angle";
+	CHECK_INT(load("runs/replay-2ch.csv", &o, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "cannot tell which column holds the angle") != NULL);
+}
+
+TEST(times_must_increase)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	char want[4200];
+
+	CHECK_INT(load("corrupt/csv/time-duplicate.csv", NULL, &s, &err), AD_ERR_FORMAT);
+	snprintf(want, sizeof(want), "%s:5: duplicate time 0.002",
+		 test_fixture("corrupt/csv/time-duplicate.csv"));
+	CHECK_MSG(strstr(err.msg, want) != NULL, "'%s' lacks '%s'", err.msg, want);
+	CHECK_INT(load("corrupt/csv/time-decreasing.csv", NULL, &s, &err), AD_ERR_FORMAT);
+	snprintf(want, sizeof(want), "%s:5: decreasing time 2",
+		 test_fixture("corrupt/csv/time-decreasing.csv"));
+	CHECK_MSG(strstr(err.msg, want) != NULL, "'%s' lacks '%s'", err.msg, want);
+	CHECK_INT(load("corrupt/runfile/time-decreasing.csv", NULL, &s, &err), AD_ERR_FORMAT);
+	snprintf(want, sizeof(want), "%s:8: decreasing time",
+		 test_fixture("corrupt/runfile/time-decreasing.csv"));
+	CHECK_MSG(strstr(err.msg, want) != NULL, "'%s' lacks '%s'", err.msg, want);
+}
+
+TEST(median_rate_with_gap)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	char path[256];
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s/gap.csv", test_tmpdir());
+	f = fopen(path, "w");
+	fprintf(f, "time_ms,thrust_n\n");
+	for (int i = 0; i < 100; i++)
+		fprintf(f, "%d,%d\n", i < 50 ? i * 4 : 1000 + i * 4, i);	/* one 1 s gap */
+	fclose(f);
+	CHECK_INT(series_load(path, NULL, &s, &err), 0);
+	CHECK_NEAR(s.rate_hz, 250.0, 1e-9);
+	series_free(&s);
+}
