@@ -184,7 +184,7 @@ static const struct rig_key keys[] = {
 
 struct parse_state {
 	const char *path;
-	FILE *fp;
+	const char *text, *text_end;	/* the whole file; next line at text */
 	struct rig *rig;
 	int line;		/* line just handed to inih */
 	int indented;		/* that line began with a blank */
@@ -457,21 +457,22 @@ static int begin_section(struct parse_state *ps, char *text)
 static char *rig_reader(char *str, int num, void *stream)
 {
 	struct parse_state *ps = stream;
+	const char *nl;
 	size_t len;
 	char *p;
 
-	if (ps->failed || !fgets(str, num, ps->fp))
+	if (ps->failed || ps->text >= ps->text_end)
 		return NULL;
+	nl = memchr(ps->text, '\n', (size_t)(ps->text_end - ps->text));
+	len = nl ? (size_t)(nl + 1 - ps->text) : (size_t)(ps->text_end - ps->text);
 	ps->line++;
-	len = strlen(str);
-	if (len == (size_t)num - 1 && str[len - 1] != '\n' && !feof(ps->fp)) {
+	if (len > (size_t)num - 1) {
 		fail(ps, ps->line, "line is longer than %d characters", num - 2);
 		return NULL;
 	}
-	if (memchr(str, '\0', len) != NULL || strlen(str) != len) {
-		fail(ps, ps->line, "binary data (NUL byte) in a rig file");
-		return NULL;
-	}
+	memcpy(str, ps->text, len);
+	str[len] = '\0';
+	ps->text += len;
 	p = str;
 	if (ps->line == 1 && (unsigned char)p[0] == 0xEF &&
 	    (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
@@ -482,7 +483,7 @@ static char *rig_reader(char *str, int num, void *stream)
 	if (*p == '[') {
 		char buf[256], *end = strchr(p, ']');
 		if (!end)
-			return str;	/* inih reports "expected ']'" */
+			return str;	/* inih reports the line */
 		*end = '\0';
 		ad_strlcpy(buf, p + 1, sizeof(buf));
 		*end = ']';
@@ -662,35 +663,68 @@ static int validate(struct parse_state *ps)
 	return 1;
 }
 
+/* Rig files are small; anything larger is not one. */
+#define RIG_MAX_FILE_BYTES (1u << 20)
+
 int rig_load(const char *path, struct rig *out, struct ad_error *err)
 {
 	struct parse_state *ps;
+	char *text = NULL;
+	size_t size = 0;
+	FILE *fp;
 	int rc;
 
 	memset(out, 0, sizeof(*out));
 	if (strlen(path) >= sizeof(out->path))
 		return ad_error_set(err, AD_ERR_ARG, "%s: path too long", path);
-	ps = calloc(1, sizeof(*ps));
-	if (!ps)
+	fp = fopen(path, "rb");
+	if (!fp)
+		return ad_error_set(err, errno == ENOENT ? AD_ERR_ARG : AD_ERR_IO,
+				    "%s: cannot open rig file: %s", path, strerror(errno));
+	text = malloc(RIG_MAX_FILE_BYTES + 1);
+	if (!text) {
+		fclose(fp);
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
+	size = fread(text, 1, RIG_MAX_FILE_BYTES + 1, fp);
+	rc = ferror(fp);
+	fclose(fp);
+	if (rc) {
+		free(text);
+		return ad_error_set(err, AD_ERR_IO, "%s: read error", path);
+	}
+	if (size > RIG_MAX_FILE_BYTES) {
+		free(text);
+		return ad_error_set(err, AD_ERR_FORMAT, "%s: larger than %u bytes: not a rig file",
+				    path, RIG_MAX_FILE_BYTES);
+	}
+	{
+		const char *nul = memchr(text, '\0', size);
+		if (nul) {
+			size_t ln = 1;
+			for (const char *c = text; c < nul; c++)
+				ln += *c == '\n';
+			free(text);
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "%s:%zu: binary data (NUL byte): not a rig file", path, ln);
+		}
+	}
+	ps = calloc(1, sizeof(*ps));
+	if (!ps) {
+		free(text);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
 	ps->path = path;
 	ps->rig = out;
 	ps->err = err;
-	ps->fp = fopen(path, "r");
-	if (!ps->fp) {
-		int e = errno;
-		free(ps);
-		return ad_error_set(err, e == ENOENT ? AD_ERR_ARG : AD_ERR_IO,
-				    "%s: cannot open rig file: %s", path, strerror(e));
-	}
+	ps->text = text;
+	ps->text_end = text + size;
 	ad_strlcpy(out->path, path, sizeof(out->path));
 	apply_defaults(ps, SEC_RIG);
 	apply_defaults(ps, SEC_IGNITER);
 	apply_defaults(ps, SEC_BALANCE);
 
 	rc = ini_parse_stream(rig_reader, ps, rig_handler, ps);
-	if (!ps->failed && ferror(ps->fp))
-		fail(ps, 0, "read error");
 	if (!ps->failed && rc > 0)
 		fail(ps, rc, "expected 'key = value', '[section]' or a comment");
 	else if (!ps->failed && rc < 0)
@@ -698,10 +732,8 @@ int rig_load(const char *path, struct rig *out, struct ad_error *err)
 	if (!ps->failed)
 		validate(ps);
 	rc = ps->failed ? AD_ERR_FORMAT : 0;
-	if (ps->failed && err && err->code != AD_ERR_FORMAT)
-		rc = err->code;
-	fclose(ps->fp);
 	free(ps);
+	free(text);
 	return rc;
 }
 

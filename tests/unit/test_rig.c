@@ -1,0 +1,318 @@
+/* Rig files: every key, defaults, corrupt files with file:line, calibration rewrite, docs. */
+#include "tests/test.h"
+
+#include <stdlib.h>
+
+#include "common/util.h"
+#include "daq/rig.h"
+
+static char *slurp(const char *path)
+{
+	FILE *f = fopen(path, "rb");
+	long n;
+	char *s;
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	s = calloc(1, (size_t)n + 1);
+	if (fread(s, 1, (size_t)n, f) != (size_t)n) {
+		free(s);
+		s = NULL;
+	}
+	fclose(f);
+	return s;
+}
+
+static void write_text(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	fputs(text, f);
+	fclose(f);
+}
+
+TEST(full_rig_every_section)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+
+	CHECK_INT(rig_load(test_fixture("rigs/full.rig"), &r, &err), 0);
+	if (err.msg[0])
+		printf("  %s\n", err.msg);
+	CHECK_STR(r.name, "50 kgf model-motor stand");
+	CHECK_STR(r.device, "sim:stand?motor=fixtures/motors/AeroTech_F32T.eng&seed=1");
+	CHECK_NEAR(r.rate_hz, 5000, 0);
+	CHECK_NEAR(r.pretrigger_s, 1.5, 0);
+	CHECK_INT(r.trigger, RIG_TRIGGER_THRESHOLD);
+	CHECK_STR(r.trigger_channel, "thrust");	/* default: first force channel */
+	CHECK_NEAR(r.trigger_threshold, 5, 0);
+	CHECK_NEAR(r.tail_s, 2, 0);
+	CHECK_NEAR(r.max_duration_s, 30, 0);
+	CHECK_INT(r.vertical, 1);
+	CHECK_INT(r.n_channels, 3);
+
+	const struct rig_channel *t = &r.channels[0];
+	CHECK_STR(t->name, "thrust");
+	CHECK_STR(t->quantity, "force");
+	CHECK_STR(t->unit, "N");
+	CHECK_INT(t->subdevice, 0);
+	CHECK_INT(t->range, 1);
+	CHECK_INT(t->aref, DAQ_AREF_DIFF);
+	CHECK_INT(t->cal_order, 1);
+	CHECK_NEAR(t->cal_poly[1], 98.0665, 0);
+	CHECK_NEAR(t->cal_poly[0], -0.25, 0);
+	CHECK_STR(t->cal_date, "2026-12-01");
+	CHECK_NEAR(t->cal_uncertainty, 0.05, 0);
+	CHECK_INT(t->line, 14);
+	CHECK_NEAR(rig_channel_to_physical(t, 1.0), 98.0665 - 0.25, 1e-12);
+
+	const struct rig_channel *c = &r.channels[1];
+	CHECK_INT(c->subdevice, -1);	/* defaults */
+	CHECK_INT(c->aref, DAQ_AREF_GROUND);
+	CHECK_INT(c->cal_order, 2);
+	CHECK_NEAR(rig_channel_to_physical(c, 2.0), 100 + 200000 * 2 - 3.5 * 4, 1e-9);
+	CHECK_NEAR(r.channels[2].cal_poly[1], 1, 0);	/* default slope 1, offset 0 */
+	CHECK_NEAR(r.channels[2].cal_poly[0], 0, 0);
+	CHECK_INT(rig_find_channel(&r, "yaw"), 2);
+	CHECK_INT(rig_find_channel(&r, "nope"), -1);
+	CHECK_INT(rig_find_quantity(&r, "pressure"), 1);
+	CHECK_INT(rig_find_quantity(&r, "temperature"), -1);
+
+	CHECK_INT(r.igniter.present, 1);
+	CHECK_INT(r.igniter.output.analog, 1);
+	CHECK_INT(r.igniter.output.subdevice, 1);
+	CHECK_NEAR(r.igniter.output.on_value, 5, 0);
+	CHECK_INT(r.igniter.continuity_present, 1);
+	CHECK_INT(r.igniter.continuity.channel, 7);
+	CHECK_NEAR(r.igniter.continuity_min, 0.2, 0);
+	CHECK_NEAR(r.igniter.continuity_max, 4.0, 0);
+	CHECK_NEAR(r.igniter.arm_timeout_s, 30, 0);
+	CHECK_NEAR(r.igniter.countdown_s, 10, 0);
+	CHECK_NEAR(r.igniter.pulse_s, 0.5, 0);
+
+	CHECK_INT(r.balance.present, 1);
+	CHECK_NEAR(r.balance.inertia_kgm2, 0.0123, 0);
+	CHECK_STR(r.balance.angle_channel, "yaw");	/* default: first angle channel */
+	CHECK_STR(r.balance.pitot_channel, "chamber");
+	CHECK_NEAR(r.balance.release_threshold_deg, 1.5, 0);
+	CHECK_NEAR(r.balance.ref_area_m2, 0.0025, 0);
+	CHECK_NEAR(r.balance.ref_length_m, 0.056, 0);
+}
+
+TEST(defaults_of_a_minimal_rig)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char path[256];
+
+	snprintf(path, sizeof(path), "%s/min.rig", test_tmpdir());
+	write_text(path, "[rig]\nname = m\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
+			 "quantity = force\nunit = lbf\n");
+	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_NEAR(r.pretrigger_s, 1, 0);
+	CHECK_INT(r.trigger, RIG_TRIGGER_COMMAND);
+	CHECK_NEAR(r.tail_s, 1, 0);
+	CHECK_NEAR(r.max_duration_s, 60, 0);
+	CHECK_INT(r.vertical, 0);
+	CHECK_INT(r.igniter.present, 0);
+	CHECK_NEAR(r.igniter.arm_timeout_s, 20, 0);
+	CHECK_NEAR(r.igniter.countdown_s, 5, 0);
+	CHECK_NEAR(r.igniter.pulse_s, 1, 0);
+	CHECK_INT(r.balance.present, 0);
+	CHECK_NEAR(r.balance.release_threshold_deg, 2, 0);
+}
+
+static void expect_rig_error(const char *name, int line, const char *text)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char fixture[256], want[4200];
+	const char *p;
+	int rc;
+
+	snprintf(fixture, sizeof(fixture), "corrupt/rig/%s", name);
+	p = test_fixture(fixture);
+	rc = rig_load(p, &r, &err);
+	CHECK_MSG(rc == AD_ERR_FORMAT, "%s: rc %d (%s)", name, rc, err.msg);
+	if (line)
+		snprintf(want, sizeof(want), "%s:%d: ", p, line);
+	else
+		snprintf(want, sizeof(want), "%s: ", p);
+	CHECK_MSG(strstr(err.msg, want) == err.msg, "%s: '%s' does not start with '%s'", name,
+		  err.msg, want);
+	CHECK_MSG(strstr(err.msg, text) != NULL, "%s: '%s' lacks '%s'", name, err.msg, text);
+}
+
+TEST(corrupt_rigs_name_file_and_line)
+{
+	expect_rig_error("unknown-key.rig", 5, "unknown key 'sample_rate' in [rig] (known: name, device");
+	expect_rig_error("bad-enum.rig", 5, "trigger: expected one of command, threshold, none; got 'laser'");
+	expect_rig_error("out-of-bounds.rig", 4, "rate_hz: 0.5 is out of range [1, 1e+07]");
+	expect_rig_error("duplicate-key.rig", 5, "duplicate key 'rate_hz' (first at line 4)");
+	expect_rig_error("missing-device.rig", 0, "[rig] lacks the required key 'device'");
+	expect_rig_error("slope-and-poly.rig", 10,
+			 "give either cal_slope/cal_offset (line 9) or cal_poly (line 10), not both");
+	expect_rig_error("pulse-too-long.rig", 11, "pulse_s: 10 s exceeds the hard cap of 3 s");
+	expect_rig_error("unknown-section.rig", 9, "unknown section [camera]");
+	expect_rig_error("not-a-number.rig", 4, "rate_hz: expected a number, got 'fast'");
+	expect_rig_error("no-channel.rig", 0, "no [channel NAME] section");
+	expect_rig_error("force-unit.rig", 8, "unit 'psi' is not a force unit");
+	expect_rig_error("duplicate-channel.rig", 9, "duplicate section [channel thrust] (first at line 6)");
+	expect_rig_error("indented.rig", 5, "continuation of 'rate_hz'");
+	expect_rig_error("no-equals.rig", 9, "expected 'key = value'");
+	expect_rig_error("bad-poly.rig", 8, "expected numbers");
+	expect_rig_error("threshold-missing.rig", 5, "trigger = threshold needs trigger_threshold > 0");
+	expect_rig_error("trigger-channel.rig", 5, "trigger_channel 'pressure' is not a [channel]");
+	expect_rig_error("binary.rig", 3, "binary data");
+}
+
+TEST(channel_limit_and_missing_file)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char path[256], text[8192];
+	size_t len;
+
+	snprintf(path, sizeof(path), "%s/many.rig", test_tmpdir());
+	len = (size_t)snprintf(text, sizeof(text), "[rig]\nname = m\ndevice = sim:stand\nrate_hz = 100\n");
+	for (int i = 0; i <= RIG_MAX_CHANNELS; i++)
+		len += (size_t)snprintf(text + len, sizeof(text) - len, "[channel c%d]\nchannel = %d\n", i, i);
+	write_text(path, text);
+	CHECK_INT(rig_load(path, &r, &err), AD_ERR_FORMAT);
+	/* the 17th section header is on line 4 + 2 * 16 + 1 */
+	CHECK(strstr(err.msg, ":37: too many channels (at most 16)") != NULL);
+	snprintf(path, sizeof(path), "%s/none.rig", test_tmpdir());
+	CHECK_INT(rig_load(path, &r, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "none.rig: cannot open") != NULL);
+}
+
+static int count_lines(const char *s)
+{
+	int n = 0;
+	for (; *s; s++)
+		n += *s == '\n';
+	return n;
+}
+
+/* Line i (0-based) of s into buf. */
+static const char *nth_line(const char *s, int i, char *buf, size_t size)
+{
+	while (i-- > 0 && (s = strchr(s, '\n')))
+		s++;
+	if (!s)
+		return "";
+	size_t n = strcspn(s, "\n");
+	if (n >= size)
+		n = size - 1;
+	memcpy(buf, s, n);
+	buf[n] = '\0';
+	return buf;
+}
+
+TEST(update_calibration_in_place)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char path[256];
+	char *before, *after, a[256], b[256];
+	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0.125, 101.5 },
+				   .cal_date = "2026-12-12", .cal_uncertainty = 0.02 };
+
+	snprintf(path, sizeof(path), "%s/cal.rig", test_tmpdir());
+	before = slurp(test_fixture("rigs/full.rig"));
+	write_text(path, before);
+	CHECK_INT(rig_update_calibration(path, "thrust", &cal, &err), 0);
+	after = slurp(path);
+	CHECK_INT(count_lines(after), count_lines(before));
+	/* only the four cal lines (21..24, 1-based) changed; the comment stays */
+	for (int i = 0; i < count_lines(before); i++) {
+		nth_line(before, i, a, sizeof(a));
+		nth_line(after, i, b, sizeof(b));
+		if (i >= 20 && i <= 23)
+			CHECK_MSG(strcmp(a, b) != 0, "line %d unchanged: %s", i + 1, b);
+		else
+			CHECK_MSG(strcmp(a, b) == 0, "line %d: '%s' became '%s'", i + 1, a, b);
+	}
+	CHECK_STR(nth_line(after, 20, b, sizeof(b)), "cal_slope = 101.5  ; N per V");
+	CHECK_STR(nth_line(after, 21, b, sizeof(b)), "cal_offset = 0.125");
+	CHECK_STR(nth_line(after, 22, b, sizeof(b)), "cal_date = 2026-12-12");
+	CHECK_STR(nth_line(after, 23, b, sizeof(b)), "cal_uncertainty = 0.02");
+	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_NEAR(r.channels[0].cal_poly[1], 101.5, 0);
+	CHECK_NEAR(r.channels[0].cal_uncertainty, 0.02, 0);
+	free(after);
+
+	/* polynomial -> linear: cal_poly goes, slope/offset/date/uncertainty come */
+	CHECK_INT(rig_update_calibration(path, "chamber", &cal, &err), 0);
+	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_INT(r.channels[1].cal_order, 1);
+	CHECK_NEAR(r.channels[1].cal_poly[0], 0.125, 0);
+	after = slurp(path);
+	CHECK(strstr(after, "cal_poly") == NULL);
+	CHECK(strstr(after, "channel = 1\ncal_slope = 101.5\ncal_offset = 0.125\n"
+			    "cal_date = 2026-12-12\ncal_uncertainty = 0.02\n\n[channel yaw]") != NULL);
+	free(after);
+
+	/* a section without cal lines gets them after its last key */
+	struct rig_channel quad = { .cal_order = 2, .cal_poly = { 0, 1.5, -0.01 },
+				    .cal_uncertainty = 0.001 };
+	CHECK_INT(rig_update_calibration(path, "yaw", &quad, &err), 0);
+	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_INT(r.channels[2].cal_order, 2);
+	CHECK_NEAR(r.channels[2].cal_poly[2], -0.01, 0);
+	after = slurp(path);
+	CHECK(strstr(after, "channel = 2\ncal_poly = 0 1.5 -0.01\ncal_uncertainty = 0.001\n\n[igniter]") != NULL);
+	free(after);
+
+	CHECK_INT(rig_update_calibration(path, "nope", &cal, &err), AD_ERR_NOTFOUND);
+	CHECK(strstr(err.msg, "[channel nope]") != NULL);
+	free(before);
+}
+
+TEST(update_calibration_keeps_crlf)
+{
+	char path[256];
+	char *after;
+	struct ad_error err = { 0 };
+	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0, 2 } };
+
+	snprintf(path, sizeof(path), "%s/crlf.rig", test_tmpdir());
+	write_text(path, "[rig]\r\nname = m\r\ndevice = sim:stand\r\nrate_hz = 100\r\n"
+			 "[channel f]\r\nquantity = force\r\nunit = N\r\n");
+	CHECK_INT(rig_update_calibration(path, "f", &cal, &err), 0);
+	after = slurp(path);
+	CHECK_STR(after, "[rig]\r\nname = m\r\ndevice = sim:stand\r\nrate_hz = 100\r\n"
+			 "[channel f]\r\nquantity = force\r\nunit = N\r\ncal_slope = 2\r\n"
+			 "cal_offset = 0\r\ncal_uncertainty = 0\r\n");
+	free(after);
+}
+
+/* docs/rigfile.md documents every key of the table: the docs cannot drift. */
+TEST(docs_list_every_key)
+{
+	char *buf = NULL, *docs, path[4096];
+	size_t len = 0;
+	FILE *mem = open_memstream(&buf, &len);
+	int keys = 0;
+
+	rig_print_keys(mem, 1);
+	fclose(mem);
+	snprintf(path, sizeof(path), "%s/../docs/rigfile.md", test_fixture(""));
+	docs = slurp(path);
+	CHECK_MSG(docs != NULL, "cannot read %s", path);
+	for (char *p = buf; docs && (p = strstr(p, "\n| `")); p++) {
+		char key[64], want[80];
+		char *e = strchr(p + 4, '`');
+		if (!e || e - (p + 4) >= (long)sizeof(key))
+			continue;
+		memcpy(key, p + 4, (size_t)(e - (p + 4)));
+		key[e - (p + 4)] = '\0';
+		snprintf(want, sizeof(want), "| `%s` |", key);
+		CHECK_MSG(strstr(docs, want) != NULL, "docs/rigfile.md lacks key '%s'", key);
+		keys++;
+	}
+	CHECK(keys >= 40);
+	free(docs);
+	free(buf);
+}
