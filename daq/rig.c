@@ -761,26 +761,22 @@ double rig_channel_to_physical(const struct rig_channel *ch, double v)
 	return y;
 }
 
-static void key_bounds(const struct rig_key *k, char *buf, size_t size)
+/* Allowed values: "1 .. 1e+07", "a|b|c" (text) or "a, b, c" (markdown). */
+static void key_bounds(const struct rig_key *k, int markdown, char *buf, size_t size)
 {
+	const char *sep = markdown ? ", " : "|";
+	size_t len = 0;
+
 	buf[0] = '\0';
-	if (k->type == KT_DOUBLE || k->type == KT_INT)
-		snprintf(buf, size, "%g .. %g", k->min, k->max);
-	else if (k->type == KT_ENUM) {
-		char list[128];
-		enum_list(k->values, list, sizeof(list));
-		for (char *c = list; *c; c++)
-			if (*c == ',')
-				*c = '|';
-		snprintf(buf, size, "%s", list);
-		/* "a| b| c" -> "a|b|c" */
-		char *w = buf;
-		for (char *c = buf; *c; c++)
-			if (!(*c == ' ' && c > buf && c[-1] == '|'))
-				*w++ = *c;
-		*w = '\0';
-	} else if (k->type == KT_BOOL)
-		snprintf(buf, size, "true|false");
+	if (k->type == KT_DOUBLE || k->type == KT_INT || k->type == KT_POLY)
+		snprintf(buf, size, "%g .. %g%s", k->min, k->max,
+			 k->type == KT_POLY ? " each" : "");
+	else if (k->type == KT_ENUM)
+		for (size_t i = 0; k->values[i] && len < size; i++)
+			len += (size_t)snprintf(buf + len, size - len, "%s%s", i ? sep : "",
+						k->values[i]);
+	else if (k->type == KT_BOOL)
+		snprintf(buf, size, "true%sfalse", sep);
 }
 
 void rig_print_keys(FILE *out, int markdown)
@@ -796,17 +792,16 @@ void rig_print_keys(FILE *out, int markdown)
 			char bounds[128], def[64];
 			if ((int)k->section != s)
 				continue;
-			key_bounds(k, bounds, sizeof(bounds));
+			key_bounds(k, markdown, bounds, sizeof(bounds));
 			if (!k->def)
-				snprintf(def, sizeof(def), "required");
+				snprintf(def, sizeof(def), markdown ? "*required*" : "required");
 			else if (!k->def[0])
-				snprintf(def, sizeof(def), "none");
+				snprintf(def, sizeof(def), markdown ? "*empty*" : "-");
 			else
-				snprintf(def, sizeof(def), "%s", k->def);
+				snprintf(def, sizeof(def), markdown ? "`%s`" : "%s", k->def);
 			if (markdown)
-				fprintf(out, "| `%s` | %s | %s%s%s | %s | %s |\n", k->name,
-					type_names[k->type], k->def ? "`" : "*", def,
-					k->def ? "`" : "*", bounds, k->help);
+				fprintf(out, "| `%s` | %s | %s | %s | %s |\n", k->name,
+					type_names[k->type], def, bounds, k->help);
 			else
 				fprintf(out, "  %-22s %-10s %-10s %-24s %s\n", k->name,
 					type_names[k->type], def, bounds, k->help);
