@@ -33,9 +33,9 @@ static const struct conformance_uri conformance_uris[] = {
 
 static const char *expand(const char *uri)
 {
-	static char buf[4096];
+	static char buf[8192];
 	const char *at = strstr(uri, "@FIX@");
-	char fix[4096];
+	char fix[2048];
 
 	ad_strlcpy(fix, test_fixture(""), sizeof(fix));
 	if (fix[0] && fix[strlen(fix) - 1] == '/')
