@@ -316,3 +316,39 @@ TEST(docs_list_every_key)
 	free(docs);
 	free(buf);
 }
+
+/* Random damage to a good rig file: never a crash, always FILE:LINE or FILE: reason. */
+TEST(fuzz_mutations_never_crash)
+{
+	char *good = slurp(test_fixture("rigs/full.rig"));
+	size_t n = strlen(good);
+	char *buf = malloc(n + 1), path[256];
+	unsigned long long s = 77;
+	static struct rig r;
+
+	snprintf(path, sizeof(path), "%s/fuzz.rig", test_tmpdir());
+	for (int iter = 0; iter < 300; iter++) {
+		size_t len = n;
+		memcpy(buf, good, n);
+		for (int k = 0; k < 1 + iter % 4; k++) {
+			s = s * 6364136223846793005ull + 1442695040888963407ull;
+			size_t at = (size_t)(s >> 33) % len;
+			switch ((s >> 20) % 3) {
+			case 0: buf[at] = (char)(s >> 8); break;
+			case 1: buf[at] = "[]=;# \n\t"[(s >> 12) % 8]; break;
+			default: len = at + 1; break;
+			}
+		}
+		FILE *f = fopen(path, "wb");
+		fwrite(buf, 1, len, f);
+		fclose(f);
+		struct ad_error err = { 0 };
+		if (rig_load(path, &r, &err) != 0 && strncmp(err.msg, path, strlen(path)) != 0) {
+			CHECK_MSG(0, "iteration %d: '%s' does not start with the file name", iter,
+				  err.msg);
+			break;
+		}
+	}
+	free(buf);
+	free(good);
+}
