@@ -77,7 +77,7 @@ int main(void)
 {
 	const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
 	char path[4096];
-	double mb, t, best_read = 1e9, best_all = 1e9, best_two = 1e9;
+	double mb, t, best_read = 1e9, best_all = 1e9, best_two = 1e9, first_two;
 	size_t n1 = 2000000, n4 = 1000000, nr = 1000000;
 	struct ad_table *tab;
 	struct ad_error err = { 0 };
@@ -97,17 +97,30 @@ int main(void)
 
 	/* reader: 1 M rows x 3 columns (time_s, ch0_n, ch0_raw) */
 	bench_write(path, 1, nr, &mb);
+	{
+		/* first read in this process, as `aerodaq thrust` does it */
+		double a = ad_now_s();
+		if (table_read(path, &o2, &tab, &err)) {
+			fprintf(stderr, "bench_runfile: %s\n", err.msg);
+			return 1;
+		}
+		first_two = ad_now_s() - a;
+		table_free(tab);
+	}
 	for (int rep = 0; rep < 3; rep++) {
-		char *buf = malloc((size_t)(mb * 1e6) + 16);
+		/* baseline: what `wc -l` does -- read() 1 MiB at a time, count newlines */
+		static char chunk[1 << 20];
 		int fd = open(path, O_RDONLY);
 		double a = ad_now_s();
-		size_t got = 0;
+		size_t lines = 0;
 		ssize_t k;
-		while ((k = read(fd, buf + got, (size_t)(mb * 1e6) + 16 - got)) > 0)
-			got += (size_t)k;
+		while ((k = read(fd, chunk, sizeof(chunk))) > 0)
+			for (const char *q = chunk; (q = memchr(q, '\n', (size_t)(chunk + k - q))); q++)
+				lines++;
 		double b = ad_now_s();
 		close(fd);
-		free(buf);
+		if (lines < nr)
+			return 1;
 		if (b - a < best_read)
 			best_read = b - a;
 
@@ -131,12 +144,14 @@ int main(void)
 		if (b - a < best_two)
 			best_two = b - a;
 	}
-	printf("run-file reader, %zu rows x 3 columns, %.1f MB (best of 3)\n", nr, mb);
-	printf("  bare read()         : %.4f s (baseline)\n", best_read);
-	printf("  table_read, 3 cols  : %.4f s = %.1f x read() = %.1f M values/s\n",
-	       best_all, best_all / best_read, 3 * nr / best_all / 1e6);
-	printf("  table_read, 2 of 3  : %.4f s = %.1f x read()\n", best_two,
+	printf("run-file reader, %zu rows x 3 columns, %.1f MB (page cache warm)\n", nr, mb);
+	printf("  baseline read()+count lines (wc -l): %.4f s\n", best_read);
+	printf("  table_read, 2 of 3 cols, first call : %.4f s = %.1f x baseline\n", first_two,
+	       first_two / best_read);
+	printf("  table_read, 2 of 3 cols, best of 3  : %.4f s = %.1f x baseline\n", best_two,
 	       best_two / best_read);
+	printf("  table_read, 3 cols, best of 3       : %.4f s = %.1f x baseline = %.1f M values/s\n",
+	       best_all, best_all / best_read, 3 * nr / best_all / 1e6);
 	unlink(path);
 	return 0;
 }
