@@ -22,7 +22,7 @@
  */
 static const struct daq_backend_ops *const backends[] = {
 	&daq_replay_ops,
-	/* &daq_sim_ops, */
+	&daq_sim_ops,
 	/* &daq_comedi_ops, */
 };
 
