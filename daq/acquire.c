@@ -302,7 +302,7 @@ static int write_scans(struct acq *a, const uint32_t *raw, size_t n, uint64_t fi
 						a->below = 1;
 						a->below_since = k;
 					}
-					if (k - a->below_since >= a->tail_scans) {
+					if (k - a->below_since + 1 >= a->tail_scans) {
 						set_stop(a, ACQ_STOP_BURNOUT, k + 1);
 						s++;
 						row += ncol;
