@@ -136,6 +136,7 @@ struct acq {
 	uint64_t below_since;
 	int below;
 	uint64_t tail_scans;
+	uint64_t user_stop_scan;	/* first stop request: end of its tail; 0 none */
 	double force_now;
 	int stop;		/* 0 running, else enum acq_stop + 1 */
 	uint64_t stop_scan;
@@ -316,6 +317,12 @@ static int write_scans(struct acq *a, const uint32_t *raw, size_t n, uint64_t fi
 				row += ncol;
 				break;
 			}
+			if (a->user_stop_scan && k + 1 >= a->user_stop_scan) {
+				set_stop(a, ACQ_STOP_USER, k + 1);
+				s++;
+				row += ncol;
+				break;
+			}
 		}
 		int rc = runfile_write_rows(a->w, a->rows, s, err);
 		if (rc)
@@ -422,6 +429,7 @@ static void report(struct acq *a, uint64_t written)
 	st.samples = a->scan;
 	st.written = written;
 	st.dropped = 0;
+	st.stopping = a->user_stop_scan != 0;
 	a->o->status(&st, a->o->status_user);
 }
 
@@ -594,8 +602,12 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 		int req = acq_stop_requests();
 		if (req >= 2) {
 			set_stop(&a, ACQ_STOP_CANCEL, a.scan);
-		} else if (req == 1) {
-			set_stop(&a, ACQ_STOP_USER, a.scan);
+		} else if (req == 1 && !a.user_stop_scan) {
+			/* stop cleanly: record the tail (post-burn window), then finish */
+			if (a.triggered && a.tail_scans > 0)
+				a.user_stop_scan = a.scan + a.tail_scans;
+			else
+				set_stop(&a, ACQ_STOP_USER, a.scan);
 		}
 		if (a.stop)
 			break;
@@ -615,7 +627,11 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			if (rc)
 				goto out_abort;
 		}
-		long n = daq_stream_read(a.dev, a.buf, a.chunk, 200, &rerr);
+		size_t want = a.chunk;
+		if (!a.triggered && a.rig->trigger == RIG_TRIGGER_COMMAND && !o->hook_triggers &&
+		    a.ring_cap - a.ring_count < want)
+			want = a.ring_cap - a.ring_count;	/* fire exactly when the ring is full */
+		long n = daq_stream_read(a.dev, a.buf, want, 200, &rerr);
 		if (n == 0) {
 			set_stop(&a, ACQ_STOP_END, a.scan);
 			break;

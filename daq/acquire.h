@@ -10,9 +10,11 @@
  *
  * Stop requests (STYLE.md §7): acq_request_stop() is async-signal-safe;
  * a command's SIGINT/SIGTERM handler calls it. The first request stops
- * cleanly and keeps the data (status complete, reason "stopped by the
- * user"); the second cancels (the file is still closed properly, status
- * incomplete, reason "cancelled").
+ * cleanly and keeps the data: after the trigger it records tail_s more
+ * (the post-burn window the analysis needs), then finishes with status
+ * complete, reason "stopped by the user at t=..."; before the trigger it
+ * stops at once. A second request cancels at once: the file is still
+ * closed properly, status incomplete, reason "cancelled".
  */
 #ifndef DAQ_ACQUIRE_H
 #define DAQ_ACQUIRE_H
@@ -38,6 +40,7 @@ struct acq_status {
 	uint64_t samples;	/* scans read from the device so far */
 	uint64_t written;	/* rows in the run file so far */
 	uint64_t dropped;	/* scans lost (0 unless the device overran) */
+	int stopping;		/* first stop request seen: recording the tail */
 };
 
 typedef void (*acq_status_fn)(const struct acq_status *st, void *user);

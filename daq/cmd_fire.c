@@ -73,9 +73,10 @@ static void show_status(const struct acq_status *st, void *user)
 	else
 		snprintf(pbuf, sizeof(pbuf), "%9s %s", "-", st->unit);
 	if (lv->tty) {
-		fprintf(stderr, "\r%s  force %9.2f %s  peak %s  samples %llu  dropped %llu ",
+		fprintf(stderr, "\r%s  force %9.2f %s  peak %s  samples %llu  dropped %llu%s",
 			tbuf, st->force_now, st->unit, pbuf, (unsigned long long)st->samples,
-			(unsigned long long)st->dropped);
+			(unsigned long long)st->dropped,
+			st->stopping ? "  stopping (Ctrl-C again cancels)" : " ");
 		lv->printed = 1;
 	} else {
 		double now = ad_now_s();
@@ -83,9 +84,10 @@ static void show_status(const struct acq_status *st, void *user)
 			return;
 		lv->last_print = now;
 		lv->printed = 1;
-		fprintf(stderr, "aerodaq fire: %s force %.2f %s peak %s samples %llu dropped %llu\n",
+		fprintf(stderr, "aerodaq fire: %s force %.2f %s peak %s samples %llu dropped %llu%s\n",
 			tbuf, st->force_now, st->unit, pbuf, (unsigned long long)st->samples,
-			(unsigned long long)st->dropped);
+			(unsigned long long)st->dropped,
+			st->stopping ? " stopping (Ctrl-C again cancels)" : "");
 	}
 	fflush(stderr);
 }
@@ -132,6 +134,8 @@ int cmd_fire(int argc, char **argv)
 	if (!o.out_path)
 		cli_usage_error("-o RUN.csv is required");
 	cli_install_log(0);
+	if (!o.overwrite && access(o.out_path, F_OK) == 0)
+		cli_die(2, "%s exists; choose another name or use --force to overwrite it", o.out_path);
 
 	rig = calloc(1, sizeof(*rig));
 	if (!rig)
@@ -160,7 +164,7 @@ int cmd_fire(int argc, char **argv)
 	if (!res.finished) {
 		/* nothing recorded: a setup error names the rig key to fix */
 		free(rig);
-		cli_die(rc == AD_ERR_NOMEM || rc == AD_ERR_IO ? 1 : 2, "%s", err.msg);
+		cli_die(rc == AD_ERR_NOMEM ? 1 : 2, "%s", err.msg);
 	}
 
 	printf("run file: %s\n", o.out_path);

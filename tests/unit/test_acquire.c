@@ -239,14 +239,16 @@ TEST(first_stop_request_keeps_data_second_cancels)
 	struct ad_error err = { 0 };
 	struct hook_state h = { 0 };
 
-	write_rig("rate_hz = 100000\ntrigger = none\nmax_duration_s = 100", "sim:stand?speed=max");
+	write_rig("rate_hz = 100000\ntrigger = none\ntail_s = 0.5\nmax_duration_s = 100", "sim:stand?speed=max");
 	h.stop_at = 200000;
 	o.hook = test_hook;
 	o.hook_user = &h;
 	CHECK_INT(run(&r, &o, &res, &err), 0);
 	CHECK_INT(res.stop, ACQ_STOP_USER);
 	CHECK(res.complete);
-	CHECK(res.rows_written >= 200000 && res.rows_written < 300000);
+	/* the first request records the 0.5 s tail (50000 scans) after it, exactly */
+	CHECK(res.rows_written >= 250000 && res.rows_written < 260000);
+	CHECK_INT((res.rows_written - 50000) % 5000, 0);	/* requested after a whole chunk (50 ms) */
 	struct ad_table *t = read_run();
 	if (t) {
 		CHECK(t->complete);
