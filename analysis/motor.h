@@ -26,10 +26,25 @@ struct motor_curve {
 	/* .rse extras (0/NULL when not given): remaining propellant mass, cg */
 	double *m_g;
 	double *cg_mm;
-	char comment[512];
+	char comment[512];	/* lines joined with '\n' (.eng: without the ';') */
+	char type[16];		/* .rse Type: "single-use", "reload", "hybrid"; "" unknown */
 };
 
-/* Both free the arrays; the struct itself is the caller's. */
+/*
+ * Reading: .eng comment lines before a motor's header go to its comment;
+ * a ';' later in a line starts a comment; tabs count as blanks; files
+ * that are not UTF-8 are read as ISO-8859-1. A first point at t = 0 and a
+ * missing final zero are accepted with a warning (ad_warn). Errors
+ * (AD_ERR_FORMAT, "PATH:LINE: expected ..."): a header without exactly 7
+ * fields, non-numeric or negative header numbers, propellant mass >
+ * total mass, a data line without exactly two numbers, non-increasing
+ * times, negative thrust, a motor without points. .rse: the <engine>
+ * attributes code, dia, len, initWt, propWt are required (grams are
+ * converted to kg); delays "1000" (any >= 90) read as "P"; a leading
+ * explicit (0,0) point is dropped (it is implied in motor_curve).
+ *
+ * Both free the arrays; the struct itself is the caller's.
+ */
 void motor_curve_init(struct motor_curve *m);
 void motor_curve_free(struct motor_curve *m);
 

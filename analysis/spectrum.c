@@ -124,6 +124,35 @@ int spectrum_amplitude(const double *x, size_t n, double rate_hz,
 	return 0;
 }
 
+double spectrum_tone_amplitude(const double *x, size_t n, double rate_hz,
+			       double freq_hz, enum spectrum_window win)
+{
+	double mean = 0, ws = 0, re = 0, im = 0, w0 = 2 * AD_PI * freq_hz / rate_hz;
+	/* rotating phasor updated by a complex multiply (renormalised) */
+	double cr = 1, ci = 0, dr = cos(w0), di = -sin(w0);
+
+	if (n == 0 || !(rate_hz > 0))
+		return 0.0;
+	for (size_t i = 0; i < n; i++)
+		mean += x[i];
+	mean /= (double)n;
+	for (size_t i = 0; i < n; i++) {
+		double w = window_value(win, i, n), v = (x[i] - mean) * w, t;
+		re += v * cr;
+		im += v * ci;
+		ws += w;
+		t = cr * dr - ci * di;
+		ci = cr * di + ci * dr;
+		cr = t;
+		if ((i & 1023) == 1023) {
+			double r = hypot(cr, ci);
+			cr /= r;
+			ci /= r;
+		}
+	}
+	return 2.0 * hypot(re, im) / ws;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;

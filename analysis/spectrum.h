@@ -37,6 +37,14 @@ int spectrum_find_peak(const double *x, size_t n, double rate_hz,
 		       struct ad_error *err);
 
 /*
+ * Amplitude of the component of x at freq_hz (a single-bin DFT of the
+ * mean-removed, windowed record, scaled like spectrum_find_peak's
+ * magnitude: a tone of amplitude A at freq_hz reads A). O(n), no FFT.
+ */
+double spectrum_tone_amplitude(const double *x, size_t n, double rate_hz,
+			       double freq_hz, enum spectrum_window win);
+
+/*
  * One-sided amplitude spectrum: *n_bins = (pad*n)/2 + 1 values into
  * freq_hz[] and amp[] (malloc'd, caller frees).
  */

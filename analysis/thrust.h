@@ -43,13 +43,30 @@ struct thrust_result {
 	double average_thrust_n;	/* window impulse / burn time */
 	double peak_thrust_n, peak_time_s;
 	char impulse_class[8];		/* "1/8A" .. "O", "P", ... */
-	double percent_of_class;	/* (I - lower) / (upper - lower) * 100 */
+	double percent_of_class;	/* (I - lower) / (upper - lower) * 100 (ThrustCurve) */
 	char designation[32];		/* "I65-15", "J140-P", "G40" */
 	double isp_s;			/* NAN when prop mass unknown */
 	double impulse_uncertainty_ns;	/* standard uncertainty (k = 1) */
 	double stand_frequency_hz;	/* NAN when no ringing found */
 	double noise_rms_n;		/* from the tare window */
+	/* extensions (docs/analysis.md) */
+	int uniform;			/* every step within 1 % of the median */
+	int filtered;			/* the --filter was applied */
+	double tare_uncertainty_n;	/* standard uncertainty of the tare */
+	size_t tare_samples;		/* kept in the tare window; 0: no tare */
+	size_t tare_outliers;		/* rejected by the MAD cut */
+	double tare_start_s, tare_end_s;
+	double post_start_s, post_end_s;	/* drift correction's window */
+	double mass_loss_n;		/* prop mass x g0 restored over the burn */
+	double ring_snr_db, ring_amplitude_n;	/* of the ringing peak */
+	double thrust_start_s, thrust_end_s;	/* total-impulse region */
+	double class_lower_ns, class_upper_ns;
+	size_t window_samples;		/* samples in the total-impulse region */
+	double u_cal_ns, u_noise_ns, u_tare_ns;	/* parts of the uncertainty */
 };
+
+/* Notch width when none is given (Hz). */
+#define THRUST_NOTCH_WIDTH_HZ 2.0
 
 void thrust_options_default(struct thrust_options *o);
 
@@ -61,6 +78,27 @@ void thrust_options_default(struct thrust_options *o);
 int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		   const struct thrust_options *o, struct thrust_result *r,
 		   double *corrected_n, struct ad_error *err);
+
+/*
+ * The 5 %-of-peak burn window of a piecewise-linear curve (t_s strictly
+ * increasing, n >= 2): peak and its time, ignition = first rise through
+ * fraction * peak, burnout = last fall through it, both interpolated
+ * linearly between samples (a curve that starts or ends above the
+ * threshold starts or ends its window at its first or last time), and
+ * the trapezoid impulse inside [ignition, burnout] with the partial
+ * segments at both ends integrated exactly. Any output pointer may be
+ * NULL. AD_ERR_NUMERIC when the peak is not positive.
+ */
+int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
+		       double fraction, double *ignition_s, double *burnout_s,
+		       double *window_impulse_ns, double *peak_n, double *peak_time_s);
+
+/*
+ * Trapezoid integral of the piecewise-linear f(t) over [a_s, b_s]
+ * (clipped to the curve's time span), N s.
+ */
+double thrust_integrate(const double *t_s, const double *f_n, size_t n,
+			double a_s, double b_s);
 
 /*
  * NAR impulse class of a total impulse (intervals (lower, upper], class

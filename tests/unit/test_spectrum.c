@@ -182,3 +182,16 @@ TEST(filter_bad_arguments)
 	CHECK_INT(spectrum_notch(x, 8, 100, 0, 1, &err), AD_ERR_ARG);
 	CHECK_INT(spectrum_notch(x, 8, 100, 10, 0, &err), AD_ERR_ARG);
 }
+
+/* Single-frequency amplitude: a 3.0 tone reads 3.0 at its frequency,
+ * about 0 far from it (Hann sidelobes). */
+TEST(tone_amplitude)
+{
+	const double rate = 1000;
+	const size_t n = 2000;
+	double *x = tone(n, rate, 77.7, 3.0, 0.5);
+	CHECK_REL(spectrum_tone_amplitude(x, n, rate, 77.7, SPECTRUM_HANN), 3.0, 2e-3);
+	CHECK_REL(spectrum_tone_amplitude(x, n, rate, 77.7, SPECTRUM_RECT), 3.0, 2e-3);
+	CHECK(spectrum_tone_amplitude(x, n, rate, 150.0, SPECTRUM_HANN) < 1e-3);
+	free(x);
+}

@@ -1,0 +1,764 @@
+/*
+ * thrust.c - reduction of a static-test force record (docs/analysis.md
+ * states every definition and its source; reference/static-test.md is
+ * the summary of the certifying bodies' rules).
+ *
+ * Order of the steps in thrust_analyse():
+ *   1. coarse burn detection on the raw record (to place the windows);
+ *   2. tare: MAD-trimmed mean of the pre-ignition window;
+ *   3. optional linear drift through the pre and post windows;
+ *   4. optional mass-loss correction (vertical stand);
+ *   5. stand ringing frequency (FFTW) on the corrected, unfiltered record;
+ *   6. optional zero-phase filter;
+ *   7. 5 %-of-peak burn window, impulses, averages, class, designation,
+ *      Isp, uncertainty.
+ */
+#include "analysis/thrust.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/spectrum.h"
+#include "common/log.h"
+#include "common/util.h"
+
+/* Samples outside median +- 3.5 sigma (sigma = 1.4826 MAD) are outliers:
+ * Iglewicz & Hoaglin, "How to Detect and Handle Outliers" (1993). */
+#define TARE_MAD_CUT 3.5
+#define MAD_TO_SIGMA 1.4826
+/* Fewest samples for a tare or post-burn level. */
+#define LEVEL_MIN_SAMPLES 8
+/* Gap left between a level window and the burn (rise, ring-down). */
+#define WINDOW_GUARD_S 0.05
+#define WINDOW_GUARD_SAMPLES 10
+/* Ringing search: residual of a 0.1 s moving average, 15 Hz .. 0.45 fs,
+ * on the first 0.5 s after ignition, peak 20 dB over the band's median. */
+#define RING_SMOOTH_S 0.1
+#define RING_FMIN_HZ 15.0
+#define RING_SEGMENT_S 0.5
+#define RING_MIN_SNR_DB 20.0
+#define RING_MIN_SAMPLES 64
+/* A tone as strong before ignition as after it is hum, not ringing. */
+#define RING_HUM_RATIO 0.5
+#define RING_MAX_EXCLUSIONS 4
+/* Sampling counts as uniform when every step is within 1 % of the median. */
+#define UNIFORM_TOL 0.01
+/* Fixed-point iterations of the mass-loss correction (converges in 2-3). */
+#define MASS_LOSS_ITERATIONS 5
+
+void thrust_options_default(struct thrust_options *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->delay_s = THRUST_DELAY_UNKNOWN;
+	o->filter_kind = THRUST_FILTER_NONE;
+	o->prop_mass_kg = 0;
+}
+
+/* ---- small numeric helpers ------------------------------------------- */
+
+/* k-th smallest of a[0..n) (a is reordered), Hoare's quickselect. */
+static double select_kth(double *a, size_t n, size_t k)
+{
+	size_t lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		double pivot = a[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				double t = a[i];
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+/* Median of a[0..n) (reorders a). */
+static double median_inplace(double *a, size_t n)
+{
+	double hi = select_kth(a, n, n / 2);
+	double lo;
+
+	if (n % 2)
+		return hi;
+	/* the lower middle is the largest of the lower half */
+	lo = a[0];
+	for (size_t i = 1; i < n / 2; i++)
+		if (a[i] > lo)
+			lo = a[i];
+	return 0.5 * (lo + hi);
+}
+
+struct level {
+	double mean;	/* trimmed mean */
+	double sigma;	/* standard deviation of the kept samples */
+	double u_mean;	/* sigma / sqrt(kept) */
+	double t_mid;	/* mean time of the window */
+	size_t n, kept;
+};
+
+/*
+ * Robust level of f over [i0, i1): the mean of the samples within
+ * TARE_MAD_CUT robust sigmas of the median. A single spike (or a few)
+ * cannot move it; for Gaussian noise it keeps > 99.9 % of the samples,
+ * so its uncertainty is that of the plain mean, sigma / sqrt(N).
+ */
+static int robust_level(const double *t, const double *f, size_t i0, size_t i1,
+			struct level *lv)
+{
+	size_t n = i1 - i0, kept = 0;
+	double *tmp = malloc(n * sizeof(double)), med, mad, cut, sum = 0, sum2 = 0;
+
+	if (!tmp)
+		return AD_ERR_NOMEM;
+	memcpy(tmp, f + i0, n * sizeof(double));
+	med = median_inplace(tmp, n);
+	for (size_t i = 0; i < n; i++)
+		tmp[i] = fabs(f[i0 + i] - med);
+	mad = median_inplace(tmp, n);
+	cut = TARE_MAD_CUT * MAD_TO_SIGMA * mad;
+	for (size_t i = i0; i < i1; i++)
+		if (fabs(f[i] - med) <= cut) {
+			sum += f[i];
+			kept++;
+		}
+	lv->mean = sum / (double)kept;
+	for (size_t i = i0; i < i1; i++)
+		if (fabs(f[i] - med) <= cut)
+			sum2 += (f[i] - lv->mean) * (f[i] - lv->mean);
+	lv->sigma = kept > 1 ? sqrt(sum2 / (double)(kept - 1)) : 0.0;
+	lv->u_mean = lv->sigma / sqrt((double)kept);
+	lv->t_mid = 0.5 * (t[i0] + t[i1 - 1]);
+	lv->n = n;
+	lv->kept = kept;
+	free(tmp);
+	return 0;
+}
+
+/* Trapezoid area of segment (i-1, i) clipped to [a, b]. */
+static double segment_area(const double *t, const double *f, size_t i, double a,
+			   double b)
+{
+	double t0 = t[i - 1], t1 = t[i];
+	double lo = a > t0 ? a : t0, hi = b < t1 ? b : t1, s;
+
+	if (hi <= lo)
+		return 0.0;
+	s = (f[i] - f[i - 1]) / (t1 - t0);
+	return 0.5 * (2 * f[i - 1] + s * (lo - t0 + hi - t0)) * (hi - lo);
+}
+
+double thrust_integrate(const double *t_s, const double *f_n, size_t n,
+			double a_s, double b_s)
+{
+	double sum = 0;
+	size_t i;
+
+	if (n < 2 || !(b_s > a_s))
+		return 0.0;
+	/* skip to the first segment that reaches a_s */
+	{
+		size_t lo = 0, hi = n;
+		while (lo < hi) {
+			size_t mid = lo + (hi - lo) / 2;
+			if (t_s[mid] < a_s)
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+		i = lo > 0 ? lo : 1;
+	}
+	for (; i < n && t_s[i - 1] < b_s; i++)
+		sum += segment_area(t_s, f_n, i, a_s, b_s);
+	return sum;
+}
+
+/* Time where the segment (i-1, i) crosses level (linear interpolation). */
+static double cross_time(const double *t, const double *f, size_t i, double level)
+{
+	double df = f[i] - f[i - 1];
+
+	if (df == 0)
+		return t[i];
+	return t[i - 1] + (level - f[i - 1]) / df * (t[i] - t[i - 1]);
+}
+
+int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
+		       double fraction, double *ignition_s, double *burnout_s,
+		       double *window_impulse_ns, double *peak_n, double *peak_time_s)
+{
+	size_t ipk = 0, i, j;
+	double peak, thr, ign, bo;
+
+	if (n < 2)
+		return AD_ERR_NUMERIC;
+	for (i = 1; i < n; i++)
+		if (f_n[i] > f_n[ipk])
+			ipk = i;
+	peak = f_n[ipk];
+	if (!(peak > 0))
+		return AD_ERR_NUMERIC;
+	thr = fraction * peak;
+	/* first rise above the threshold */
+	for (i = 0; i < n && !(f_n[i] > thr); i++)
+		;
+	ign = i == 0 ? t_s[0] : cross_time(t_s, f_n, i, thr);
+	/* last fall below it */
+	for (j = n - 1; j > 0 && !(f_n[j] > thr); j--)
+		;
+	bo = j == n - 1 ? t_s[n - 1] : cross_time(t_s, f_n, j + 1, thr);
+	if (ignition_s)
+		*ignition_s = ign;
+	if (burnout_s)
+		*burnout_s = bo;
+	if (window_impulse_ns)
+		*window_impulse_ns = thrust_integrate(t_s, f_n, n, ign, bo);
+	if (peak_n)
+		*peak_n = peak;
+	if (peak_time_s)
+		*peak_time_s = t_s[ipk];
+	return 0;
+}
+
+/* ---- class and designation -------------------------------------------- */
+
+int thrust_impulse_class(double impulse_ns, char *buf, size_t size,
+			 double *lower, double *upper)
+{
+	/* NAR Sporting Code: A is (1.25, 2.5] N s, each letter doubles; the
+	 * fractional A classes halve downwards from 1.25. */
+	static const double a_lower = 1.25;
+	double lo, hi;
+
+	if (!(impulse_ns > 0) || !isfinite(impulse_ns)) {
+		if (size)
+			buf[0] = '\0';
+		return AD_ERR_RANGE;
+	}
+	if (impulse_ns <= a_lower / 4) {
+		snprintf(buf, size, "1/8A");
+		lo = 0;
+		hi = a_lower / 4;
+	} else if (impulse_ns <= a_lower / 2) {
+		snprintf(buf, size, "1/4A");
+		lo = a_lower / 4;
+		hi = a_lower / 2;
+	} else if (impulse_ns <= a_lower) {
+		snprintf(buf, size, "1/2A");
+		lo = a_lower / 2;
+		hi = a_lower;
+	} else {
+		/* index = ceil(log2(I / 1.25)), corrected against exact powers of
+		 * two so that a boundary value lands in the lower class (upper
+		 * bound inclusive), whatever log2's rounding. */
+		int idx = (int)ceil(log2(impulse_ns / a_lower));
+		if (idx < 1)
+			idx = 1;
+		while (ldexp(a_lower, idx) < impulse_ns)
+			idx++;
+		while (idx > 1 && ldexp(a_lower, idx - 1) >= impulse_ns)
+			idx--;
+		if (idx > 26) {
+			if (size)
+				buf[0] = '\0';
+			return AD_ERR_RANGE;
+		}
+		snprintf(buf, size, "%c", 'A' + idx - 1);
+		lo = ldexp(a_lower, idx - 1);
+		hi = ldexp(a_lower, idx);
+	}
+	if (lower)
+		*lower = lo;
+	if (upper)
+		*upper = hi;
+	return 0;
+}
+
+void thrust_designation(const char *klass, double average_thrust_n, double delay_s,
+			char *buf, size_t size)
+{
+	/* Average thrust rounded half away from zero (64.5 N -> 65). */
+	long avg = lround(average_thrust_n);
+
+	if (delay_s == THRUST_DELAY_PLUGGED)
+		snprintf(buf, size, "%s%ld-P", klass, avg);
+	else if (delay_s >= 0)
+		snprintf(buf, size, "%s%ld-%ld", klass, avg, lround(delay_s));
+	else
+		snprintf(buf, size, "%s%ld", klass, avg);
+}
+
+/* ---- ringing ---------------------------------------------------------- */
+
+/* Residual of x[i0..i1) about its centred moving average of w samples. */
+static void moving_residual(const double *x, size_t n, size_t i0, size_t i1,
+			    size_t w, double *out)
+{
+	size_t h = w / 2;
+
+	for (size_t i = i0; i < i1; i++) {
+		size_t a = i >= h ? i - h : 0, b = i + h + 1 < n ? i + h + 1 : n;
+		double s = 0;
+		/* O(w) per sample; segments are at most 0.5 s, cheap enough and
+		 * free of the drift a running sum would accumulate. */
+		for (size_t k = a; k < b; k++)
+			s += x[k];
+		out[i - i0] = x[i] - s / (double)(b - a);
+	}
+}
+
+/*
+ * The stand's ringing: the largest spectral peak of the corrected force
+ * minus its 0.1 s moving average, on the first 0.5 s after ignition
+ * (where the ignition transient excites the structure). A peak that is
+ * as strong in the pre-ignition window is a persistent tone (mains hum)
+ * and is excluded; up to RING_MAX_EXCLUSIONS such tones are skipped.
+ * Returns NAN when no peak stands RING_MIN_SNR_DB above the band's
+ * median.
+ */
+static double find_ringing(const double *t, const double *c, size_t n, double rate,
+			   size_t i_ign, size_t pre_end, double *snr_db, double *amp)
+{
+	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n;
+	size_t i1 = i_ign + (size_t)(RING_SEGMENT_S * rate);
+	double *seg = NULL, *pre = NULL, f_hi = 0.45 * rate, result = NAN;
+	double excl_lo[RING_MAX_EXCLUSIONS], excl_hi[RING_MAX_EXCLUSIONS];
+	size_t n_excl = 0;
+	unsigned pad;
+
+	(void)t;
+	if (i1 > n)
+		i1 = n;
+	seg_n = i1 - i_ign;
+	if (seg_n < RING_MIN_SAMPLES || w < 5 || f_hi <= RING_FMIN_HZ * 1.5)
+		return NAN;
+	pre_n = pre_end;
+	if (pre_n > seg_n)
+		pre_n = seg_n;
+	seg = malloc(seg_n * sizeof(double));
+	pre = pre_n ? malloc(pre_n * sizeof(double)) : NULL;
+	if (!seg || (pre_n && !pre))
+		goto cleanup;
+	moving_residual(c, n, i_ign, i1, w, seg);
+	if (pre_n >= RING_MIN_SAMPLES)
+		moving_residual(c, n, pre_end - pre_n, pre_end, w, pre);
+	else
+		pre_n = 0;
+	pad = seg_n < 65536 ? 4 : 1;
+	for (;;) {
+		/* the band minus the excluded intervals: search each piece */
+		double lo = RING_FMIN_HZ, best_mag = -1;
+		struct spectrum_peak best = { 0 };
+		for (size_t e = 0; e <= n_excl; e++) {
+			double hi = e < n_excl ? excl_lo[e] : f_hi;
+			struct spectrum_peak pk;
+			if (hi - lo > 3 * rate / (double)(seg_n * pad) &&
+			    spectrum_find_peak(seg, seg_n, rate, lo, hi, SPECTRUM_HANN, pad,
+					       -INFINITY, &pk, NULL) == 0 &&
+			    pk.magnitude > best_mag) {
+				best_mag = pk.magnitude;
+				best = pk;
+			}
+			if (e < n_excl)
+				lo = excl_hi[e];
+		}
+		if (best_mag < 0)
+			break;
+		/* SNR against the whole band, not the piece */
+		{
+			struct spectrum_peak whole;
+			double *f = NULL, *a = NULL, med;
+			size_t nb, cnt = 0;
+			if (spectrum_amplitude(seg, seg_n, rate, SPECTRUM_HANN, pad, &f, &a,
+					       &nb, NULL) != 0)
+				break;
+			for (size_t k = 0; k < nb; k++)
+				if (f[k] >= RING_FMIN_HZ && f[k] <= f_hi)
+					a[cnt++] = a[k];
+			med = cnt ? median_inplace(a, cnt) : 0;
+			free(f);
+			free(a);
+			whole.snr_db = med > 0 ? 20 * log10(best.magnitude / med) : INFINITY;
+			if (whole.snr_db < RING_MIN_SNR_DB)
+				break;
+			if (snr_db)
+				*snr_db = whole.snr_db;
+		}
+		if (pre_n > 0) {
+			double ap = spectrum_tone_amplitude(pre, pre_n, rate, best.freq_hz,
+							    SPECTRUM_HANN);
+			double as = spectrum_tone_amplitude(seg, seg_n, rate, best.freq_hz,
+							    SPECTRUM_HANN);
+			if (ap >= RING_HUM_RATIO * as) {
+				if (n_excl == RING_MAX_EXCLUSIONS)
+					break;
+				/* insert sorted; 2 Hz or 4 padded bins either side */
+				double half = fmax(2.0, 4 * best.bin_hz);
+				size_t k = n_excl;
+				while (k > 0 && excl_lo[k - 1] > best.freq_hz - half) {
+					excl_lo[k] = excl_lo[k - 1];
+					excl_hi[k] = excl_hi[k - 1];
+					k--;
+				}
+				excl_lo[k] = best.freq_hz - half;
+				excl_hi[k] = best.freq_hz + half;
+				n_excl++;
+				continue;
+			}
+		}
+		result = best.freq_hz;
+		if (amp)
+			*amp = best.magnitude;
+		break;
+	}
+cleanup:
+	free(seg);
+	free(pre);
+	return result;
+}
+
+/* ---- the analysis -------------------------------------------------------- */
+
+/* First index with t >= x (n if none). */
+static size_t lower_index(const double *t, size_t n, double x)
+{
+	size_t lo = 0, hi = n;
+
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (t[mid] < x)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+/*
+ * Start and end of the motor's thrust: the last zero crossing before the
+ * ignition and the first one after burnout (interpolated), or the ends of
+ * the record. The total impulse is the integral between them: the whole
+ * curve, without the noise and residual offset of the rest of the record.
+ */
+static void thrust_region(const double *t, const double *c, size_t n, double ign,
+			  double bo, double *start, double *end)
+{
+	size_t i = lower_index(t, n, ign), j = lower_index(t, n, bo);
+
+	if (i >= n)
+		i = n - 1;
+	while (i > 0 && c[i - 1] > 0)
+		i--;
+	*start = i == 0 ? t[0] : cross_time(t, c, i, 0.0);
+	if (*start > ign)
+		*start = ign;
+	while (j < n && c[j] > 0)
+		j++;
+	*end = j >= n ? t[n - 1] : cross_time(t, c, j, 0.0);
+	if (*end < bo)
+		*end = bo;
+}
+
+int thrust_analyse(const double *t_s, const double *f_n, size_t n,
+		   const struct thrust_options *o, struct thrust_result *r,
+		   double *corrected_n, struct ad_error *err)
+{
+	double *c = NULL, *raw_c = NULL, *dts = NULL, *tmp = NULL;
+	double dt, thr_c, fmax_raw, base_lo, tare_t = 0, slope = 0;
+	double guard, ign, bo, start, end, lower = 0, upper = 0;
+	double u_base_lo = 0, u_base_hi = 0, t_lo = 0, t_hi = 0;
+	size_t i_c, j_c, pre_end = 0, pre_start = 0, n_uniform = 0;
+	struct level pre = { 0 }, post = { 0 };
+	int rc = 0, uniform;
+
+	memset(r, 0, sizeof(*r));
+	r->isp_s = NAN;
+	r->stand_frequency_hz = NAN;
+	r->noise_rms_n = NAN;
+	r->ring_snr_db = NAN;
+	r->ring_amplitude_n = NAN;
+	if (n < 3)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "need at least 3 samples to analyse, got %zu", n);
+	for (size_t i = 0; i < n; i++) {
+		if (!isfinite(t_s[i]) || !isfinite(f_n[i]))
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "sample %zu is not a finite number", i + 1);
+		if (i > 0 && !(t_s[i] > t_s[i - 1]))
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "sample %zu: time %.9g s does not increase (previous "
+					    "%.9g s)", i + 1, t_s[i], t_s[i - 1]);
+	}
+	if (o->mass_loss && !(o->prop_mass_kg > 0))
+		return ad_error_set(err, AD_ERR_ARG,
+				    "the mass-loss correction needs the propellant mass "
+				    "(--prop-mass KG)");
+	c = malloc(n * sizeof(double));
+	raw_c = malloc(n * sizeof(double));
+	dts = malloc((n - 1) * sizeof(double));
+	if (!c || !raw_c || !dts) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto cleanup;
+	}
+	/* sample rate from the median step; uniform if all steps agree */
+	for (size_t i = 1; i < n; i++)
+		dts[i - 1] = t_s[i] - t_s[i - 1];
+	dt = median_inplace(dts, n - 1);
+	for (size_t i = 1; i < n; i++)
+		n_uniform += fabs(t_s[i] - t_s[i - 1] - dt) <= UNIFORM_TOL * dt;
+	uniform = n_uniform == n - 1;
+	r->samples = n;
+	r->rate_hz = 1.0 / dt;
+	r->uniform = uniform;
+
+	/* 1. coarse burn: 5 % of (max - 5th percentile) on the raw record */
+	memcpy(c, f_n, n * sizeof(double));
+	base_lo = select_kth(c, n, n / 20);
+	fmax_raw = f_n[0];
+	for (size_t i = 1; i < n; i++)
+		if (f_n[i] > fmax_raw)
+			fmax_raw = f_n[i];
+	if (!(fmax_raw > base_lo)) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "no thrust in the record: the force never rises above its "
+				  "baseline");
+		goto cleanup;
+	}
+	thr_c = base_lo + THRUST_BURN_FRACTION * (fmax_raw - base_lo);
+	for (i_c = 0; i_c < n && !(f_n[i_c] > thr_c); i_c++)
+		;
+	for (j_c = n - 1; j_c > 0 && !(f_n[j_c] > thr_c); j_c--)
+		;
+
+	/* 2. tare window: before the coarse ignition, less a guard */
+	guard = fmax(WINDOW_GUARD_S, WINDOW_GUARD_SAMPLES * dt);
+	pre_end = lower_index(t_s, n, t_s[i_c] - guard);
+	if (pre_end < LEVEL_MIN_SAMPLES && i_c >= LEVEL_MIN_SAMPLES + 2)
+		pre_end = i_c - 2;	/* a short pre-trigger: a smaller guard */
+	if (o->tare_window_s > 0 && pre_end > 0)
+		pre_start = lower_index(t_s, n, t_s[pre_end - 1] - o->tare_window_s);
+	if (pre_end >= pre_start + LEVEL_MIN_SAMPLES) {
+		if (robust_level(t_s, f_n, pre_start, pre_end, &pre) != 0) {
+			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+			goto cleanup;
+		}
+		r->tare_n = pre.mean;
+		r->noise_rms_n = pre.sigma;
+		r->tare_uncertainty_n = pre.u_mean;
+		r->tare_samples = pre.kept;
+		r->tare_outliers = pre.n - pre.kept;
+		r->tare_start_s = t_s[pre_start];
+		r->tare_end_s = t_s[pre_end - 1];
+		tare_t = pre.t_mid;
+	} else {
+		/* a curve that starts at ignition (.eng data, trimmed CSV) */
+		r->tare_n = 0;
+		r->tare_samples = 0;
+		pre_end = 0;
+		ad_info("fewer than %d samples before ignition: no tare subtracted",
+			LEVEL_MIN_SAMPLES);
+	}
+	u_base_lo = u_base_hi = r->tare_uncertainty_n;
+
+	/* 3. drift: a line through the pre and post levels */
+	if (o->drift_correction) {
+		size_t post_start = lower_index(t_s, n, t_s[j_c] + guard), post_end = n;
+		if (o->post_window_s > 0 && n > 0)
+			post_start = lower_index(t_s, n, t_s[n - 1] - o->post_window_s) > post_start
+				     ? lower_index(t_s, n, t_s[n - 1] - o->post_window_s)
+				     : post_start;
+		else if (post_start < n)
+			/* auto: the last half of what follows burnout (the tail-off
+			 * and the ring-down are in the first half) */
+			post_start += (n - post_start) / 2;
+		if (r->tare_samples == 0) {
+			rc = ad_error_set(err, AD_ERR_RANGE,
+					  "drift correction needs a pre-ignition window: the "
+					  "record has fewer than %d samples before ignition",
+					  LEVEL_MIN_SAMPLES);
+			goto cleanup;
+		}
+		if (post_start + LEVEL_MIN_SAMPLES > post_end) {
+			rc = ad_error_set(err, AD_ERR_RANGE,
+					  "drift correction needs a post-burn window: the record "
+					  "ends %.3g s after burnout, too short for %d samples "
+					  "after the tail", t_s[n - 1] - t_s[j_c],
+					  LEVEL_MIN_SAMPLES);
+			goto cleanup;
+		}
+		if (robust_level(t_s, f_n, post_start, post_end, &post) != 0) {
+			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+			goto cleanup;
+		}
+		/* on a vertical stand the post level also holds the burnt
+		 * propellant's weight: that is not drift */
+		if (o->mass_loss)
+			post.mean += o->prop_mass_kg * AD_G0;
+		slope = (post.mean - pre.mean) / (post.t_mid - pre.t_mid);
+		r->drift_n_per_s = slope;
+		r->post_start_s = t_s[post_start];
+		r->post_end_s = t_s[post_end - 1];
+		u_base_hi = post.u_mean;
+		t_lo = pre.t_mid;
+		t_hi = post.t_mid;
+	}
+	for (size_t i = 0; i < n; i++)
+		c[i] = f_n[i] - (r->tare_n + slope * (t_s[i] - tare_t));
+
+	/* 4. mass loss: the cell sees the motor's weight fall by
+	 * m_prop g0 phi(t), phi = impulse delivered so far / total impulse
+	 * (propellant consumption proportional to impulse, i.e. a constant
+	 * effective exhaust velocity). phi depends on the true thrust, so the
+	 * correction is iterated to its fixed point. */
+	memcpy(raw_c, c, n * sizeof(double));
+	if (o->mass_loss) {
+		double w = o->prop_mass_kg * AD_G0;
+		tmp = malloc(n * sizeof(double));
+		if (!tmp) {
+			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+			goto cleanup;
+		}
+		for (int it = 0; it < MASS_LOSS_ITERATIONS; it++) {
+			double i0, b0, tot, cum = 0;
+			if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &i0, &b0, NULL,
+					       NULL, NULL) != 0)
+				break;
+			thrust_region(t_s, c, n, i0, b0, &start, &end);
+			tot = thrust_integrate(t_s, c, n, start, end);
+			if (!(tot > 0))
+				break;
+			for (size_t i = 0; i < n; i++) {
+				if (i > 0)
+					cum += segment_area(t_s, c, i, start, end);
+				tmp[i] = t_s[i] <= start ? 0 : t_s[i] >= end ? 1 : cum / tot;
+			}
+			for (size_t i = 0; i < n; i++)
+				c[i] = raw_c[i] + w * tmp[i];
+		}
+		r->mass_loss_n = w;
+	}
+
+	/* 5. ringing on the corrected, unfiltered record */
+	if (uniform) {
+		double i0;
+		if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &i0, NULL, NULL,
+				       NULL, NULL) == 0) {
+			size_t ii = lower_index(t_s, n, i0);
+			r->stand_frequency_hz = find_ringing(t_s, c, n, r->rate_hz, ii, pre_end,
+							     &r->ring_snr_db,
+							     &r->ring_amplitude_n);
+		}
+	}
+
+	/* 6. the filter, only when asked for */
+	if (o->filter_kind != THRUST_FILTER_NONE) {
+		if (!uniform) {
+			rc = ad_error_set(err, AD_ERR_ARG,
+					  "--filter needs uniformly sampled data (steps vary "
+					  "by more than %.0f %% of %.6g s)", 100 * UNIFORM_TOL, dt);
+			goto cleanup;
+		}
+		if (o->filter_kind == THRUST_FILTER_LOWPASS)
+			rc = spectrum_lowpass(c, n, r->rate_hz, o->filter_hz, 0, err);
+		else
+			rc = spectrum_notch(c, n, r->rate_hz, o->filter_hz,
+					    o->notch_width_hz > 0 ? o->notch_width_hz
+								  : THRUST_NOTCH_WIDTH_HZ, err);
+		if (rc)
+			goto cleanup;
+		r->filtered = 1;
+	}
+
+	/* 7. the certification numbers */
+	if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &ign, &bo,
+			       &r->window_impulse_ns, &r->peak_thrust_n,
+			       &r->peak_time_s) != 0) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "no thrust after the tare: the corrected force never "
+				  "rises above zero");
+		goto cleanup;
+	}
+	r->ignition_time_s = ign;
+	r->burnout_time_s = bo;
+	r->burn_time_s = bo - ign;
+	if (!(r->burn_time_s > 0)) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "the thrust is above 5 %% of its peak for no measurable time "
+				  "(a single spike?)");
+		goto cleanup;
+	}
+	thrust_region(t_s, c, n, ign, bo, &start, &end);
+	r->thrust_start_s = start;
+	r->thrust_end_s = end;
+	r->total_impulse_ns = thrust_integrate(t_s, c, n, start, end);
+	r->average_thrust_n = r->window_impulse_ns / r->burn_time_s;
+	if (thrust_impulse_class(r->total_impulse_ns, r->impulse_class,
+				 sizeof(r->impulse_class), &lower, &upper) != 0) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "total impulse %.6g N s has no impulse class",
+				  r->total_impulse_ns);
+		goto cleanup;
+	}
+	r->class_lower_ns = lower;
+	r->class_upper_ns = upper;
+	r->percent_of_class = 100.0 * (r->total_impulse_ns - lower) / (upper - lower);
+	thrust_designation(r->impulse_class, r->average_thrust_n, o->delay_s,
+			   r->designation, sizeof(r->designation));
+	if (o->prop_mass_kg > 0)
+		r->isp_s = r->total_impulse_ns / (o->prop_mass_kg * AD_G0);
+
+	/*
+	 * Uncertainty of the total impulse (k = 1), three independent parts
+	 * (GUM, JCGM 100:2008, eq. 10 with unit sensitivities):
+	 *  - calibration: the slope's relative uncertainty scales the impulse;
+	 *  - noise: N independent samples of rms sigma in a trapezoid sum of
+	 *    step dt give sigma dt sqrt(N);
+	 *  - baseline: the integral of a baseline error e(t) over the region
+	 *    is T e(t_mid); e(t_mid) interpolates the pre (and post) level
+	 *    errors linearly.
+	 */
+	{
+		size_t a = lower_index(t_s, n, start), b = lower_index(t_s, n, end);
+		double T = end - start, lam = 0, u_base;
+		r->window_samples = b > a ? b - a : 0;
+		r->u_cal_ns = o->cal_rel_uncertainty * r->total_impulse_ns;
+		r->u_noise_ns = isfinite(r->noise_rms_n)
+				? r->noise_rms_n * dt * sqrt((double)r->window_samples) : 0;
+		if (o->drift_correction && t_hi > t_lo) {
+			lam = (0.5 * (start + end) - t_lo) / (t_hi - t_lo);
+			u_base = hypot((1 - lam) * u_base_lo, lam * u_base_hi);
+		} else {
+			u_base = u_base_lo;
+		}
+		r->u_tare_ns = T * u_base;
+		r->impulse_uncertainty_ns = sqrt(r->u_cal_ns * r->u_cal_ns +
+						 r->u_noise_ns * r->u_noise_ns +
+						 r->u_tare_ns * r->u_tare_ns);
+	}
+	if (corrected_n)
+		memcpy(corrected_n, c, n * sizeof(double));
+cleanup:
+	free(c);
+	free(raw_c);
+	free(dts);
+	free(tmp);
+	return rc;
+}
