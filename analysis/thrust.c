@@ -33,9 +33,12 @@
 /* Gap left between a level window and the burn (rise, ring-down). */
 #define WINDOW_GUARD_S 0.05
 #define WINDOW_GUARD_SAMPLES 10
-/* Ringing search: residual of a 0.1 s moving average, 15 Hz .. 0.45 fs,
- * on the first 0.5 s after ignition, peak 20 dB over the band's median. */
-#define RING_SMOOTH_S 0.1
+/* Ringing search: residual of a 0.07 s moving median (one period of the
+ * lowest frequency searched), 15 Hz .. 0.45 fs, on the first 0.5 s after
+ * ignition; the peak must stand 20 dB over the band's median and be at
+ * least 0.1 % of the peak thrust (a noise-free curve has no ringing). */
+#define RING_SMOOTH_S 0.07
+#define RING_MIN_REL_AMPLITUDE 1e-3
 #define RING_FMIN_HZ 15.0
 #define RING_SEGMENT_S 0.5
 #define RING_MIN_SNR_DB 20.0
@@ -45,6 +48,8 @@
 #define RING_MAX_EXCLUSIONS 4
 /* Sampling counts as uniform when every step is within 1 % of the median. */
 #define UNIFORM_TOL 0.01
+/* Crossings of the 5 % threshold need this many samples above it. */
+#define SPIKE_RUN 3
 /* Fixed-point iterations of the mass-loss correction (converges in 2-3). */
 #define MASS_LOSS_ITERATIONS 5
 
@@ -201,8 +206,23 @@ static double cross_time(const double *t, const double *f, size_t i, double leve
 	return t[i - 1] + (level - f[i - 1]) / df * (t[i] - t[i - 1]);
 }
 
-int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
-		       double fraction, double *ignition_s, double *burnout_s,
+/* True when f[i .. i+run-1] are all above thr (run clipped at n). */
+static int run_above(const double *f, size_t n, size_t i, size_t run, double thr)
+{
+	for (size_t k = i; k < i + run && k < n; k++)
+		if (!(f[k] > thr))
+			return 0;
+	return 1;
+}
+
+/*
+ * The 5 % window with crossings that must be followed (ignition) or
+ * preceded (burnout) by min_run samples above the threshold, so that an
+ * isolated glitch of one or two samples in the pre-ignition noise is not
+ * taken for the ignition. min_run 1 is the plain rule.
+ */
+static int burn_window(const double *t_s, const double *f_n, size_t n, double fraction,
+		       size_t min_run, double *ignition_s, double *burnout_s,
 		       double *window_impulse_ns, double *peak_n, double *peak_time_s)
 {
 	size_t ipk = 0, i, j;
@@ -217,13 +237,23 @@ int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
 	if (!(peak > 0))
 		return AD_ERR_NUMERIC;
 	thr = fraction * peak;
-	/* first rise above the threshold */
-	for (i = 0; i < n && !(f_n[i] > thr); i++)
+	if (min_run < 1)
+		min_run = 1;
+	/* first rise above the threshold (the peak's run always qualifies) */
+	for (i = 0; i < ipk && !(f_n[i] > thr && run_above(f_n, n, i, min_run, thr)); i++)
 		;
+	while (i == ipk && i > 0 && f_n[i - 1] > thr)
+		i--;	/* the peak's own run, shorter than min_run: its start */
 	ign = i == 0 ? t_s[0] : cross_time(t_s, f_n, i, thr);
 	/* last fall below it */
-	for (j = n - 1; j > 0 && !(f_n[j] > thr); j--)
+	for (j = n - 1; j > ipk &&
+	     !(f_n[j] > thr && run_above(f_n, n, j + 1 >= min_run ? j + 1 - min_run : 0,
+					 min_run, thr));
+	     j--)
 		;
+	if (j == ipk)
+		while (j + 1 < n && f_n[j + 1] > thr)
+			j++;
 	bo = j == n - 1 ? t_s[n - 1] : cross_time(t_s, f_n, j + 1, thr);
 	if (ignition_s)
 		*ignition_s = ign;
@@ -236,6 +266,14 @@ int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
 	if (peak_time_s)
 		*peak_time_s = t_s[ipk];
 	return 0;
+}
+
+int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
+		       double fraction, double *ignition_s, double *burnout_s,
+		       double *window_impulse_ns, double *peak_n, double *peak_time_s)
+{
+	return burn_window(t_s, f_n, n, fraction, 1, ignition_s, burnout_s,
+			   window_impulse_ns, peak_n, peak_time_s);
 }
 
 /* ---- class and designation -------------------------------------------- */
@@ -308,21 +346,49 @@ void thrust_designation(const char *klass, double average_thrust_n, double delay
 
 /* ---- ringing ---------------------------------------------------------- */
 
-/* Residual of x[i0..i1) about its centred moving average of w samples. */
-static void moving_residual(const double *x, size_t n, size_t i0, size_t i1,
-			    size_t w, double *out)
+/*
+ * Residual of x[i0..i1) about its centred moving median of w samples. A
+ * median follows steps and ramps exactly (a moving average would smear
+ * the ignition edge into a broadband residual) and ignores an
+ * oscillation whose period is shorter than the window. To keep the cost
+ * near O(n) the median is evaluated every w/8 samples and interpolated
+ * linearly in between (the smooth thrust is smooth on that scale).
+ */
+static int moving_median_residual(const double *x, size_t n, size_t i0, size_t i1,
+				  size_t w, double *out)
 {
-	size_t h = w / 2;
+	size_t h = w / 2, stride = w / 8 ? w / 8 : 1, nk = (i1 - i0 + stride - 1) / stride + 1;
+	double *buf = malloc(w * sizeof(double)), *knots = malloc(nk * sizeof(double));
 
-	for (size_t i = i0; i < i1; i++) {
-		size_t a = i >= h ? i - h : 0, b = i + h + 1 < n ? i + h + 1 : n;
-		double s = 0;
-		/* O(w) per sample; segments are at most 0.5 s, cheap enough and
-		 * free of the drift a running sum would accumulate. */
-		for (size_t k = a; k < b; k++)
-			s += x[k];
-		out[i - i0] = x[i] - s / (double)(b - a);
+	if (!buf || !knots) {
+		free(buf);
+		free(knots);
+		return AD_ERR_NOMEM;
 	}
+	for (size_t k = 0; k < nk; k++) {
+		size_t c = i0 + k * stride;
+		if (c >= i1)
+			c = i1 - 1;
+		size_t a = c >= h ? c - h : 0, b = c + h + 1 < n ? c + h + 1 : n;
+		memcpy(buf, x + a, (b - a) * sizeof(double));
+		knots[k] = median_inplace(buf, b - a);
+	}
+	for (size_t i = i0; i < i1; i++) {
+		size_t k = (i - i0) / stride;
+		size_t c0 = i0 + k * stride, c1 = c0 + stride;
+		double m;
+		if (k + 1 >= nk || c1 >= i1) {
+			/* the last knot sits at i1 - 1 */
+			c1 = i1 - 1;
+		}
+		m = c1 > c0 ? knots[k] + (knots[k + 1 < nk ? k + 1 : k] - knots[k]) *
+						 (double)(i - c0) / (double)(c1 - c0)
+			    : knots[k];
+		out[i - i0] = x[i] - m;
+	}
+	free(buf);
+	free(knots);
+	return 0;
 }
 
 /*
@@ -334,7 +400,7 @@ static void moving_residual(const double *x, size_t n, size_t i0, size_t i1,
  * Returns NAN when no peak stands RING_MIN_SNR_DB above the band's
  * median.
  */
-static double find_ringing(const double *t, const double *c, size_t n, double rate,
+static double find_ringing(const double *c, size_t n, double rate, double peak_n,
 			   size_t i_ign, size_t pre_end, double *snr_db, double *amp)
 {
 	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n;
@@ -344,7 +410,6 @@ static double find_ringing(const double *t, const double *c, size_t n, double ra
 	size_t n_excl = 0;
 	unsigned pad;
 
-	(void)t;
 	if (i1 > n)
 		i1 = n;
 	seg_n = i1 - i_ign;
@@ -357,11 +422,14 @@ static double find_ringing(const double *t, const double *c, size_t n, double ra
 	pre = pre_n ? malloc(pre_n * sizeof(double)) : NULL;
 	if (!seg || (pre_n && !pre))
 		goto cleanup;
-	moving_residual(c, n, i_ign, i1, w, seg);
-	if (pre_n >= RING_MIN_SAMPLES)
-		moving_residual(c, n, pre_end - pre_n, pre_end, w, pre);
-	else
+	if (moving_median_residual(c, n, i_ign, i1, w, seg) != 0)
+		goto cleanup;
+	if (pre_n >= RING_MIN_SAMPLES) {
+		if (moving_median_residual(c, n, pre_end - pre_n, pre_end, w, pre) != 0)
+			goto cleanup;
+	} else {
 		pre_n = 0;
+	}
 	pad = seg_n < 65536 ? 4 : 1;
 	for (;;) {
 		/* the band minus the excluded intervals: search each piece */
@@ -380,7 +448,7 @@ static double find_ringing(const double *t, const double *c, size_t n, double ra
 			if (e < n_excl)
 				lo = excl_hi[e];
 		}
-		if (best_mag < 0)
+		if (best_mag < RING_MIN_REL_AMPLITUDE * peak_n)
 			break;
 		/* SNR against the whole band, not the piece */
 		{
@@ -529,23 +597,39 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 	r->rate_hz = 1.0 / dt;
 	r->uniform = uniform;
 
-	/* 1. coarse burn: 5 % of (max - 5th percentile) on the raw record */
-	memcpy(c, f_n, n * sizeof(double));
-	base_lo = select_kth(c, n, n / 20);
-	fmax_raw = f_n[0];
-	for (size_t i = 1; i < n; i++)
-		if (f_n[i] > fmax_raw)
-			fmax_raw = f_n[i];
-	if (!(fmax_raw > base_lo)) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "no thrust in the record: the force never rises above its "
-				  "baseline");
-		goto cleanup;
+	/* 1. coarse burn on the raw record: 5 % of the rise above the start
+	 * level, the start level being the median of the first half of what
+	 * precedes the first half-peak sample (a record that starts at
+	 * ignition has a start level of its first sample). */
+	{
+		size_t i_half;
+		fmax_raw = f_n[0];
+		for (size_t i = 1; i < n; i++)
+			if (f_n[i] > fmax_raw)
+				fmax_raw = f_n[i];
+		if (!(fmax_raw > f_n[0]) && !(fmax_raw > 0)) {
+			rc = ad_error_set(err, AD_ERR_NUMERIC,
+					  "no thrust in the record: the force never rises above "
+					  "its starting level");
+			goto cleanup;
+		}
+		for (i_half = 0; i_half < n && !(f_n[i_half] > 0.5 * (f_n[0] + fmax_raw));
+		     i_half++)
+			;
+		if (i_half / 2 >= 1) {
+			memcpy(c, f_n, (i_half / 2) * sizeof(double));
+			base_lo = median_inplace(c, i_half / 2);
+		} else {
+			base_lo = f_n[0];
+		}
 	}
 	thr_c = base_lo + THRUST_BURN_FRACTION * (fmax_raw - base_lo);
-	for (i_c = 0; i_c < n && !(f_n[i_c] > thr_c); i_c++)
+	for (i_c = 0; i_c < n && !(f_n[i_c] > thr_c && run_above(f_n, n, i_c, SPIKE_RUN, thr_c));
+	     i_c++)
 		;
-	for (j_c = n - 1; j_c > 0 && !(f_n[j_c] > thr_c); j_c--)
+	if (i_c == n)
+		i_c = 0;
+	for (j_c = n - 1; j_c > i_c && !(f_n[j_c] > thr_c); j_c--)
 		;
 
 	/* 2. tare window: before the coarse ignition, less a guard */
@@ -638,8 +722,8 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		}
 		for (int it = 0; it < MASS_LOSS_ITERATIONS; it++) {
 			double i0, b0, tot, cum = 0;
-			if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &i0, &b0, NULL,
-					       NULL, NULL) != 0)
+			if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &i0, &b0,
+					NULL, NULL, NULL) != 0)
 				break;
 			thrust_region(t_s, c, n, i0, b0, &start, &end);
 			tot = thrust_integrate(t_s, c, n, start, end);
@@ -658,11 +742,11 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 
 	/* 5. ringing on the corrected, unfiltered record */
 	if (uniform) {
-		double i0;
-		if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &i0, NULL, NULL,
-				       NULL, NULL) == 0) {
+		double i0, pk;
+		if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &i0, NULL, NULL,
+				&pk, NULL) == 0) {
 			size_t ii = lower_index(t_s, n, i0);
-			r->stand_frequency_hz = find_ringing(t_s, c, n, r->rate_hz, ii, pre_end,
+			r->stand_frequency_hz = find_ringing(c, n, r->rate_hz, pk, ii, pre_end,
 							     &r->ring_snr_db,
 							     &r->ring_amplitude_n);
 		}
@@ -688,9 +772,8 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 	}
 
 	/* 7. the certification numbers */
-	if (thrust_burn_window(t_s, c, n, THRUST_BURN_FRACTION, &ign, &bo,
-			       &r->window_impulse_ns, &r->peak_thrust_n,
-			       &r->peak_time_s) != 0) {
+	if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &ign, &bo,
+			&r->window_impulse_ns, &r->peak_thrust_n, &r->peak_time_s) != 0) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC,
 				  "no thrust after the tare: the corrected force never "
 				  "rises above zero");
