@@ -7,10 +7,11 @@
 #   make SANITIZE=1 check   the same under ASan + UBSan (in build-san/)
 #   make demo            simulated static fire -> analysis -> .eng -> plot
 #   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
+#   make thrustcurve-db  fetch ThrustCurve.org's motors with npm (optional data)
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
 #   make install PREFIX=/usr/local DESTDIR=
 
-PKGS := comedilib fftw3 sqlite3 gsl libcjson inih
+PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
 PREFIX ?= /usr/local
 DESTDIR ?=
 
@@ -92,14 +93,22 @@ $(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
 export AERODAQ_SRCDIR := $(CURDIR)
 export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
 
-check: $(BUILD)/aerodaq $(UNIT_BINS)
+# Runtime packages (gnuplot) are installed, like the build ones, by the
+# project's own script; it does nothing when they are present.
+deps-runtime:
+	@scripts/deps.sh runtime
+
+check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
 bench: $(BUILD)/aerodaq $(BENCH_BINS)
 	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
 		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
 
-demo: $(BUILD)/aerodaq
+thrustcurve-db:
+	@scripts/deps.sh npm
+
+demo: $(BUILD)/aerodaq | deps-runtime
 	@scripts/demo.sh
 
 check-comedi: $(BUILD)/aerodaq
@@ -125,7 +134,7 @@ help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: all check bench demo check-comedi install uninstall clean help FORCE
+.PHONY: deps-runtime all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
