@@ -20,6 +20,7 @@
 /* The models, chosen by the word after "sim:". */
 static const struct sim_model *const sim_models[] = {
 	&sim_stand_model,
+	&sim_balance_model,
 };
 
 /* Keys every model accepts (documented in sim.h and docs/sim.md). */
