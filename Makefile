@@ -93,7 +93,12 @@ $(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
 export AERODAQ_SRCDIR := $(CURDIR)
 export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
 
-check: $(BUILD)/aerodaq $(UNIT_BINS)
+# Runtime packages (gnuplot) are installed, like the build ones, by the
+# project's own script; it does nothing when they are present.
+deps-runtime:
+	@scripts/deps.sh runtime
+
+check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
 bench: $(BUILD)/aerodaq $(BENCH_BINS)
@@ -103,7 +108,7 @@ bench: $(BUILD)/aerodaq $(BENCH_BINS)
 thrustcurve-db:
 	@scripts/deps.sh npm
 
-demo: $(BUILD)/aerodaq
+demo: $(BUILD)/aerodaq | deps-runtime
 	@scripts/demo.sh
 
 check-comedi: $(BUILD)/aerodaq
@@ -129,7 +134,7 @@ help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
+.PHONY: deps-runtime all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
