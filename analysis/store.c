@@ -676,7 +676,13 @@ static void points_sha256(const struct motor_curve *c, char hex[65])
 	"m.total_mass_kg, m.type, m.source, m.cert_org, m.case_info, m.prop_info, "    \
 	"m.tc_motor_id, m.stated_total_impulse_ns, m.stated_burn_time_s, "            \
 	"m.stated_average_thrust_n, m.stated_peak_thrust_n, m.stated_isp_s, m.note, " \
-	"m.created_utc, (SELECT count(*) FROM thrust_curves c WHERE c.motor_id = m.id)"
+	"m.created_utc, (SELECT count(*) FROM thrust_curves c WHERE c.motor_id = m.id), "  \
+	"fc.id, fc.total_impulse_ns, fc.burn_time_s, fc.average_thrust_n, "             \
+	"fc.peak_thrust_n, fc.impulse_class"
+/* The first curve of each motor, joined for the computed values. */
+#define MOTOR_FROM                                                                 \
+	" FROM motors m LEFT JOIN thrust_curves fc ON fc.id ="                        \
+	" (SELECT min(c2.id) FROM thrust_curves c2 WHERE c2.motor_id = m.id)"
 
 void store_motor_init(struct store_motor *m)
 {
@@ -684,6 +690,8 @@ void store_motor_init(struct store_motor *m)
 	m->diameter_mm = m->length_mm = m->prop_mass_kg = m->total_mass_kg = NAN;
 	m->total_impulse_ns = m->burn_time_s = m->average_thrust_n = NAN;
 	m->peak_thrust_n = m->isp_s = NAN;
+	m->curve_total_impulse_ns = m->curve_burn_time_s = NAN;
+	m->curve_average_thrust_n = m->curve_peak_thrust_n = NAN;
 }
 
 static void read_motor(sqlite3_stmt *s, struct store_motor *m)
@@ -714,13 +722,19 @@ static void read_motor(sqlite3_stmt *s, struct store_motor *m)
 	col_text(s, 22, m->note, sizeof m->note);
 	col_text(s, 23, m->created_utc, sizeof m->created_utc);
 	m->n_curves = (size_t)sqlite3_column_int64(s, 24);
+	m->curve_id = sqlite3_column_int64(s, 25);
+	m->curve_total_impulse_ns = col_real(s, 26);
+	m->curve_burn_time_s = col_real(s, 27);
+	m->curve_average_thrust_n = col_real(s, 28);
+	m->curve_peak_thrust_n = col_real(s, 29);
+	col_text(s, 30, m->curve_impulse_class, sizeof m->curve_impulse_class);
 }
 
 int store_get_motor(struct store *st, int64_t id, struct store_motor *out,
 		    struct ad_error *err)
 {
 	sqlite3_stmt *s;
-	int rc = prep(st, "SELECT " MOTOR_COLS " FROM motors m WHERE m.id = ?1", &s, err);
+	int rc = prep(st, "SELECT " MOTOR_COLS MOTOR_FROM " WHERE m.id = ?1", &s, err);
 
 	if (rc < 0)
 		return rc;
@@ -745,11 +759,11 @@ int store_get_motor(struct store *st, int64_t id, struct store_motor *out,
 static int motor_rule(struct store *st, const char *where, const char *a, const char *b,
 		      struct store_motor *found, int nfound, int cap, struct ad_error *err)
 {
-	char sql[1024];
+	char sql[2048];
 	sqlite3_stmt *s;
 	int rc;
 
-	snprintf(sql, sizeof sql, "SELECT " MOTOR_COLS " FROM motors m WHERE %s ORDER BY m.id",
+	snprintf(sql, sizeof sql, "SELECT " MOTOR_COLS MOTOR_FROM " WHERE %s ORDER BY m.id",
 		 where);
 	if ((rc = prep(st, sql, &s, err)) < 0)
 		return rc;
@@ -893,7 +907,7 @@ int store_list_motors(struct store *st, const struct store_motor_filter *f,
 {
 	/* Class order: "1/8A" < "1/4A" < "1/2A" < "A" < "B" ... < "O" < "P" ...; unknown last. */
 	static const char sql[] =
-		"SELECT " MOTOR_COLS " FROM motors m"
+		"SELECT " MOTOR_COLS MOTOR_FROM
 		" WHERE (?1 IS NULL OR m.impulse_class = ?1 COLLATE NOCASE)"
 		" AND (?2 IS NULL OR m.manufacturer = ?2 OR m.manufacturer_abbrev = ?2)"
 		" AND (?3 IS NULL OR m.source = ?3)"

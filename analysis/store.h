@@ -104,7 +104,13 @@ struct store_motor {
 	double total_impulse_ns, burn_time_s, average_thrust_n, peak_thrust_n, isp_s;
 	char note[256];
 	char created_utc[32];
-	size_t n_curves;		/* filled by lookups and lists */
+	/* filled by lookups and lists: the curves, and the values computed
+	 * from the first one (curve_id 0 and NAN when there is none) */
+	size_t n_curves;
+	int64_t curve_id;
+	double curve_total_impulse_ns, curve_burn_time_s, curve_average_thrust_n,
+	       curve_peak_thrust_n;
+	char curve_impulse_class[8];
 };
 
 /* One thrust curve of a motor, with the values computed from its points. */

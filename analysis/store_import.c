@@ -405,6 +405,15 @@ static int rec_flush(struct rec_state *s, struct ad_error *err)
 		if (!s->m.common_name[0])
 			store_common_name(s->m.designation, s->m.common_name,
 					  sizeof s->m.common_name);
+		/* The class is the common name's letter part ("I65" -> "I", "1/2A3" -> "1/2A"). */
+		if (!s->m.impulse_class[0] && s->m.common_name[0]) {
+			size_t k = strcspn(s->m.common_name, "0123456789");
+			if (strncmp(s->m.common_name, "1/", 2) == 0)
+				k = 3 + strcspn(s->m.common_name + 3, "0123456789");
+			if (k > 0 && k < sizeof s->m.impulse_class && s->m.common_name[k])
+				memcpy(s->m.impulse_class, s->m.common_name, k),
+					s->m.impulse_class[k] = '\0';
+		}
 		append_note(s->m.note, sizeof s->m.note, orig);
 		rc = store_put_motor(s->st, &s->m, NULL, "", s->path, "", s->file_id, s->res, NULL,
 				     NULL, err);
