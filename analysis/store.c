@@ -582,6 +582,15 @@ const char *store_path(const struct store *st)
 	return st->path;
 }
 
+int store_schema_version(struct store *st)
+{
+	long long v = -1;
+
+	if (pragma_int(st, "PRAGMA user_version", &v, NULL) < 0)
+		return -1;
+	return (int)v;
+}
+
 int store_set_import_source(struct store *st, const char *source, struct ad_error *err)
 {
 	int rc;

@@ -62,6 +62,8 @@ int store_open(const char *path, struct store **out, struct ad_error *err);
 void store_close(struct store *st);
 /* Path of the open file (owned by st). */
 const char *store_path(const struct store *st);
+/* Schema version of the open file (PRAGMA user_version), after migration. */
+int store_schema_version(struct store *st);
 
 /* ---- provenance ------------------------------------------------------ */
 

@@ -488,7 +488,10 @@ static int rec_key(struct rec_state *s, const char *key, const char *value, size
 	rc = store_record_set(kinds[s->sec], rec, key, value, &converted, err);
 	if (rc < 0) {
 		ad_error_prefix(err, "%s:%zu", s->path, line);
-		return rc == AD_ERR_NOTFOUND ? AD_ERR_FORMAT : rc;
+		/* a bad key or value is a malformed file, whatever the reason */
+		if (err)
+			err->code = AD_ERR_FORMAT;
+		return AD_ERR_FORMAT;
 	}
 	if (converted) {
 		size_t len = strlen(s->original);
