@@ -203,6 +203,21 @@ int predict_caporaso(double thrust, double avg_mass, double burnout_mass, double
 		     double burn_time_s, double g, struct predict_caporaso *out,
 		     struct ad_error *err);
 
+/*
+ * The closed form's motor from a thrust curve (n points t_s, f_n, the
+ * (0,0) point implied before the first), by the definitions of
+ * reference/static-test.md that `aerodaq thrust` uses: burn time from
+ * the first rise above to the last fall below 5 % of peak
+ * (THRUST_BURN_FRACTION, interpolated on the linear segments), average
+ * thrust = impulse inside that window / burn time. Any output pointer may
+ * be NULL. A curve without points, with non-increasing times, negative
+ * or no thrust: AD_ERR_FORMAT.
+ */
+int predict_curve_average(const double *t_s, const double *f_n, size_t n,
+			  double *average_thrust_n, double *burn_time_s,
+			  double *window_impulse_ns, double *total_impulse_ns,
+			  struct ad_error *err);
+
 /* ---- numerical integration ---- */
 
 enum predict_thrust_model {

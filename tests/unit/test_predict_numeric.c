@@ -274,3 +274,31 @@ TEST(numeric_errors)
 	in.cd = 0;
 	CHECK_INT(predict_numeric(&in, &o, &n, &err), AD_ERR_RANGE);
 }
+
+TEST(curve_average_5_percent_window)
+{
+	/*
+	 * Trapezoid 0 -> 100 N over 1 s, flat to 4 s, down to 0 at 5 s: 5 %
+	 * of peak is crossed at 0.05 s and 4.95 s; burn 4.9 s; window impulse
+	 * = total 400 minus the two corner triangles 0.5 * 0.05 * 5 each.
+	 */
+	double t[3] = { 1.0, 4.0, 5.0 }, f[3] = { 100.0, 100.0, 0.0 };
+	double avg, burn, win, tot;
+	struct ad_error err;
+
+	CHECK_INT(predict_curve_average(t, f, 3, &avg, &burn, &win, &tot, &err), 0);
+	CHECK_NEAR(tot, 400.0, 1e-12);
+	CHECK_NEAR(burn, 4.9, 1e-12);
+	CHECK_NEAR(win, 400.0 - 0.25, 1e-12);
+	CHECK_NEAR(avg, 399.75 / 4.9, 1e-12);
+	/* a curve ending above the threshold burns out at its last point */
+	f[2] = 50.0;
+	CHECK_INT(predict_curve_average(t, f, 3, &avg, &burn, NULL, NULL, &err), 0);
+	CHECK_NEAR(burn, 5.0 - 0.05, 1e-12);
+	f[2] = -1.0;
+	CHECK_INT(predict_curve_average(t, f, 3, &avg, &burn, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_INT(predict_curve_average(t, f, 0, &avg, &burn, NULL, NULL, &err), AD_ERR_FORMAT);
+	t[1] = 0.5;
+	f[2] = 0;
+	CHECK_INT(predict_curve_average(t, f, 3, &avg, &burn, NULL, NULL, &err), AD_ERR_FORMAT);
+}
