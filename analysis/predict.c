@@ -142,30 +142,45 @@ static int check_input(const struct predict_input *in, int need_motor_avg,
 	return 0;
 }
 
+/*
+ * tanh x and ln cosh x for x >= 0 from one exponential: with
+ * em = e^{-2x} - 1, tanh x = -em / (2 + em) and ln cosh x = x +
+ * log1p(em / 2); below x = 0.5 ln cosh goes through sinh to avoid the
+ * cancellation of x against log1p.
+ */
+static void tanh_lncosh(double x, double *th, double *lc)
+{
+	double em = expm1(-2.0 * x);
+
+	*th = -em / (2.0 + em);
+	*lc = x < 0.5 ? lncosh(x) : x + log1p(0.5 * em);
+}
+
 /* The closed form on already-checked numbers (the hot path of the fits). */
 static void closed_form(double F, double t_b, double m, double m_b, double m0, double k,
 			double g, struct predict_result *r)
 {
 	double w = F - m * g;				/* net boost force without drag */
-	double a = sqrt(w * k) / m;			/* eqs 6, 8 */
-	double x = a * t_b;
+	double swk = sqrt(w * k);
+	double a = swk / m;				/* eqs 6, 8 */
 	double vtc = sqrt(m_b * g / k);
+	double th, lc;
 
+	tanh_lncosh(a * t_b, &th, &lc);
 	r->avg_boost_mass_kg = m;
 	r->burnout_mass_kg = m_b;
 	r->launch_mass_kg = m0;
 	r->k_kg_per_m = k;
 	r->thrust_to_weight = F / (m0 * g);
-	r->boost_terminal_mps = sqrt(w / k);
+	r->boost_terminal_mps = swk / k;		/* sqrt(w / k) */
 	r->boost_rate_per_s = a;
 	r->coast_terminal_mps = vtc;
-	r->burnout_velocity_mps = r->boost_terminal_mps * tanh(x);	/* eq 6 */
-	r->burnout_altitude_m = m / k * lncosh(x);			/* eq 8 */
-	r->coast_time_s = sqrt(m_b / (g * k)) *
-			  atan(r->burnout_velocity_mps / vtc);		/* eq 13 */
-	r->coast_height_m = m_b / (2.0 * k) *
-			    log1p(k * r->burnout_velocity_mps * r->burnout_velocity_mps /
-				  (m_b * g));				/* eq 17 */
+	r->burnout_velocity_mps = r->boost_terminal_mps * th;		/* eq 6 */
+	r->burnout_altitude_m = m / k * lc;				/* eq 8 */
+	/* u = v_b / v_tc: eq 13's atan argument; u^2 = k v_b^2 / (m_b g) of eq 17 */
+	double u = r->burnout_velocity_mps / vtc;
+	r->coast_time_s = vtc / g * atan(u);				/* eq 13 */
+	r->coast_height_m = m_b / (2.0 * k) * log1p(u * u);		/* eq 17 */
 	r->apogee_m = r->burnout_altitude_m + r->coast_height_m;
 	r->time_to_apogee_s = t_b + r->coast_time_s;			/* eq 14 */
 	r->warnings = 0;
