@@ -23,7 +23,7 @@
 static const struct daq_backend_ops *const backends[] = {
 	&daq_replay_ops,
 	/* &daq_sim_ops, */
-	/* &daq_comedi_ops, */
+	&daq_comedi_ops,
 };
 
 /* More channels per scan than any board we know streams (and than rigs allow). */
