@@ -473,6 +473,15 @@ static int setup(struct acq *a, struct ad_error *err)
 	cfg.rate_hz = r->rate_hz;
 	cfg.n_channels = a->nch;
 	cfg.channels = a->req;
+	/*
+	 * trigger = none with no hook: a counted acquisition, so the device
+	 * itself stops after the duration (comedi stop_src = TRIG_COUNT);
+	 * the duration rule below stops at the same scan.
+	 */
+	if (r->trigger == RIG_TRIGGER_NONE && !a->o->hook) {
+		double d = a->o->duration_s > 0 ? a->o->duration_s : r->max_duration_s;
+		cfg.n_scans = (uint64_t)ceil(d * r->rate_hz);
+	}
 	rc = daq_stream_configure(a->dev, &cfg, err);
 	if (rc) {
 		ad_error_prefix(err, "%s", r->path);
