@@ -1,8 +1,81 @@
-# guest-acq.sh - sourced by guest-tests.sh: the acquisition and igniter
-# checks (1), (2), (3), (5). They need `aerodaq fire`.
-if ! aerodaq help fire >/dev/null 2>&1; then
-	for c in counted continuous overrun igniter; do
-		fail "$c: aerodaq fire is not in this build"
-	done
-	return 0
+# guest-acq.sh - sourced by guest-tests.sh: checks (1) counted, (2)
+# continuous + SIGINT, (3) overrun, (5) igniter, all through `aerodaq fire`.
+
+# A run file is readable: a header, rows of the header's field count, and
+# contiguous times. Prints the row count.
+rows_of() { awk -F, '/^#/ {next} !h {h=NF; next} NF != h {bad=1} {n++} END {if (bad || !h) print -1; else print n}' "$1"; }
+trailer() { grep "^# $2:" "$1" | head -1 | sed "s/^# $2: *//"; }
+
+# ---- (1) a counted multi-channel acquisition ----------------------------
+check_counted() {
+	aerodaq fire --rig /vm/waves.rig -o $W/waves.csv -q > $W/c.out 2> $W/c.err
+	rc=$?
+	if [ $rc != 0 ]; then fail "counted: aerodaq fire exited $rc: $(head -3 $W/c.err)"; return; fi
+	grep -q '^# rate_hz: 1000$' $W/waves.csv || { fail "counted: rate_hz metadata: $(grep rate_hz $W/waves.csv)"; return; }
+	res=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=2000 \
+		-f /vm/wave-check.awk $W/waves.csv)
+	case $res in
+	ok*) pass "counted: 3 channels, 2 s at 1 kHz (TRIG_COUNT): ${res#ok }" ;;
+	*) fail "counted: ${res#bad }" ;;
+	esac
+}
+
+# ---- (2) a continuous acquisition stopped by SIGINT keeps its data -------
+check_continuous() {
+	aerodaq fire --rig /vm/waves.rig --duration 60 -o $W/cont.csv -q > $W/s.out 2> $W/s.err &
+	pid=$!
+	sleep 2
+	kill -INT $pid
+	wait $pid
+	rc=$?
+	n=$(rows_of $W/cont.csv)
+	st=$(trailer $W/cont.csv status)
+	if [ $rc != 0 ]; then fail "continuous: exit $rc after one SIGINT: $(head -3 $W/s.err)"; return; fi
+	case $st in complete*) ;; *) fail "continuous: status '$st'"; return ;; esac
+	grep -q 'stopped by the user' $W/cont.csv || { fail "continuous: no 'stopped by the user' reason"; return; }
+	if [ "$n" -lt 1000 ] || [ "$n" -gt 4000 ]; then fail "continuous: $n rows after ~2 s at 1 kHz"; return; fi
+	# the same waveforms, nothing lost in the middle (rows = what was read)
+	res=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=$n \
+		-f /vm/wave-check.awk $W/cont.csv)
+	case $res in
+	ok*) pass "continuous: SIGINT after 2 s kept $n rows, status complete: ${res#ok }" ;;
+	*) fail "continuous: ${res#bad }" ;;
+	esac
+}
+
+# ---- (3) an overrun is detected, reported, non-zero, file readable ------
+check_overrun() {
+	aerodaq fire --rig /vm/fast.rig -o $W/over.csv -q > $W/o.out 2> $W/o.err &
+	pid=$!
+	sleep 1.5
+	kill -STOP $pid; sleep 1; kill -CONT $pid
+	wait $pid
+	rc=$?
+	n=$(rows_of $W/over.csv)
+	st=$(trailer $W/over.csv status)
+	if [ $rc = 0 ]; then fail "overrun: exit 0 (not detected); stderr: $(head -3 $W/o.err)"; return; fi
+	grep -qi 'overrun' $W/o.err || { fail "overrun: not reported on stderr: $(head -3 $W/o.err)"; return; }
+	why=$(trailer $W/over.csv reason)
+	case "$st/$why" in incomplete/overrun\ at\ t=*) ;; *) fail "overrun: status '$st', reason '$why', want incomplete, overrun at t="; return ;; esac
+	if [ "$n" -le 0 ]; then fail "overrun: run file unreadable ($n rows)"; return; fi
+	# It overran because of the stall (after 1.5 s), not at once.
+	t_over=${why#overrun at t=}; t_over=${t_over%% *}
+	awk -v t="$t_over" 'BEGIN { exit !(t >= 1.0) }' ||
+		{ fail "overrun: at t=$t_over s, before the reader was stalled"; return; }
+	# Every scan read before the overrun is in the file: the trailer's
+	# count, and 20 kHz up to t_over (printed to 1 ms = 20 scans).
+	sc=$(trailer $W/over.csv scans)
+	[ "$sc" = "$n" ] || { fail "overrun: $n rows, trailer scans '$sc'"; return; }
+	awk -v n="$n" -v t="$t_over" 'BEGIN { d = n - t * 20000; exit !(d >= -10 && d <= 10) }' ||
+		{ fail "overrun: $n rows but the overrun was at t=$t_over s (20 kHz)"; return; }
+	pass "overrun: exit $rc, '$(head -1 $W/o.err | cut -c1-110)', file readable ($n rows), status '$st' ($why)"
+}
+
+check_counted
+check_continuous
+check_overrun
+if [ -f /vm/guest-igniter.sh ]; then
+	. /vm/guest-igniter.sh
+else
+	fail "igniter: not run (guest-igniter.sh missing)"
 fi
