@@ -597,6 +597,8 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			goto out;
 	}
 
+	double volts_now[RIG_MAX_CHANNELS];
+	int have_volts = 0;
 	double interval = o->status_interval_s > 0 ? o->status_interval_s : 0.1;
 	double next_status = ad_now_s();
 	for (;;) {
@@ -643,6 +645,10 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			break;
 		}
 		if (n > 0) {
+			const uint32_t *last = a.buf + (size_t)(n - 1) * a.nch;
+			for (size_t c = 0; c < a.nch; c++)
+				volts_now[c] = daq_raw_to_range(&a.info[c].conv, last[c]);
+			have_volts = 1;
 			rc = process_chunk(&a, a.buf, (size_t)n, err);
 			if (rc)
 				goto out_abort;
@@ -651,7 +657,8 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 		}
 		if (o->hook) {
 			struct acq_iter it = { a.dev, a.scan, (double)a.scan * a.dt, a.triggered,
-					       a.force_now, 0, 0 };
+					       a.force_now, 0, 0, have_volts ? volts_now : NULL,
+					       a.nch };
 			rc = o->hook(&it, o->hook_user, &rerr);
 			if (rc) {
 				rc_run = rc;

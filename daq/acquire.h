@@ -58,6 +58,14 @@ struct acq_iter {
 	double force_now;
 	int trigger;		/* out: trigger now */
 	int stop;		/* out: stop cleanly */
+	/*
+	 * The latest scan in range units (volts), one per rig channel in rig
+	 * order; NULL until the first scan arrived. The igniter's continuity
+	 * check reads its channel here when it is streamed (a board's AI
+	 * subdevice is busy while it streams: no single reading possible).
+	 */
+	const double *volts_now;
+	size_t n_channels;
 };
 
 typedef int (*acq_hook_fn)(struct acq_iter *it, void *user, struct ad_error *err);
