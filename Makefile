@@ -9,6 +9,7 @@
 #   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
 #   make thrustcurve-db  fetch ThrustCurve.org's motors with npm (optional data)
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
+#   make fuzz            libFuzzer on every file parser (FUZZ_SECONDS each)
 #   make install PREFIX=/usr/local DESTDIR=
 
 PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
@@ -114,6 +115,38 @@ demo: $(BUILD)/aerodaq | deps-runtime
 check-comedi: $(BUILD)/aerodaq
 	@scripts/check-comedi.sh
 
+# The fuzz tier: a libFuzzer target per file parser (tests/fuzz/), built
+# with clang, ASan and UBSan in build-fuzz/, each run FUZZ_SECONDS on a
+# seed corpus of the good and corrupt fixtures. Not part of `make check`.
+FUZZ_SECONDS ?= 30
+FUZZ_CC ?= clang
+FUZZ_DIR := build-fuzz
+FUZZ_FLAGS := -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_SRCS := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_BINS := $(FUZZ_SRCS:tests/fuzz/%.c=$(FUZZ_DIR)/%)
+FUZZ_LIB_OBJS := $(LIB_SRCS:%.c=$(FUZZ_DIR)/%.o)
+
+$(FUZZ_DIR)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(call quiet,CC,$<)$(FUZZ_CC) $(CPPFLAGS_ALL) -std=c11 $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c -o $@ $<
+
+$(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/tests/fuzz/fuzz_%.o $(FUZZ_LIB_OBJS)
+	$(call quiet,LINK,$@)$(FUZZ_CC) $(FUZZ_FLAGS) -fsanitize=fuzzer -o $@ $^ $(LIBS)
+
+fuzz: $(FUZZ_BINS)
+	@for f in $(FUZZ_BINS); do \
+		name=$${f##*/fuzz_}; corpus=$(FUZZ_DIR)/corpus-$$name; mkdir -p $$corpus; \
+		case $$name in \
+		table) seeds="fixtures/runs fixtures/foreign fixtures/corrupt/runfile fixtures/corrupt/csv" ;; \
+		rig) seeds="rigs fixtures/corrupt/rig" ;; \
+		eng) seeds="fixtures/motors fixtures/corrupt/eng" ;; \
+		rse) seeds="fixtures/rse fixtures/corrupt/rse" ;; \
+		*) seeds= ;; esac; \
+		for d in $$seeds; do [ -d $$d ] && find $$d -type f -size -64k -exec cp {} $$corpus/ \; ; done; \
+		echo "== fuzz $$name ($(FUZZ_SECONDS) s)"; \
+		$$f -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 $$corpus 2>&1 | tail -3 || exit 1; \
+	done
+
 install: $(BUILD)/aerodaq
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
 		$(DESTDIR)$(PREFIX)/share/aerodaq/rigs $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors
@@ -128,13 +161,13 @@ uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/share/aerodaq
 
 clean:
-	rm -rf build build-san
+	rm -rf build build-san build-fuzz
 
 help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: deps-runtime all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
+.PHONY: fuzz deps-runtime all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -416,16 +416,19 @@ static int add_jump(struct reader *r, size_t row, size_t line)
 	return 0;
 }
 
+/* Copies at most 40 characters of [s, e) for a message, never more than size - 1. */
 static void quote_field(const char *s, const char *e, char *buf, size_t size)
 {
-	size_t n = (size_t)(e - s);
-	if (n > 40)
-		n = 40;
+	size_t n = (size_t)(e - s), cap = size > 4 ? size - 4 : 0;
+	if (cap > 40)
+		cap = 40;
+	if (n > cap)
+		n = cap;
 	while (n > 0 && is_blank(s[n - 1]))
 		n--;
 	memcpy(buf, s, n);
 	buf[n] = '\0';
-	if ((size_t)(e - s) > 40 && size > 44)
+	if ((size_t)(e - s) > n)
 		strcat(buf, "...");
 }
 

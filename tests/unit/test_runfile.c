@@ -436,6 +436,9 @@ TEST(corrupt_runfiles)
 	expect_error("corrupt/runfile/header-only.csv", AD_ERR_FORMAT, ":",
 		     "no data rows");
 	expect_error("corrupt/runfile/binary.csv", AD_ERR_FORMAT, ":", "binary data");
+	/* found by `make fuzz`: a long version field overflowed the quote buffer */
+	expect_error("corrupt/runfile/fuzz-long-version.csv", AD_ERR_FORMAT, ":1:",
+		     "expected a run-file format version");
 }
 
 TEST(corrupt_csv)

@@ -1,0 +1,14 @@
+/* libFuzzer target: the rig-file parser (daq/rig.h). */
+#include "tests/fuzz/fuzz.h"
+
+#include "daq/rig.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	const char *path = fuzz_file(data, size, ".rig");
+	struct ad_error err;
+	static struct rig r;
+
+	(void)rig_load(path, &r, &err);
+	return 0;
+}
