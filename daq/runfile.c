@@ -46,6 +46,7 @@ struct runfile_writer {
 	char *path;
 	char *buf;
 	size_t len;
+	uint64_t offset;	/* file offset of buf[0] */
 	size_t n_cols;
 	char **col_names;
 	int *decimals;
@@ -175,9 +176,20 @@ static int write_all(struct runfile_writer *w, const char *p, size_t n,
 	return 0;
 }
 
+/*
+ * Writes the buffer out and starts (without waiting for) its writeback, so
+ * that the once-a-second fsync finds little left to do and does not stall
+ * the acquisition loop for long (Linux sync_file_range; elsewhere a no-op).
+ */
 static int flush_buf(struct runfile_writer *w, struct ad_error *err)
 {
 	int rc = write_all(w, w->buf, w->len, err);
+#ifdef SYNC_FILE_RANGE_WRITE
+	if (rc == 0 && w->len)
+		sync_file_range(w->fd, (off64_t)w->offset, (off64_t)w->len,
+				SYNC_FILE_RANGE_WRITE);
+#endif
+	w->offset += w->len;
 	w->len = 0;
 	return rc;
 }
@@ -189,8 +201,10 @@ static int buf_append(struct runfile_writer *w, const char *s, size_t n,
 		int rc = flush_buf(w, err);
 		if (rc)
 			return rc;
-		if (n > RUNFILE_BUF_BYTES)
+		if (n > RUNFILE_BUF_BYTES) {
+			w->offset += n;
 			return write_all(w, s, n, err);
+		}
 	}
 	memcpy(w->buf + w->len, s, n);
 	w->len += n;
@@ -276,6 +290,10 @@ int runfile_begin_data(struct runfile_writer *w, size_t n_cols,
 					    "%s: column '%s': %d decimals (expected -1..%d)",
 					    w->path, name, cols[c].decimals,
 					    RUNFILE_MAX_DECIMALS);
+		for (size_t d = 0; d < c; d++)
+			if (strcmp(w->col_names[d], name) == 0)
+				return ad_error_set(err, AD_ERR_ARG, "%s: column '%s' given twice",
+						    w->path, name);
 		if (!(w->col_names[c] = ad_strdup(name)))
 			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		w->decimals[c] = cols[c].decimals;
@@ -304,6 +322,16 @@ int runfile_write_rows(struct runfile_writer *w, const double *values,
 		return ad_error_set(err, AD_ERR_ARG, "%s: %s", w->path,
 				    w->failed ? "an earlier write failed"
 					      : "rows before the header");
+	/*
+	 * Refuse the whole call before writing any of it, so that a bad value
+	 * leaves the file and the writer as they were.
+	 */
+	for (size_t i = 0; i < n_rows * nc; i++)
+		if (!isfinite(values[i]))
+			return ad_error_set(err, AD_ERR_ARG,
+					    "%s: row %llu, column '%s': value %g is not finite",
+					    w->path, (unsigned long long)(w->rows + i / nc + 1),
+					    w->col_names[i % nc], values[i]);
 	for (size_t r = 0; r < n_rows; r++) {
 		const double *row = values + r * nc;
 		char *p;
@@ -313,14 +341,6 @@ int runfile_write_rows(struct runfile_writer *w, const double *values,
 			return rc;
 		p = w->buf + w->len;
 		for (size_t c = 0; c < nc; c++) {
-			if (!isfinite(row[c])) {
-				w->failed = 1;
-				return ad_error_set(err, AD_ERR_ARG,
-						    "%s: row %llu, column '%s': value %g is not finite",
-						    w->path,
-						    (unsigned long long)(w->rows + 1),
-						    w->col_names[c], row[c]);
-			}
 			p = format_fixed(p, row[c], dec[c], scale[c]);
 			*p++ = c + 1 < nc ? ',' : '\n';
 		}

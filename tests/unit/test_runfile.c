@@ -195,7 +195,19 @@ TEST(writer_rejects_non_finite)
 	CHECK_INT(runfile_create(tmp_path("nan.csv"), 1, &w, &err), 0);
 	CHECK_INT(runfile_begin_data(w, 1, &col, &err), 0);
 	CHECK_INT(runfile_write_rows(w, v, 2, &err), AD_ERR_ARG);
-	CHECK(strstr(err.msg, "not finite") && strstr(err.msg, "x_n"));
+	CHECK(strstr(err.msg, "row 2, column 'x_n'") && strstr(err.msg, "not finite"));
+	/* the call was refused whole: the writer goes on, the file stays clean */
+	CHECK_INT(runfile_write_rows(w, v, 1, &err), 0);
+	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
+	struct ad_table *t;
+	CHECK_INT(table_read(tmp_path("nan.csv"), NULL, &t, &err), 0);
+	CHECK_INT(t ? t->n_rows : 0, 1);
+	CHECK(t && t->complete);
+	table_free(t);
+	struct runfile_column dup[2] = { { "a", 1 }, { "a", 1 } };
+	CHECK_INT(runfile_create(tmp_path("dup.csv"), 1, &w, &err), 0);
+	CHECK_INT(runfile_begin_data(w, 2, dup, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "'a' given twice") != NULL);
 	runfile_abort(w);
 }
 
