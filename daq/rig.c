@@ -753,6 +753,15 @@ int rig_find_quantity(const struct rig *r, const char *quantity)
 	return -1;
 }
 
+void rig_channel_request(const struct rig_channel *ch, struct daq_channel_req *req)
+{
+	req->name = ch->name;
+	req->subdevice = ch->subdevice;
+	req->channel = ch->channel;
+	req->range = ch->range;
+	req->aref = ch->aref;
+}
+
 double rig_channel_to_physical(const struct rig_channel *ch, double v)
 {
 	double y = 0.0;

@@ -101,6 +101,11 @@ int rig_load(const char *path, struct rig *out, struct ad_error *err);
 int rig_find_channel(const struct rig *r, const char *name);
 /* Index of the first channel with this quantity, or -1. */
 int rig_find_quantity(const struct rig *r, const char *quantity);
+/*
+ * The device request for a rig channel (name, subdevice, channel, range,
+ * aref); req->name points into ch, so ch must outlive req.
+ */
+void rig_channel_request(const struct rig_channel *ch, struct daq_channel_req *req);
 /* Physical value from range units (volts) with the channel's calibration. */
 double rig_channel_to_physical(const struct rig_channel *ch, double v);
 /* Writes the key table as documentation (text or markdown). */

@@ -66,6 +66,13 @@ TEST(full_rig_every_section)
 	CHECK_NEAR(t->cal_uncertainty, 0.05, 0);
 	CHECK_INT(t->line, 14);
 	CHECK_NEAR(rig_channel_to_physical(t, 1.0), 98.0665 - 0.25, 1e-12);
+	struct daq_channel_req req;
+	rig_channel_request(t, &req);
+	CHECK_STR(req.name, "thrust");
+	CHECK_INT(req.subdevice, 0);
+	CHECK_INT(req.channel, 0);
+	CHECK_INT(req.range, 1);
+	CHECK_INT(req.aref, DAQ_AREF_DIFF);
 
 	const struct rig_channel *c = &r.channels[1];
 	CHECK_INT(c->subdevice, -1);	/* defaults */
