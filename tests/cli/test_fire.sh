@@ -38,7 +38,7 @@ test_fire_50kgf_complete_run_file() {
 	[ "$(meta "$run" trigger)" = command ] || fail "trigger"
 	[ "$(meta "$run" pretrigger_scans)" = 5000 ] || fail "pretrigger_scans"
 	[ "$(meta "$run" backend)" = sim ] || fail "backend"
-	[ "$(meta "$run" channel.thrust.calibration)" = "0 98.066500000000005" ] || fail "calibration"
+	[ "$(meta "$run" channel.thrust.calibration)" = "0 98.0665" ] || fail "calibration"
 	grep -q '^time_s,thrust_n,thrust_raw,pc_pa,pc_raw$' "$run" || fail "header"
 	local rows; rows=$(data_rows "$run")
 	[ "$rows" = "$(meta "$run" scans)" ] || fail "rows $rows vs scans $(meta "$run" scans)"
