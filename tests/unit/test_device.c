@@ -27,7 +27,10 @@ struct conformance_uri {
 static const struct conformance_uri conformance_uris[] = {
 	{ "replay:@FIX@/runs/replay-2ch.csv?speed=max", 2, 1000 },
 	{ "replay:@FIX@/runs/replay-2ch.csv", 1, 1000 },	/* real time, one channel */
-	/* stand: add sim:stand?...&speed=max here */
+	{ "sim:stand?motor=@FIX@/motors/AeroTech_G80T.eng&seed=1&speed=max", 2, 5000 },
+	{ "sim:stand?motor=@FIX@/motors/AeroTech_F32T.eng&seed=2&bits=12&speed=max", 1, 1000 },
+	{ "sim:balance?airspeed_mps=15&seed=2&speed=max", 3, 1000 },
+	/* comedi: comedi_test URIs run in the VM (scripts/check-comedi.sh) */
 };
 /* ----------------------------------------------------------------------- */
 
