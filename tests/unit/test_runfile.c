@@ -445,23 +445,23 @@ TEST(corrupt_runfiles)
 		     "expected a run-file format version");
 	expect_error("corrupt/runfile/no-header.csv", AD_ERR_FORMAT, ":3:",
 		     "expected the column header");
-	expect_error("corrupt/runfile/header-only.csv", AD_ERR_FORMAT, ":",
-		     "no data rows");
-	expect_error("corrupt/runfile/binary.csv", AD_ERR_FORMAT, ":", "binary data");
+	expect_error("corrupt/runfile/header-only.csv", AD_ERR_FORMAT, ":3:",
+		     "header only, no data rows");
+	expect_error("corrupt/runfile/binary.csv", AD_ERR_FORMAT, ":4:", "binary data");
 }
 
 TEST(corrupt_csv)
 {
-	expect_error("corrupt/csv/empty.csv", AD_ERR_FORMAT, ":", "empty file");
+	expect_error("corrupt/csv/empty.csv", AD_ERR_FORMAT, ": ", "empty file");
 	expect_error("corrupt/csv/header-only.csv", AD_ERR_FORMAT, ":1:",
 		     "header only, no data rows");
-	expect_error("corrupt/csv/comments-only.csv", AD_ERR_FORMAT, ":",
+	expect_error("corrupt/csv/comments-only.csv", AD_ERR_FORMAT, ": ",
 		     "no data (only comments");
 	expect_error("corrupt/csv/field-count.csv", AD_ERR_FORMAT, ":4:",
 		     "expected 2 fields, got 3");
 	expect_error("corrupt/csv/non-numeric.csv", AD_ERR_FORMAT, ":3:",
 		     "expected a number in column 'thrust_n', got 'abc'");
-	expect_error("corrupt/csv/binary.bin", AD_ERR_FORMAT, ":", "binary data");
+	expect_error("corrupt/csv/binary.bin", AD_ERR_FORMAT, ":1:", "binary data");
 	expect_error("corrupt/csv/decimal-comma.csv", AD_ERR_FORMAT, ":2:",
 		     "expected a number in column 'force_n', got '1,5'");
 }
