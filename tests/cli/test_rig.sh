@@ -11,6 +11,17 @@ test_check_good_rig() {
 	output_contains "pulse 0.5 s"
 }
 
+test_example_rigs_are_valid() {
+	local r n=0
+	for r in "$TOP"/rigs/*.rig; do
+		[ -e "$r" ] || continue
+		run_prog "$AERODAQ" rig check "$r"
+		status_is 0
+		n=$((n + 1))
+	done
+	[ "$n" -ge 1 ] || fail "no rigs/*.rig"
+}
+
 test_check_json() {
 	run_prog "$AERODAQ" rig check --json "$TOP/fixtures/rigs/full.rig"
 	status_is 0
