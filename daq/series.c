@@ -282,6 +282,11 @@ static int choose(const struct ad_table *t, unsigned char *want, void *user,
 	}
 	want[pk->tcol] = 1;
 	want[pk->vcol] = 1;
+	for (size_t i = 0; i < o->n_extra_columns; i++) {
+		int c = table_column(t, o->extra_columns[i]);
+		if (c >= 0)
+			want[c] = 1;
+	}
 	return 0;
 }
 
@@ -341,20 +346,10 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 				  path, t->n_rows);
 		goto fail;
 	}
-	out->n = t->n_rows;
-	out->t_s = malloc(t->n_rows * sizeof(double));
-	out->v = malloc(t->n_rows * sizeof(double));
-	if (!out->t_s || !out->v) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto fail;
-	}
 	{
-		const double *tc = t->cols[pk.tcol], *vc = t->cols[pk.vcol];
+		double *tc = t->cols[pk.tcol], *vc = t->cols[pk.vcol];
 		const double tf = pk.t_factor, vf = pk.v_factor;
-		for (size_t i = 0; i < t->n_rows; i++) {
-			out->t_s[i] = tc[i] * tf;
-			out->v[i] = vc[i] * vf;
-		}
+		/* checked on the file's numbers, so the message quotes them */
 		for (size_t i = 1; i < t->n_rows; i++)
 			if (!(tc[i] > tc[i - 1])) {
 				rc = ad_error_set(err, AD_ERR_FORMAT,
@@ -364,6 +359,15 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 						  tc[i], t->col_names[pk.tcol], tc[i - 1]);
 				goto fail;
 			}
+		if (tf != 1.0)
+			for (size_t i = 0; i < t->n_rows; i++)
+				tc[i] *= tf;
+		if (vf != 1.0)
+			for (size_t i = 0; i < t->n_rows; i++)
+				vc[i] *= vf;
+		out->n = t->n_rows;
+		out->t_s = tc;
+		out->v = vc;
 	}
 	rate = t->is_runfile ? table_meta(t, "rate_hz") : NULL;
 	if (!rate || ad_parse_double(rate, &out->rate_hz) != 0 || !(out->rate_hz > 0)) {
@@ -392,8 +396,6 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 	out->table = t;
 	return 0;
 fail:
-	free(out->t_s);
-	free(out->v);
 	memset(out, 0, sizeof(*out));
 	table_free(t);
 	return rc;
@@ -403,8 +405,6 @@ void series_free(struct series *s)
 {
 	if (!s)
 		return;
-	free(s->t_s);
-	free(s->v);
-	table_free(s->table);
+	table_free(s->table);	/* t_s and v are two of its columns */
 	memset(s, 0, sizeof(*s));
 }

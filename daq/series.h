@@ -25,12 +25,26 @@ struct series_opts {
 	const char *quantity;	/* "force" or "angle": which channel to pick */
 	const char *time_unit;	/* NULL: auto; "s", "ms", "us" */
 	const char *value_unit;	/* NULL: auto; force N kN lbf kgf gf; angle deg rad */
+	/*
+	 * Further columns to load into table as they are in the file (names or
+	 * 1-based indexes; one that does not exist is skipped, its cols[] entry
+	 * stays NULL): e.g. the pitot and temperature columns of a balance run,
+	 * without a second read of the file.
+	 */
+	const char *const *extra_columns;
+	size_t n_extra_columns;
 };
 
+/*
+ * t_s and v are the table's time and value columns, converted in place to
+ * SI (no copy: a 1 M-row file is loaded in one pass); series_free frees
+ * them with the table. Every other loaded column of table holds the file's
+ * numbers as they were.
+ */
 struct series {
 	size_t n;
-	double *t_s;		/* seconds */
-	double *v;		/* SI: N for force, rad for angle */
+	double *t_s;		/* seconds; == table->cols[time column] */
+	double *v;		/* SI: N for force, rad for angle; == table->cols[value column] */
 	double rate_hz;		/* run-file rate_hz, else 1 / median dt */
 	char value_column[64];	/* the column used */
 	struct ad_table *table;	/* the whole table (metadata, other columns) */

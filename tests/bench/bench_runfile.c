@@ -18,6 +18,7 @@
 
 #include "common/util.h"
 #include "daq/runfile.h"
+#include "daq/series.h"
 
 static double bench_write(const char *path, size_t n_ch, size_t n_rows, double *mb)
 {
@@ -77,7 +78,7 @@ int main(void)
 {
 	const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
 	char path[4096];
-	double mb, t, best_read = 1e9, best_all = 1e9, best_two = 1e9, first_two;
+	double mb, t, best_read = 1e9, best_all = 1e9, best_two = 1e9, first_two, series_s;
 	size_t n1 = 2000000, n4 = 1000000, nr = 1000000;
 	struct ad_table *tab;
 	struct ad_error err = { 0 };
@@ -106,6 +107,19 @@ int main(void)
 		}
 		first_two = ad_now_s() - a;
 		table_free(tab);
+	}
+	{
+		/* series_load: what `aerodaq thrust` calls (choice, 2 columns, SI, checks) */
+		struct series ser;
+		struct series_opts so = { .quantity = "force", .value_col = "ch0_n",
+					  .value_unit = "N" };
+		double a = ad_now_s();
+		if (series_load(path, &so, &ser, &err)) {
+			fprintf(stderr, "bench_runfile: %s\n", err.msg);
+			return 1;
+		}
+		series_s = ad_now_s() - a;
+		series_free(&ser);
 	}
 	for (int rep = 0; rep < 3; rep++) {
 		/* baseline: what `wc -l` does -- read() 1 MiB at a time, count newlines */
@@ -150,6 +164,8 @@ int main(void)
 	       first_two / best_read);
 	printf("  table_read, 2 of 3 cols, best of 3  : %.4f s = %.1f x baseline\n", best_two,
 	       best_two / best_read);
+ 	printf("  series_load (time + force, SI)     : %.4f s = %.1f x baseline\n", series_s,
+	       series_s / best_read);
 	printf("  table_read, 3 cols, best of 3       : %.4f s = %.1f x baseline = %.1f M values/s\n",
 	       best_all, best_all / best_read, 3 * nr / best_all / 1e6);
 	unlink(path);

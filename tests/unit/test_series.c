@@ -169,6 +169,23 @@ TEST(times_must_increase)
 	CHECK_MSG(strstr(err.msg, want) != NULL, "'%s' lacks '%s'", err.msg, want);
 }
 
+TEST(extra_columns_and_shared_arrays)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	const char *extra[] = { "temp_c", "index", "missing" };
+	struct series_opts o = { .extra_columns = extra, .n_extra_columns = 3 };
+
+	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), 0);
+	CHECK(s.table->cols[3] != NULL);
+	CHECK_NEAR(s.table->cols[3][2], 21, 0);	/* as in the file */
+	CHECK_NEAR(s.table->cols[0][3], 3, 0);
+	CHECK(s.t_s == s.table->cols[1]);	/* converted in place, no copy */
+	CHECK_NEAR(s.table->cols[1][1], 500e-6, 1e-18);
+	series_free(&s);
+	series_free(&s);	/* twice is harmless */
+}
+
 TEST(median_rate_with_gap)
 {
 	struct series s;
