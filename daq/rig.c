@@ -253,7 +253,20 @@ static int set_value(const struct rig_key *k, void *base, const char *value,
 	long l;
 
 	switch (k->type) {
-	case KT_STRING:
+	case KT_STRING: {
+		size_t n = strlen(value);
+		/* name = "My stand": the quotes are not part of the value */
+		if (n >= 2 && value[0] == '"' && value[n - 1] == '"') {
+			if (n - 2 >= k->size) {
+				snprintf(why, why_size, "value is too long (at most %zu characters)",
+					 k->size - 1);
+				return -1;
+			}
+			memcpy(field, value + 1, n - 2);
+			field[n - 2] = '\0';
+			return 0;
+		}
+	}
 		if (strlen(value) >= k->size) {
 			snprintf(why, why_size, "value is too long (at most %zu characters)",
 				 k->size - 1);

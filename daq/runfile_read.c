@@ -743,10 +743,19 @@ int table_read(const char *path, const struct table_read_opts *opts,
 				goto fail;
 			continue;
 		}
-		if (e - p <= 1 && blank_line(p, e))
-			continue;
-		if (is_blank(*p) && blank_line(p, e))
-			continue;
+		if (is_blank(*p) || *p == '\n') {
+			/* blank, or an indented comment */
+			const char *q = p;
+			while (q < e && is_blank(*q))
+				q++;
+			if (q == e)
+				continue;
+			if (*q == '#') {
+				if ((rc = comment_line(&r, q, e)))
+					goto fail;
+				continue;
+			}
+		}
 		no_newline = e == end;
 		if (no_newline && t->is_runfile) {
 			/* a run file's writer ends every line: this one was cut */

@@ -114,9 +114,10 @@ TEST(defaults_of_a_minimal_rig)
 	char path[256];
 
 	snprintf(path, sizeof(path), "%s/min.rig", test_tmpdir());
-	write_text(path, "[rig]\nname = m\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
+	write_text(path, "[rig]\nname = \"m; n\"\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
 			 "quantity = force\nunit = lbf\n");
 	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_STR(r.name, "m; n");	/* the surrounding quotes are stripped */
 	CHECK_NEAR(r.pretrigger_s, 1, 0);
 	CHECK_INT(r.trigger, RIG_TRIGGER_COMMAND);
 	CHECK_NEAR(r.tail_s, 1, 0);

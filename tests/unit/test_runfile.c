@@ -382,7 +382,7 @@ TEST(foreign_tsv_semicolon_whitespace_headerless)
 	CHECK_INT(rc, 0);
 	CHECK_NEAR(t ? t->cols[1][1] : 0, -2e-3, 0);
 	table_free(t);
-	t = read_text("f4.txt", "  0.000   1.0\n  0.001   2.0  \n0.002 3.0", &rc, &err);
+	t = read_text("f4.txt", "  0.000   1.0\n  # indented comment\n  0.001   2.0  \n\t\n0.002 3.0", &rc, &err);
 	CHECK_INT(rc, 0);
 	if (t) {
 		CHECK_INT(t->n_rows, 3);	/* foreign: a complete last line without newline is kept */
