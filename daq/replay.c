@@ -20,8 +20,8 @@
 #include "common/util.h"
 #include "daq/runfile.h"
 
-/* More channels than any rig file may have (RIG_MAX_CHANNELS). */
-#define RIG_MAX_CHANNELS_REPLAY 64
+/* Channels a replayed file may have (more than a rig allows: RIG_MAX_CHANNELS). */
+#define REPLAY_MAX_CHANNELS 64
 
 struct replay_channel {
 	char name[64];
@@ -82,7 +82,7 @@ static const char *chan_meta(const struct ad_table *t, const char *name, const c
 static int select_raw(const struct ad_table *t, unsigned char *want, void *user,
 		      struct ad_error *err)
 {
-	char names[RIG_MAX_CHANNELS_REPLAY][64];
+	char names[REPLAY_MAX_CHANNELS][64];
 	size_t n;
 	(void)user;
 
@@ -90,7 +90,7 @@ static int select_raw(const struct ad_table *t, unsigned char *want, void *user,
 		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: not an aerodaq run file (replay needs one; its first line is '# aerodaq-run: 1')",
 				    t->path);
-	list_channels(t, names, RIG_MAX_CHANNELS_REPLAY, &n);
+	list_channels(t, names, REPLAY_MAX_CHANNELS, &n);
 	if (n == 0)
 		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: the run file has no raw-count columns (no channel.NAME.raw_column metadata); it cannot be replayed",
@@ -211,7 +211,7 @@ static int replay_open(const char *rest, void **priv, struct ad_error *err)
 	struct ad_table *t = NULL;
 	struct replay *r;
 	const char *query, *speed, *rate;
-	char names[RIG_MAX_CHANNELS_REPLAY][64];
+	char names[REPLAY_MAX_CHANNELS][64];
 	size_t n;
 	int rc;
 
@@ -245,7 +245,7 @@ static int replay_open(const char *rest, void **priv, struct ad_error *err)
 				  r->path, rate ? "is not a positive number" : "is missing");
 		goto fail;
 	}
-	list_channels(t, names, RIG_MAX_CHANNELS_REPLAY, &n);
+	list_channels(t, names, REPLAY_MAX_CHANNELS, &n);
 	r->ch = calloc(n, sizeof(*r->ch));
 	if (!r->ch) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");

@@ -936,7 +936,7 @@ int rig_update_calibration(const char *path, const char *name,
 {
 	FILE *fp = NULL;
 	struct text_line *lines = NULL;
-	size_t n = 0, cap = 0, sec_start = 0, sec_last_key = 0;
+	size_t n = 0, cap = 0, sec_last_key = 0;
 	int found = 0, rc = 0, fd = -1;
 	char *line = NULL, tmp[600], want[64];
 	size_t lcap = 0;
@@ -999,7 +999,7 @@ int rig_update_calibration(const char *path, const char *name,
 				break;
 			if (strcmp(sec, want) == 0) {
 				found = 1;
-				sec_start = sec_last_key = i;
+				sec_last_key = i;
 			}
 			continue;
 		}
@@ -1036,7 +1036,6 @@ int rig_update_calibration(const char *path, const char *name,
 		rc = ad_error_set(err, AD_ERR_NOTFOUND, "%s: no section [channel %s]", path, name);
 		goto cleanup;
 	}
-	(void)sec_start;
 
 	/* Write: lines as they were, missing keys after the section's last key. */
 	snprintf(tmp, sizeof(tmp), "%s.tmpXXXXXX", path);
