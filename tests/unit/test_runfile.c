@@ -664,3 +664,31 @@ TEST(fuzz_mutations_never_crash)
 	free(buf);
 	free(good);
 }
+
+TEST(number_syntax)
+{
+	static const char *const good[] = { "1.", ".5", "+3", "-0.0", "1E3", " 2 ", "1e-400",
+					    "123456789012345678901234567890", "4.9e-324" };
+	static const double want[] = { 1, 0.5, 3, 0, 1000, 2, 0, 1.2345678901234568e29, 4.9e-324 };
+	static const char *const bad[] = { "nan", "inf", "0x10", "1e400", "1.2.3", "--1", "1e",
+					   "-", ".", "1,0", "12abc", "" };
+	struct ad_error err = { 0 };
+	char text[128];
+	int rc;
+
+	for (size_t i = 0; i < sizeof(good) / sizeof(good[0]); i++) {
+		snprintf(text, sizeof(text), "x,y\n%s,1\n", good[i]);
+		struct ad_table *t = read_text("num.csv", text, &rc, &err);
+		CHECK_MSG(rc == 0, "'%s': %s", good[i], err.msg);
+		if (t)
+			CHECK_MSG(t->cols[0][0] == want[i], "'%s' -> %.17g", good[i], t->cols[0][0]);
+		table_free(t);
+	}
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "x,y\n%s,1\n2,3\n", bad[i]);
+		struct ad_table *t = read_text("num.csv", text, &rc, &err);
+		CHECK_MSG(rc == AD_ERR_FORMAT && strstr(err.msg, ":2: expected"),
+			  "'%s' accepted or wrong message: %s", bad[i], err.msg);
+		table_free(t);
+	}
+}
