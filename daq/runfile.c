@@ -211,6 +211,25 @@ static int buf_append(struct runfile_writer *w, const char *s, size_t n,
 	return 0;
 }
 
+static void sync_parent_dir(const char *path)
+{
+	char dir[4096];
+	const char *slash = strrchr(path, '/');
+	int fd;
+
+	if (!slash)
+		ad_strlcpy(dir, ".", sizeof(dir));
+	else if (slash == path)
+		ad_strlcpy(dir, "/", sizeof(dir));
+	else
+		snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
+	fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (fd >= 0) {
+		fsync(fd);	/* best effort: some file systems refuse it */
+		close(fd);
+	}
+}
+
 int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
 		   struct ad_error *err)
 {
@@ -306,8 +325,12 @@ int runfile_begin_data(struct runfile_writer *w, size_t n_cols,
 		return rc;
 	w->row_bytes_max = n_cols * (RUNFILE_MAX_FIELD + 1) + 1;
 	w->data_begun = 1;
-	/* Metadata and header are on disk before the first row. */
-	return runfile_sync(w, err);
+	/* Metadata and header are on disk before the first row... */
+	if ((rc = runfile_sync(w, err)))
+		return rc;
+	/* ...and so is the file's directory entry (a power loss keeps the file). */
+	sync_parent_dir(w->path);
+	return 0;
 }
 
 int runfile_write_rows(struct runfile_writer *w, const double *values,
