@@ -10,6 +10,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -1100,6 +1101,20 @@ int rig_update_calibration(const char *path, const char *name,
 	if (rename(tmp, path) != 0) {
 		rc = ad_error_set(err, AD_ERR_IO, "%s: rename failed: %s", path, strerror(errno));
 		unlink(tmp);
+	} else {
+		/* make the rename itself durable */
+		char dir[600];
+		const char *slash = strrchr(path, '/');
+		int dfd;
+		snprintf(dir, sizeof(dir), "%.*s", slash ? (int)(slash - path) : 1,
+			 slash ? path : ".");
+		if (!dir[0])
+			ad_strlcpy(dir, "/", sizeof(dir));
+		dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+		if (dfd >= 0) {
+			fsync(dfd);
+			close(dfd);
+		}
 	}
 cleanup:
 	if (fp)
