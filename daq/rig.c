@@ -947,6 +947,8 @@ int rig_update_calibration(const char *path, const char *name,
 	size_t n_wanted = 0;
 	int done[5] = { 0 };
 
+	if (strlen(path) > 500)
+		return ad_error_set(err, AD_ERR_ARG, "%s: path too long", path);
 	if (cal->cal_order < 1 || cal->cal_order >= RIG_MAX_POLY)
 		return ad_error_set(err, AD_ERR_ARG, "calibration order %u (expected 1..%d)",
 				    cal->cal_order, RIG_MAX_POLY - 1);
