@@ -360,3 +360,30 @@ TEST(fuzz_mutations_never_crash)
 	free(buf);
 	free(good);
 }
+
+/* inih's line buffer: a line that would be cut is an error, never cut silently. */
+TEST(long_lines_refused_not_cut)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char path[256], text[1024], dev[300];
+
+	snprintf(path, sizeof(path), "%s/long.rig", test_tmpdir());
+	for (int len = 198; len <= 199; len++) {
+		/* "device = " is 9 characters; the URI fills the line to len */
+		memset(dev, 'a', sizeof(dev));
+		memcpy(dev, "sim:stand?x=", 12);
+		dev[len - 9] = '\0';
+		snprintf(text, sizeof(text), "[rig]\nname = n\ndevice = %s\nrate_hz = 10\n"
+			 "[channel c]\n", dev);
+		write_text(path, text);
+		int rc = rig_load(path, &r, &err);
+		if (len == 198) {
+			CHECK_MSG(rc == 0, "198-character line: %s", err.msg);
+			CHECK_INT(strlen(r.device), 198 - 9);
+		} else {
+			CHECK_INT(rc, AD_ERR_FORMAT);
+			CHECK(strstr(err.msg, "long.rig:3: line is longer than 198 characters") != NULL);
+		}
+	}
+}
