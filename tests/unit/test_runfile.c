@@ -692,3 +692,44 @@ TEST(number_syntax)
 		table_free(t);
 	}
 }
+
+/*
+ * A slow stream (20 rows/s, far from filling the buffer) still reaches the
+ * file at least once a second: a child writes one row every 50 ms without
+ * ever calling runfile_sync; 2.2 s in, the file must already hold the rows
+ * of the first second or more.
+ */
+TEST(slow_stream_flushed_every_second)
+{
+	const char *p = tmp_path("slow.csv");
+	char path[4096];
+	pid_t pid;
+	struct ad_table *t = NULL;
+	struct ad_error err = { 0 };
+
+	ad_strlcpy(path, p, sizeof(path));
+	pid = fork();
+	if (pid == 0) {
+		struct runfile_writer *w;
+		struct runfile_column cols[2] = { { "time_s", 2 }, { "x_n", 1 } };
+		struct timespec ts = { 0, 50000000 };
+		if (runfile_create(path, 1, &w, NULL) || runfile_meta(w, "rate_hz", "20") ||
+		    runfile_begin_data(w, 2, cols, NULL))
+			_exit(1);
+		for (int i = 0; i < 100; i++) {
+			double row[2] = { i * 0.05, i };
+			if (runfile_write_rows(w, row, 1, NULL))
+				_exit(1);
+			nanosleep(&ts, NULL);
+		}
+		_exit(0);
+	}
+	struct timespec wait = { 2, 200000000 };
+	nanosleep(&wait, NULL);
+	CHECK_INT(table_read(path, NULL, &t, &err), 0);
+	/* >= 1.1 s of rows (22) must be out; without the per-call clock check none would be */
+	CHECK_MSG(t && t->n_rows >= 22, "only %zu rows on disk after 2.2 s", t ? t->n_rows : 0);
+	table_free(t);
+	kill(pid, SIGKILL);
+	waitpid(pid, NULL, 0);
+}
