@@ -202,7 +202,7 @@ static int write_header(struct acq *a, struct ad_error *err)
 	ad_utc_iso8601(utc, sizeof(utc));
 #define M(k, ...) do { if (!rc) rc = runfile_meta(a->w, k, __VA_ARGS__); } while (0)
 	M("rig_name", "%s", r->name);
-	M("rig_path", "%s", r->path);
+	M("rig_file", "%s", r->path);
 	M("device", "%s", a->uri);
 	M("backend", "%s", daq_backend(a->dev));
 	M("board", "%s", daq_board_name(a->dev));
@@ -224,7 +224,7 @@ static int write_header(struct acq *a, struct ad_error *err)
 	M("tail_s", "%.17g", r->tail_s);
 	M("vertical", "%d", r->vertical ? 1 : 0);
 	if (a->o->note && a->o->note[0])
-		M("note", "%s", a->o->note);
+		M("notes", "%s", a->o->note);
 #undef M
 	for (size_t c = 0; c < a->nch && !rc; c++)
 		rc = runfile_meta_channel(a->w, &r->channels[c], &a->info[c], a->colname[c],

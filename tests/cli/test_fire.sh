@@ -56,7 +56,7 @@ test_fire_2000lbf_three_channels() {
 	status_is 0
 	[ "$(meta "$run" status)" = complete ] || fail "status"
 	[ "$(meta "$run" rate_hz)" = 10000 ] || fail "rate_hz"
-	[ "$(meta "$run" note)" = "test M1297W" ] || fail "note"
+	[ "$(meta "$run" notes)" = "test M1297W" ] || fail "notes"
 	[ "$(meta "$run" channel.case.unit)" = degC ] || fail "case unit"
 	grep -q '^time_s,thrust_n,thrust_raw,pc_pa,pc_raw,case_degc,case_raw$' "$run" || fail "header"
 	local rows want
