@@ -67,7 +67,7 @@ static void show_status(const struct acq_status *st, void *user)
 	if (st->triggered)
 		snprintf(tbuf, sizeof(tbuf), "t=%+8.3f s", st->time_s);
 	else
-		snprintf(tbuf, sizeof(tbuf), "waiting %6.1f s", st->elapsed_s);
+		snprintf(tbuf, sizeof(tbuf), "pre-trigger %5.1f s", st->elapsed_s);
 	if (isfinite(st->peak))
 		snprintf(pbuf, sizeof(pbuf), "%9.2f %s", st->peak, st->unit);
 	else

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "common/log.h"
 #include "common/util.h"
 #include "daq/acquire.h"
 #include "daq/rig.h"
@@ -337,4 +338,29 @@ TEST(column_names_carry_the_unit)
 	ad_strlcpy(ch.unit, "", sizeof(ch.unit));
 	acq_column_name(&ch, buf, sizeof(buf));
 	CHECK_STR(buf, "case");
+}
+
+TEST(clipped_samples_are_counted_and_reported)
+{
+	struct rig r;
+	struct acq_options o = { 0 };
+	struct acq_result res;
+	struct ad_error err = { 0 };
+
+	/* 120 kg on the 50 kgf cell: 12 V on a +-10 V ADC, every sample clips */
+	write_rig("rate_hz = 1000\ntrigger = none\npretrigger_s = 0\nmax_duration_s = 0.5",
+		  "sim:stand?speed=max&load_kg=120");
+	unsigned w0 = ad_log_warning_count();
+	CHECK_INT(run(&r, &o, &res, &err), 0);
+	CHECK_INT(res.clipped, 500);
+	CHECK(res.complete);
+	CHECK(strstr(res.reason, "500 samples clipped") != NULL);
+	CHECK(ad_log_warning_count() > w0);
+	struct ad_table *t = read_run();
+	if (!t)
+		return;
+	CHECK_INT(t->cols[2][0], 65535);
+	const char *reason = table_meta(t, "reason");
+	CHECK(reason && strstr(reason, "500 samples clipped"));
+	table_free(t);
 }
