@@ -481,6 +481,15 @@ static int setup(struct acq *a, struct ad_error *err)
 	cfg.rate_hz = r->rate_hz;
 	cfg.n_channels = a->nch;
 	cfg.channels = a->req;
+	/*
+	 * trigger = none with no hook: a counted acquisition, so the device
+	 * itself stops after the duration (comedi stop_src = TRIG_COUNT);
+	 * the duration rule below stops at the same scan.
+	 */
+	if (r->trigger == RIG_TRIGGER_NONE && !a->o->hook) {
+		double d = a->o->duration_s > 0 ? a->o->duration_s : r->max_duration_s;
+		cfg.n_scans = (uint64_t)ceil(d * r->rate_hz);
+	}
 	rc = daq_stream_configure(a->dev, &cfg, err);
 	if (rc) {
 		ad_error_prefix(err, "%s", r->path);
@@ -596,6 +605,8 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			goto out;
 	}
 
+	double volts_now[RIG_MAX_CHANNELS];
+	int have_volts = 0;
 	double interval = o->status_interval_s > 0 ? o->status_interval_s : 0.1;
 	double next_status = ad_now_s();
 	for (;;) {
@@ -650,6 +661,10 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			break;
 		}
 		if (n > 0) {
+			const uint32_t *last = a.buf + (size_t)(n - 1) * a.nch;
+			for (size_t c = 0; c < a.nch; c++)
+				volts_now[c] = daq_raw_to_range(&a.info[c].conv, last[c]);
+			have_volts = 1;
 			rc = process_chunk(&a, a.buf, (size_t)n, err);
 			if (rc)
 				goto out_abort;
@@ -658,7 +673,8 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 		}
 		if (o->hook) {
 			struct acq_iter it = { a.dev, a.scan, (double)a.scan * a.dt, a.triggered,
-					       a.force_now, 0, 0 };
+					       a.force_now, 0, 0, have_volts ? volts_now : NULL,
+					       a.nch };
 			rc = o->hook(&it, o->hook_user, &rerr);
 			if (rc) {
 				rc_run = rc;
