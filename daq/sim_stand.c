@@ -23,13 +23,12 @@
  * thrust, transducer pc_v_per_pa), 2 igniter continuity sense, 3 motor
  * case temperature (thermocouple amplifier, 5 mV/degC).
  */
-#include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/motor.h"
 #include "common/util.h"
 #include "daq/sim.h"
 
@@ -107,85 +106,40 @@ struct stand {
 /* ---- motor curve ----------------------------------------------------- */
 
 /*
- * Minimal RASP .eng reader (until analysis/motor.c's motor_read_eng is
- * on main): ';' comments, a 7-field header, then "time thrust" pairs with
- * strictly increasing times. Reads the first motor only.
+ * The motor curve through analysis/motor.c's reader (every rule of
+ * reference/static-test.md is checked there, errors name file:line),
+ * copied with the implied (0, 0) point made explicit.
  */
 static int stand_read_eng(struct stand *st, const char *path, struct ad_error *err)
 {
-	FILE *f = fopen(path, "r");
-	char line[512];
-	int lineno = 0, have_header = 0, rc = 0;
-	size_t cap = 0;
+	struct motor_curve m;
+	int rc;
 
-	if (!f)
-		return ad_error_set(err, AD_ERR_IO, "sim:stand: option 'motor': cannot open '%s': %s",
-				    path, strerror(errno));
-	st->n_pts = 1;
-	cap = 64;
-	st->T = malloc(cap * sizeof(double));
-	st->F = malloc(cap * sizeof(double));
+	motor_curve_init(&m);
+	rc = motor_read_eng(path, 0, &m, NULL, err);
+	if (rc) {
+		if (rc == AD_ERR_IO || rc == AD_ERR_NOTFOUND)
+			ad_error_prefix(err, "sim:stand: option 'motor'");
+		goto out;
+	}
+	st->n_pts = m.n + 1;
+	st->T = malloc(st->n_pts * sizeof(double));
+	st->F = malloc(st->n_pts * sizeof(double));
 	if (!st->T || !st->F) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "sim:stand: out of memory");
 		goto out;
 	}
 	st->T[0] = 0.0;
 	st->F[0] = 0.0;
-	while (fgets(line, sizeof(line), f)) {
-		char *p = line, *semi;
-		lineno++;
-		if ((semi = strchr(p, ';')))
-			*semi = 0;
-		ad_strtrim(p);
-		if (!*p)
-			continue;
-		if (!have_header) {
-			char name[64], dia[32], len[32], delays[64], pm[32], tm[32], mfr[64], extra[8];
-			int nf = sscanf(p, "%63s %31s %31s %63s %31s %31s %63s %7s", name, dia, len,
-					delays, pm, tm, mfr, extra);
-			if (nf != 7 || ad_parse_double(pm, &st->prop_mass_kg) ||
-			    ad_parse_double(tm, &st->total_mass_kg) || st->prop_mass_kg <= 0 ||
-			    st->total_mass_kg < st->prop_mass_kg) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:%d: expected the 7-field RASP header (name diameter length delays prop_kg total_kg mfr), got '%s'",
-						  path, lineno, p);
-				goto out;
-			}
-			ad_strlcpy(st->motor_name, name, sizeof(st->motor_name));
-			have_header = 1;
-			continue;
-		}
-		char ts[64], fs[64], extra[8];
-		double t, fv;
-		if (sscanf(p, "%63s %63s %7s", ts, fs, extra) != 2 || ad_parse_double(ts, &t) ||
-		    ad_parse_double(fs, &fv) || fv < 0 || t <= st->T[st->n_pts - 1]) {
-			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s:%d: expected 'time thrust' with time increasing and thrust >= 0, got '%s'",
-					  path, lineno, p);
-			goto out;
-		}
-		if (st->n_pts == cap) {
-			cap *= 2;
-			double *nt = realloc(st->T, cap * sizeof(double));
-			if (nt)
-				st->T = nt;
-			double *nf2 = realloc(st->F, cap * sizeof(double));
-			if (nf2)
-				st->F = nf2;
-			if (!nt || !nf2) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "sim:stand: out of memory");
-				goto out;
-			}
-		}
-		st->T[st->n_pts] = t;
-		st->F[st->n_pts] = fv;
-		st->n_pts++;
+	for (size_t i = 0; i < m.n; i++) {
+		st->T[i + 1] = m.t_s[i];
+		st->F[i + 1] = m.f_n[i];
 	}
-	if (!have_header || st->n_pts < 2)
-		rc = ad_error_set(err, AD_ERR_FORMAT, "%s:%d: expected a RASP header and thrust points",
-				  path, lineno);
+	st->prop_mass_kg = m.prop_mass_kg;
+	st->total_mass_kg = m.total_mass_kg;
+	ad_strlcpy(st->motor_name, m.name, sizeof(st->motor_name));
 out:
-	fclose(f);
+	motor_curve_free(&m);
 	return rc;
 }
 
