@@ -34,8 +34,8 @@
 #define WINDOW_GUARD_S 0.05
 #define WINDOW_GUARD_SAMPLES 10
 /* Ringing search: residual of a 0.07 s moving median (one period of the
- * lowest frequency searched), 15 Hz .. 0.45 fs, on the first 0.5 s after
- * ignition; the peak must stand 20 dB over the band's median and be at
+ * lowest frequency searched), 15 Hz .. 0.45 fs, on 0.5 s centred on the
+ * ignition (0.5 s centred on it); the peak must stand 20 dB over the band's median and be at
  * least 0.1 % of the peak thrust (a noise-free curve has no ringing). */
 #define RING_SMOOTH_S 0.07
 #define RING_MIN_REL_AMPLITUDE 1e-3
@@ -46,8 +46,15 @@
 /* A tone as strong before ignition as after it is hum, not ringing. */
 #define RING_HUM_RATIO 0.5
 #define RING_MAX_EXCLUSIONS 4
+/* The segment is centred on the ignition, so that the Hann window's
+ * largest weights fall where the ring is largest (a segment starting at
+ * the ignition would weight the ring by ~0; a rectangular window leaks
+ * mains hum into side peaks). */
+#define RING_WINDOW SPECTRUM_HANN
 /* Sampling counts as uniform when every step is within 1 % of the median. */
 #define UNIFORM_TOL 0.01
+/* Steps sampled for the median sample interval. */
+#define DT_SAMPLE_MAX 65536
 /* Crossings of the 5 % threshold need this many samples above it. */
 #define SPIKE_RUN 3
 /* Fixed-point iterations of the mass-loss correction (converges in 2-3). */
@@ -347,54 +354,62 @@ void thrust_designation(const char *klass, double average_thrust_n, double delay
 /* ---- ringing ---------------------------------------------------------- */
 
 /*
- * Residual of x[i0..i1) about its centred moving median of w samples. A
- * median follows steps and ramps exactly (a moving average would smear
- * the ignition edge into a broadband residual) and ignores an
- * oscillation whose period is shorter than the window. To keep the cost
- * near O(n) the median is evaluated every w/8 samples and interpolated
- * linearly in between (the smooth thrust is smooth on that scale).
+ * Residual of x[i0..i1) about its centred moving median of w samples
+ * (shorter at the record's ends). A median follows steps and ramps
+ * exactly (a moving average would smear the ignition edge into a
+ * broadband residual) and ignores an oscillation whose period is shorter
+ * than the window. The window is kept sorted: each step removes the
+ * outgoing sample and inserts the incoming one by binary search and
+ * memmove, O(w) per sample.
  */
+static size_t sorted_find(const double *a, size_t n, double v)
+{
+	size_t lo = 0, hi = n;
+
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (a[mid] < v)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
 static int moving_median_residual(const double *x, size_t n, size_t i0, size_t i1,
 				  size_t w, double *out)
 {
-	size_t h = w / 2, stride = w / 8 ? w / 8 : 1, nk = (i1 - i0 + stride - 1) / stride + 1;
-	double *buf = malloc(w * sizeof(double)), *knots = malloc(nk * sizeof(double));
+	size_t h = w / 2, a = i0 >= h ? i0 - h : 0, b = a, cnt = 0;
+	double *win = malloc((2 * h + 1) * sizeof(double));
 
-	if (!buf || !knots) {
-		free(buf);
-		free(knots);
+	if (!win)
 		return AD_ERR_NOMEM;
-	}
-	for (size_t k = 0; k < nk; k++) {
-		size_t c = i0 + k * stride;
-		if (c >= i1)
-			c = i1 - 1;
-		size_t a = c >= h ? c - h : 0, b = c + h + 1 < n ? c + h + 1 : n;
-		memcpy(buf, x + a, (b - a) * sizeof(double));
-		knots[k] = median_inplace(buf, b - a);
-	}
 	for (size_t i = i0; i < i1; i++) {
-		size_t k = (i - i0) / stride;
-		size_t c0 = i0 + k * stride, c1 = c0 + stride;
-		double m;
-		if (k + 1 >= nk || c1 >= i1) {
-			/* the last knot sits at i1 - 1 */
-			c1 = i1 - 1;
+		size_t na = i >= h ? i - h : 0, nb = i + h + 1 < n ? i + h + 1 : n;
+		while (a < na) {	/* drop x[a] */
+			size_t k = sorted_find(win, cnt, x[a]);
+			memmove(win + k, win + k + 1, (cnt - k - 1) * sizeof(double));
+			cnt--;
+			a++;
 		}
-		m = c1 > c0 ? knots[k] + (knots[k + 1 < nk ? k + 1 : k] - knots[k]) *
-						 (double)(i - c0) / (double)(c1 - c0)
-			    : knots[k];
-		out[i - i0] = x[i] - m;
+		while (b < nb) {	/* add x[b] */
+			size_t k = sorted_find(win, cnt, x[b]);
+			memmove(win + k + 1, win + k, (cnt - k) * sizeof(double));
+			win[k] = x[b];
+			cnt++;
+			b++;
+		}
+		out[i - i0] = x[i] - (cnt % 2 ? win[cnt / 2]
+					     : 0.5 * (win[cnt / 2 - 1] + win[cnt / 2]));
 	}
-	free(buf);
-	free(knots);
+	free(win);
 	return 0;
 }
 
 /*
  * The stand's ringing: the largest spectral peak of the corrected force
- * minus its 0.1 s moving average, on the first 0.5 s after ignition
- * (where the ignition transient excites the structure). A peak that is
+ * minus its moving median, on 0.5 s centred on the ignition (where the
+ * ignition transient excites the structure). A peak that is
  * as strong in the pre-ignition window is a persistent tone (mains hum)
  * and is excluded; up to RING_MAX_EXCLUSIONS such tones are skipped.
  * Returns NAN when no peak stands RING_MIN_SNR_DB above the band's
@@ -404,15 +419,17 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 			   size_t i_ign, size_t pre_end, double *snr_db, double *amp)
 {
 	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n;
-	size_t i1 = i_ign + (size_t)(RING_SEGMENT_S * rate);
+	size_t half = (size_t)(0.5 * RING_SEGMENT_S * rate);
+	size_t i0 = i_ign > half ? i_ign - half : 0, i1 = i_ign + half;
 	double *seg = NULL, *pre = NULL, f_hi = 0.45 * rate, result = NAN;
+	double *sf = NULL, *sa = NULL, *band = NULL, noise_med = 0, f_lo = RING_FMIN_HZ;
 	double excl_lo[RING_MAX_EXCLUSIONS], excl_hi[RING_MAX_EXCLUSIONS];
 	size_t n_excl = 0;
 	unsigned pad;
 
 	if (i1 > n)
 		i1 = n;
-	seg_n = i1 - i_ign;
+	seg_n = i1 - i0;
 	if (seg_n < RING_MIN_SAMPLES || w < 5 || f_hi <= RING_FMIN_HZ * 1.5)
 		return NAN;
 	pre_n = pre_end;
@@ -422,7 +439,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 	pre = pre_n ? malloc(pre_n * sizeof(double)) : NULL;
 	if (!seg || (pre_n && !pre))
 		goto cleanup;
-	if (moving_median_residual(c, n, i_ign, i1, w, seg) != 0)
+	if (moving_median_residual(c, n, i0, i1, w, seg) != 0)
 		goto cleanup;
 	if (pre_n >= RING_MIN_SAMPLES) {
 		if (moving_median_residual(c, n, pre_end - pre_n, pre_end, w, pre) != 0)
@@ -431,63 +448,86 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		pre_n = 0;
 	}
 	pad = seg_n < 65536 ? 4 : 1;
+	/*
+	 * The amplitude spectrum once: its median over the band is the noise
+	 * level for the SNR, and the search starts past the spectrum's
+	 * initial descent from fmin (what the moving median leaves of the
+	 * thrust's own corners lies at about 1 / window, the band's low edge;
+	 * it is a slope there, not a resonance).
+	 */
+	{
+		size_t nb, cnt = 0, k0 = 0;
+		if (spectrum_amplitude(seg, seg_n, rate, RING_WINDOW, pad, &sf, &sa, &nb,
+				       NULL) != 0)
+			goto cleanup;
+		band = malloc(nb * sizeof(double));
+		if (!band)
+			goto cleanup;
+		for (size_t k = 0; k < nb; k++)
+			if (sf[k] >= RING_FMIN_HZ && sf[k] <= f_hi) {
+				if (!cnt)
+					k0 = k;
+				band[cnt++] = sa[k];
+			}
+		if (cnt < 8)
+			goto cleanup;
+		noise_med = median_inplace(band, cnt);
+		/* smoothed over 2 pad widths, walk down the initial slope */
+		for (size_t k = k0; k + 2 * pad + 1 < nb && sf[k] < f_hi; k++) {
+			double here = 0, next = 0;
+			for (size_t q = 0; q < 2 * pad; q++) {
+				here += sa[k + q];
+				next += sa[k + 1 + q];
+			}
+			if (next >= here) {
+				f_lo = sf[k];
+				break;
+			}
+		}
+	}
 	for (;;) {
 		/* the band minus the excluded intervals: search each piece */
-		double lo = RING_FMIN_HZ, best_mag = -1;
+		double lo = f_lo, best_mag = -1, snr;
 		struct spectrum_peak best = { 0 };
 		for (size_t e = 0; e <= n_excl; e++) {
 			double hi = e < n_excl ? excl_lo[e] : f_hi;
 			struct spectrum_peak pk;
 			if (hi - lo > 3 * rate / (double)(seg_n * pad) &&
-			    spectrum_find_peak(seg, seg_n, rate, lo, hi, SPECTRUM_HANN, pad,
+			    spectrum_find_peak(seg, seg_n, rate, lo, hi, RING_WINDOW, pad,
 					       -INFINITY, &pk, NULL) == 0 &&
 			    pk.magnitude > best_mag) {
 				best_mag = pk.magnitude;
 				best = pk;
 			}
-			if (e < n_excl)
+			if (e < n_excl && excl_hi[e] > lo)
 				lo = excl_hi[e];
 		}
 		if (best_mag < RING_MIN_REL_AMPLITUDE * peak_n)
 			break;
-		/* SNR against the whole band, not the piece */
-		{
-			struct spectrum_peak whole;
-			double *f = NULL, *a = NULL, med;
-			size_t nb, cnt = 0;
-			if (spectrum_amplitude(seg, seg_n, rate, SPECTRUM_HANN, pad, &f, &a,
-					       &nb, NULL) != 0)
-				break;
-			for (size_t k = 0; k < nb; k++)
-				if (f[k] >= RING_FMIN_HZ && f[k] <= f_hi)
-					a[cnt++] = a[k];
-			med = cnt ? median_inplace(a, cnt) : 0;
-			free(f);
-			free(a);
-			whole.snr_db = med > 0 ? 20 * log10(best.magnitude / med) : INFINITY;
-			if (whole.snr_db < RING_MIN_SNR_DB)
-				break;
-			if (snr_db)
-				*snr_db = whole.snr_db;
-		}
+		/* SNR against the whole band */
+		snr = noise_med > 0 ? 20 * log10(best.magnitude / noise_med) : INFINITY;
+		if (snr < RING_MIN_SNR_DB)
+			break;
+		if (snr_db)
+			*snr_db = snr;
 		if (pre_n > 0) {
 			double ap = spectrum_tone_amplitude(pre, pre_n, rate, best.freq_hz,
-							    SPECTRUM_HANN);
+							    RING_WINDOW);
 			double as = spectrum_tone_amplitude(seg, seg_n, rate, best.freq_hz,
-							    SPECTRUM_HANN);
+							    RING_WINDOW);
 			if (ap >= RING_HUM_RATIO * as) {
 				if (n_excl == RING_MAX_EXCLUSIONS)
 					break;
 				/* insert sorted; 2 Hz or 4 padded bins either side */
-				double half = fmax(2.0, 4 * best.bin_hz);
+				double hw = fmax(2.0, 4 * best.bin_hz);
 				size_t k = n_excl;
-				while (k > 0 && excl_lo[k - 1] > best.freq_hz - half) {
+				while (k > 0 && excl_lo[k - 1] > best.freq_hz - hw) {
 					excl_lo[k] = excl_lo[k - 1];
 					excl_hi[k] = excl_hi[k - 1];
 					k--;
 				}
-				excl_lo[k] = best.freq_hz - half;
-				excl_hi[k] = best.freq_hz + half;
+				excl_lo[k] = best.freq_hz - hw;
+				excl_hi[k] = best.freq_hz + hw;
 				n_excl++;
 				continue;
 			}
@@ -500,6 +540,9 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 cleanup:
 	free(seg);
 	free(pre);
+	free(sf);
+	free(sa);
+	free(band);
 	return result;
 }
 
@@ -579,17 +622,24 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		return ad_error_set(err, AD_ERR_ARG,
 				    "the mass-loss correction needs the propellant mass "
 				    "(--prop-mass KG)");
-	c = malloc(n * sizeof(double));
-	raw_c = malloc(n * sizeof(double));
-	dts = malloc((n - 1) * sizeof(double));
-	if (!c || !raw_c || !dts) {
+	/* the corrected curve is built in the caller's array when given */
+	c = corrected_n ? corrected_n : malloc(n * sizeof(double));
+	raw_c = o->mass_loss ? malloc(n * sizeof(double)) : NULL;
+	dts = malloc((n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX) * sizeof(double));
+	if (!c || (o->mass_loss && !raw_c) || !dts) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		goto cleanup;
 	}
-	/* sample rate from the median step; uniform if all steps agree */
-	for (size_t i = 1; i < n; i++)
-		dts[i - 1] = t_s[i] - t_s[i - 1];
-	dt = median_inplace(dts, n - 1);
+	/* sample rate from the median step (of at most DT_SAMPLE_MAX steps
+	 * spread over the record); uniform if all steps agree */
+	{
+		size_t m = n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX;
+		for (size_t k = 0; k < m; k++) {
+			size_t i = 1 + (size_t)((double)k * (double)(n - 1) / (double)m);
+			dts[k] = t_s[i] - t_s[i - 1];
+		}
+		dt = median_inplace(dts, m);
+	}
 	for (size_t i = 1; i < n; i++)
 		n_uniform += fabs(t_s[i] - t_s[i - 1] - dt) <= UNIFORM_TOL * dt;
 	uniform = n_uniform == n - 1;
@@ -712,8 +762,8 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 	 * (propellant consumption proportional to impulse, i.e. a constant
 	 * effective exhaust velocity). phi depends on the true thrust, so the
 	 * correction is iterated to its fixed point. */
-	memcpy(raw_c, c, n * sizeof(double));
 	if (o->mass_loss) {
+		memcpy(raw_c, c, n * sizeof(double));
 		double w = o->prop_mass_kg * AD_G0;
 		tmp = malloc(n * sizeof(double));
 		if (!tmp) {
@@ -836,10 +886,9 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 						 r->u_noise_ns * r->u_noise_ns +
 						 r->u_tare_ns * r->u_tare_ns);
 	}
-	if (corrected_n)
-		memcpy(corrected_n, c, n * sizeof(double));
 cleanup:
-	free(c);
+	if (c != corrected_n)
+		free(c);
 	free(raw_c);
 	free(dts);
 	free(tmp);

@@ -1,0 +1,261 @@
+# CLI tests of `aerodaq thrust`: foreign CSVs (header, units, headerless),
+# run files (calibration uncertainty from the metadata), --json keys,
+# .eng/.rse exports re-read and checked against the rules, the plot with
+# and without gnuplot, corrupt motor files, usage errors.
+. "$(dirname "$0")/lib.sh"
+
+# The trapezoid of tests/unit/test_thrust.c at 100 Hz: 0 at 0.2 s, 50 N at
+# 0.4 s, flat to 1.4 s, 0 at 1.8 s, record to 2.5 s. Exact: total 65 N s,
+# window 64.9625 N s, burn 1.57 s (0.21 to 1.78 s), average 41.377 N, F41.
+# $1 time scale (1 = s, 1000 = ms), $2 force scale (1 = N, ...), $3 separator.
+trapezoid() {
+	awk -v ts="$1" -v fs="$2" -v sep="$3" 'BEGIN {
+		for (i = 0; i <= 250; i++) {
+			t = i / 100; f = 0
+			if (t > 0.2 && t < 0.4) f = (t - 0.2) / 0.2 * 50
+			else if (t >= 0.4 && t <= 1.4) f = 50
+			else if (t > 1.4 && t < 1.8) f = (1.8 - t) / 0.4 * 50
+			printf "%.5f%s%.9f\n", t * ts, sep, f / fs
+		}
+	}'
+}
+
+# JSON number of key $1 in $out.
+jnum() {
+	echo "$out" | sed -n "s/.*\"$1\":\([-0-9.eE+]*\).*/\1/p"
+}
+# |a - b| <= tol
+near() {
+	awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'
+}
+
+test_foreign_csv_needs_no_options() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust --json "$TMP/trap.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 1e-6 || fail "total impulse $(jnum total_impulse_ns)"
+	near "$(jnum window_impulse_ns)" 64.9625 1e-6 || fail "window $(jnum window_impulse_ns)"
+	near "$(jnum burn_time_s)" 1.57 1e-6 || fail "burn $(jnum burn_time_s)"
+	near "$(jnum average_thrust_n)" 41.3774 1e-3 || fail "average $(jnum average_thrust_n)"
+	output_contains '"designation":"F41"'
+	output_contains '"impulse_class":"F"'
+}
+
+test_json_exact_keys_one_object() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust --json "$TMP/trap.csv"
+	status_is 0
+	local k
+	for k in total_impulse_ns window_impulse_ns burn_time_s ignition_time_s \
+		burnout_time_s average_thrust_n peak_thrust_n peak_time_s impulse_class \
+		percent_of_class designation isp_s impulse_uncertainty_ns \
+		stand_frequency_hz samples rate_hz; do
+		case "$out" in *"\"$k\":"*) ;; *) fail "no key $k";; esac
+	done
+	output_contains '"isp_s":null'
+	output_contains '"stand_frequency_hz":null'
+	output_contains '"samples":251'
+	[ "$(echo "$out" | wc -l)" -eq 1 ] || fail "more than one line on stdout"
+	case "$out" in "{"*"}") ;; *) fail "stdout is not one JSON object";; esac
+	run_prog "$AERODAQ" thrust --json --prop-mass 0.0339 --delay 7 "$TMP/trap.csv"
+	# Isp = 65 / (0.0339 * 9.80665) = 195.52 s
+	near "$(jnum isp_s)" 195.5216 1e-3 || fail "isp $(jnum isp_s)"
+	output_contains '"designation":"F41-7"'
+}
+
+test_ms_and_lbf_from_header_suffixes() {
+	# 1 lbf = 4.4482216152605 N: the same curve in ms and lbf
+	{ echo "time_ms,thrust_lbf"; trapezoid 1000 4.4482216152605 ,; } >"$TMP/lbf.csv"
+	run_prog "$AERODAQ" thrust --json "$TMP/lbf.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 1e-5 || fail "total impulse $(jnum total_impulse_ns)"
+	near "$(jnum burn_time_s)" 1.57 1e-6 || fail "burn $(jnum burn_time_s)"
+}
+
+test_units_by_option() {
+	{ echo "t,F"; trapezoid 1000 9.80665 ,; } >"$TMP/kgf.csv"
+	run_prog "$AERODAQ" thrust --json --time-col t --force-col F --time-unit ms \
+		--force-unit kgf "$TMP/kgf.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 1e-5 || fail "total impulse $(jnum total_impulse_ns)"
+}
+
+test_headerless_with_options() {
+	trapezoid 1 1 ' ' >"$TMP/bare.txt"
+	run_prog "$AERODAQ" thrust --json --time-col 1 --force-col 2 --time-unit s \
+		--force-unit N "$TMP/bare.txt"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 1e-6 || fail "total impulse $(jnum total_impulse_ns)"
+}
+
+test_headerless_without_units_is_exit_2() {
+	trapezoid 1 1 ' ' >"$TMP/bare.txt"
+	run_prog "$AERODAQ" thrust "$TMP/bare.txt"
+	status_is 2
+	error_contains "unit"
+	[ -z "$out" ] || fail "stdout not empty"
+}
+
+test_bad_options_exit_2() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust --filter bandpass:3 "$TMP/trap.csv"
+	status_is 2
+	error_contains "lowpass:HZ"
+	run_prog "$AERODAQ" thrust --mass-loss "$TMP/trap.csv"
+	status_is 2
+	error_contains "--prop-mass"
+	run_prog "$AERODAQ" thrust --force-unit furlong "$TMP/trap.csv"
+	status_is 2
+	run_prog "$AERODAQ" thrust --delay 5 --plugged "$TMP/trap.csv"
+	status_is 2
+	run_prog "$AERODAQ" thrust
+	status_is 2
+	run_prog "$AERODAQ" thrust "$TMP/no-such-file.csv"
+	[ "$status" -ne 0 ] || fail "a missing file succeeded"
+}
+
+test_summary_states_conventions() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust "$TMP/trap.csv"
+	status_is 0
+	output_contains "window impulse / burn time"
+	output_contains "(I - lower) / (upper - lower)"
+	output_contains "filter          none"
+	output_contains "designation     F41"
+}
+
+test_filter_printed_when_applied() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust --filter lowpass:10 "$TMP/trap.csv"
+	status_is 0
+	output_contains "zero-phase low-pass 10 Hz"
+	run_prog "$AERODAQ" thrust --json --filter notch:20:3 "$TMP/trap.csv"
+	output_contains '"filter":"zero-phase notch 20 Hz, width 3 Hz"'
+}
+
+# Checks a written .eng against reference/static-test.md: 7-field header
+# after ';' comments, two plain decimals per line, times strictly
+# increasing from > 0, no zero before the end, last zero, <= N points.
+eng_rules_ok() {
+	awk -v max="$2" '
+		/^;/ { if (state == 1) state = 2; next }
+		state == 2 { print "text after data"; bad = 1; exit }
+		state == 0 { if (NF != 7) { print "header fields " NF; bad = 1; exit } state = 1; next }
+		{
+			if (NF != 2) { print "fields " NF; bad = 1; exit }
+			if ($1 !~ /^[0-9]*\.?[0-9]+$/ || $2 !~ /^[0-9]*\.?[0-9]+$/) { print "not plain: " $0; bad = 1; exit }
+			if ($1 + 0 <= prev) { print "time " $1; bad = 1; exit }
+			if (n > 0 && last == 0) { print "zero before end"; bad = 1; exit }
+			prev = $1 + 0; last = $2 + 0; n++
+		}
+		END { if (bad) exit 1; if (n == 0 || last != 0 || n > max) { print "n " n " last " last; exit 1 } }
+	' "$1"
+}
+
+test_eng_export_rules_and_round_trip() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust "$TMP/trap.csv" --eng "$TMP/out.eng" --rse "$TMP/out.rse" \
+		--name F41X --diameter-mm 29 --length-mm 124 --delays 4-7 --prop-mass 0.0339 \
+		--total-mass 0.0721 --mfr AD --points 12
+	status_is 0
+	local why
+	why=$(eng_rules_ok "$TMP/out.eng" 12) || fail "eng rules: $why"
+	grep -q '^F41X 29 124 4-7 0.0339 0.0721 AD$' "$TMP/out.eng" || fail "header"
+	grep -q '^; trap.csv: static test analysed by aerodaq' "$TMP/out.eng" || fail "provenance"
+	run_prog "$AERODAQ" thrust --json "$TMP/out.eng"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 0.325 || fail "eng impulse $(jnum total_impulse_ns)"
+	near "$(jnum peak_thrust_n)" 50 1e-9 || fail "eng peak $(jnum peak_thrust_n)"
+	run_prog "$AERODAQ" thrust --json "$TMP/out.rse"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 65 0.325 || fail "rse impulse $(jnum total_impulse_ns)"
+	grep -q 'propWt="33.9"' "$TMP/out.rse" || fail "rse propWt in grams"
+	grep -q '<eng-data t="0" f="0" m="33.9"' "$TMP/out.rse" || fail "rse t=0 point"
+}
+
+test_export_missing_header_is_exit_2() {
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust "$TMP/trap.csv" --eng "$TMP/x.eng" --diameter-mm 29 \
+		--length-mm 124 --delays 4 --prop-mass 0.03 --total-mass 0.07 --mfr AD
+	status_is 2
+	error_contains "--name"
+	[ ! -e "$TMP/x.eng" ] || fail "a file was written"
+	run_prog "$AERODAQ" thrust "$TMP/trap.csv" --rse "$TMP/x.rse" --name F41
+	status_is 2
+	error_contains "--diameter-mm, --length-mm, --delays, --prop-mass, --total-mass, --mfr"
+}
+
+test_plot_with_gnuplot() {
+	command -v gnuplot >/dev/null || return 0
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog "$AERODAQ" thrust --json "$TMP/trap.csv" --plot "$TMP/curve.png"
+	status_is 0
+	[ -s "$TMP/curve.png" ] || fail "no PNG"
+	[ -s "$TMP/curve.gp" ] || fail "no script"
+	[ -s "$TMP/curve.dat" ] || fail "no data"
+	case "$out" in "{"*"}") ;; *) fail "gnuplot output mixed into --json";; esac
+	run_prog "$AERODAQ" thrust "$TMP/trap.csv" --plot "$TMP/curve.svg"
+	grep -q '<svg' "$TMP/curve.svg" || fail "no SVG"
+}
+
+test_plot_without_gnuplot_keeps_numbers() {
+	mkdir -p "$TMP/emptybin"
+	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
+	run_prog env PATH="$TMP/emptybin" "$AERODAQ" thrust "$TMP/trap.csv" --plot "$TMP/np.png"
+	status_is 0
+	output_contains "total impulse"
+	error_contains "gnuplot not found; install it with: apt-get install gnuplot-nox"
+	[ -s "$TMP/np.gp" ] || fail "no script written"
+	[ ! -e "$TMP/np.png" ] || fail "an image appeared"
+}
+
+test_corrupt_motor_files_exit_2_with_line() {
+	local f line
+	for f in "$TOP"/fixtures/corrupt/eng/*.eng "$TOP"/fixtures/corrupt/rse/*.rse; do
+		run_prog "$AERODAQ" thrust "$f"
+		[ "$status" -eq 2 ] || fail "$(basename "$f"): exit $status"
+		case "$err" in *"$f:"[0-9]*": "*) ;; *) fail "$(basename "$f"): no PATH:LINE in '$err'";; esac
+	done
+}
+
+test_real_motor_file_analysed() {
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/motors/AeroTech_M1297W.eng" --prop-mass 2.722
+	status_is 0
+	# the file's own impulse (trapezoid from the implied (0,0)): 5414.00 N s
+	near "$(jnum total_impulse_ns)" 5414.0 0.01 || fail "impulse $(jnum total_impulse_ns)"
+	output_contains '"impulse_class":"M"'
+	output_contains '"designation":"M1275"'
+}
+
+# A run file as the acquisition writes it: metadata with the channel's
+# calibration and its uncertainty, pre-trigger, noise-free trapezoid.
+make_runfile() {
+	{
+		echo "# aerodaq-run: 1"
+		echo "# rig_name: test stand"
+		echo "# rate_hz: 100"
+		echo "# channel.thrust.quantity: force"
+		echo "# channel.thrust.unit: N"
+		echo "# channel.thrust.column: thrust_n"
+		echo "# channel.thrust.calibration: 0 98.0665"
+		echo "# channel.thrust.cal_uncertainty: 0.490332"
+		echo "time_s,thrust_n"
+		trapezoid 1 1 ,
+		echo "# status: complete"
+		echo "# scans: 251"
+	} >"$1"
+}
+
+test_runfile_calibration_uncertainty() {
+	make_runfile "$TMP/run.csv"
+	run_prog "$AERODAQ" thrust --json "$TMP/run.csv"
+	status_is 0
+	# relative slope uncertainty 0.490332 / 98.0665 = 0.5 %: +- 0.325 N s
+	near "$(jnum cal_rel_uncertainty)" 0.005 1e-6 || fail "rel $(jnum cal_rel_uncertainty)"
+	near "$(jnum impulse_uncertainty_ns)" 0.325 1e-4 || fail "u $(jnum impulse_uncertainty_ns)"
+	near "$(jnum rate_hz)" 100 0 || fail "rate $(jnum rate_hz)"
+	run_prog "$AERODAQ" thrust --json --cal-uncertainty 1% "$TMP/run.csv"
+	near "$(jnum impulse_uncertainty_ns)" 0.65 1e-4 || fail "u $(jnum impulse_uncertainty_ns)"
+}
+
+run_tests
