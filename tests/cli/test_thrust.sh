@@ -258,4 +258,31 @@ test_runfile_calibration_uncertainty() {
 	near "$(jnum impulse_uncertainty_ns)" 0.65 1e-4 || fail "u $(jnum impulse_uncertainty_ns)"
 }
 
+# sim -> aerodaq fire -> aerodaq thrust with noise, ringing (120 Hz stand),
+# drift and hum on: the motor file's own impulse within 0.5 %, burnout
+# within two sample periods (0.4 ms at 5 kHz) of the file's, the burn time
+# within two sample periods plus the stand's lag on the ignition rise (a
+# 120 Hz, zeta 0.05 stand answers the G80T's 13 ms rise about 1.4 ms late:
+# y = k (t - sin(wt) / w) for a ramp), the ringing found within 1 %.
+test_sim_fire_thrust_recovers_motor() {
+	local uri="sim:stand?motor=$TOP/fixtures/motors/AeroTech_G80T.eng&noise_v=0.001&hum_v=0.002&drift_v_per_s=0.0001&seed=1&speed=max"
+	run_prog "$AERODAQ" fire --rig "$TOP/rigs/stand-50kgf.rig" -o "$TMP/g80.csv" -d "$uri" -q
+	status_is 0
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/motors/AeroTech_G80T.eng"
+	local i0 b0 bo0
+	i0=$(jnum total_impulse_ns); b0=$(jnum burn_time_s); bo0=$(jnum burnout_time_s)
+	run_prog "$AERODAQ" thrust --json --drift "$TMP/g80.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" "$i0" "$(awk -v i="$i0" 'BEGIN { print 0.005 * i }')" ||
+		fail "impulse $(jnum total_impulse_ns) vs the file's $i0"
+	# the sim fires 0.3 s after the command (igniter_delay_s)
+	near "$(jnum burnout_time_s)" "$(awk -v b="$bo0" 'BEGIN { print b + 0.3 }')" 0.0004 ||
+		fail "burnout $(jnum burnout_time_s) vs $bo0 + 0.3"
+	near "$(jnum burn_time_s)" "$b0" 0.0019 || fail "burn time $(jnum burn_time_s) vs $b0"
+	# damped frequency of the 120 Hz, zeta 0.05 stand: 120 sqrt(1 - 0.05^2) = 119.85 Hz
+	near "$(jnum stand_frequency_hz)" 119.85 1.2 || fail "ringing $(jnum stand_frequency_hz)"
+	# the rig's calibration uncertainty, 0.05 / 98.0665 of the slope
+	near "$(jnum cal_rel_uncertainty)" 0.00050986 1e-7 || fail "cal $(jnum cal_rel_uncertainty)"
+}
+
 run_tests
