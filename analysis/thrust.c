@@ -36,9 +36,9 @@
 /* Ringing search: residual of a 0.07 s moving median (one period of the
  * lowest frequency searched), 15 Hz .. 0.45 fs, on 0.5 s centred on the
  * ignition (0.5 s centred on it); the peak must stand 20 dB over the band's median and be at
- * least 0.1 % of the peak thrust (a noise-free curve has no ringing). */
+ * least 0.02 % of the peak thrust (a noise-free curve has no ringing). */
 #define RING_SMOOTH_S 0.07
-#define RING_MIN_REL_AMPLITUDE 1e-3
+#define RING_MIN_REL_AMPLITUDE 2e-4
 #define RING_FMIN_HZ 15.0
 #define RING_SEGMENT_S 0.5
 #define RING_MIN_SNR_DB 20.0
@@ -502,20 +502,35 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 			if (e < n_excl && excl_hi[e] > lo)
 				lo = excl_hi[e];
 		}
-		if (best_mag < RING_MIN_REL_AMPLITUDE * peak_n)
+		if (best_mag < RING_MIN_REL_AMPLITUDE * peak_n) {
+			if (best_mag >= 0)
+				ad_info("ringing: largest peak %.4g Hz (%.3g N) is below %.2g %% of "
+					"the peak thrust", best.freq_hz, best_mag,
+					100 * RING_MIN_REL_AMPLITUDE);
 			break;
+		}
 		/* SNR against the whole band */
 		snr = noise_med > 0 ? 20 * log10(best.magnitude / noise_med) : INFINITY;
-		if (snr < RING_MIN_SNR_DB)
+		if (snr < RING_MIN_SNR_DB) {
+			ad_info("ringing: largest peak %.4g Hz is %.1f dB over the noise, below "
+				"%.0f dB", best.freq_hz, snr, RING_MIN_SNR_DB);
 			break;
+		}
 		if (snr_db)
 			*snr_db = snr;
 		if (pre_n > 0) {
-			double ap = spectrum_tone_amplitude(pre, pre_n, rate, best.freq_hz,
-							    RING_WINDOW);
-			double as = spectrum_tone_amplitude(seg, seg_n, rate, best.freq_hz,
-							    RING_WINDOW);
+			/* the tone's amplitude after the ignition (the segment's
+			 * second half) against the same length before it, with a
+			 * rectangular window, which weights the ring's start fully */
+			size_t post0 = i_ign - i0, post_n = seg_n - post0;
+			size_t pn = pre_n < post_n ? pre_n : post_n;
+			double ap = spectrum_tone_amplitude(pre + pre_n - pn, pn, rate,
+							    best.freq_hz, SPECTRUM_RECT);
+			double as = spectrum_tone_amplitude(seg + post0, post_n, rate,
+							    best.freq_hz, SPECTRUM_RECT);
 			if (ap >= RING_HUM_RATIO * as) {
+				ad_info("ringing: %.4g Hz is as strong before ignition (%.3g N) "
+					"as after (%.3g N): hum, excluded", best.freq_hz, ap, as);
 				if (n_excl == RING_MAX_EXCLUSIONS)
 					break;
 				/* insert sorted; 2 Hz or 4 padded bins either side */

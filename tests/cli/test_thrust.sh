@@ -285,4 +285,22 @@ test_sim_fire_thrust_recovers_motor() {
 	near "$(jnum cal_rel_uncertainty)" 0.00050986 1e-7 || fail "cal $(jnum cal_rel_uncertainty)"
 }
 
+# The 2000 lbf stand (M1297W, 10 kHz, 60 Hz frame ringing under 60 Hz hum):
+# impulse within 0.5 %, ringing 60 Hz sqrt(1 - 0.03^2) = 59.97 Hz within 1 %
+# although the hum has the same frequency (it is as strong before ignition,
+# the ring is not).
+test_sim_high_power_stand() {
+	local uri
+	uri=$(sed -n 's/^device *= *\([^ ;]*\).*/\1/p' "$TOP/rigs/stand-2000lbf.rig")
+	uri=$(echo "$uri" | sed "s|fixtures/|$TOP/fixtures/|")
+	run_prog "$AERODAQ" fire --rig "$TOP/rigs/stand-2000lbf.rig" -o "$TMP/m.csv" -d "$uri&speed=max" -q
+	status_is 0
+	run_prog "$AERODAQ" thrust --json --drift --prop-mass 2.722 "$TMP/m.csv"
+	status_is 0
+	# the file's own impulse: 5414.00 N s
+	near "$(jnum total_impulse_ns)" 5414.0 27.07 || fail "impulse $(jnum total_impulse_ns)"
+	near "$(jnum stand_frequency_hz)" 59.97 0.6 || fail "ringing $(jnum stand_frequency_hz)"
+	output_contains '"impulse_class":"M"'
+}
+
 run_tests
