@@ -636,3 +636,88 @@ TEST(rse_write_reread)
 	free(t);
 	free(f);
 }
+
+/* ---- mutation fuzzing of both readers ------------------------------------ */
+
+static unsigned long long fz = 0x9e3779b97f4a7c15ULL;
+static unsigned fz_next(unsigned n)
+{
+	fz ^= fz << 13;
+	fz ^= fz >> 7;
+	fz ^= fz << 17;
+	return (unsigned)(fz % n);
+}
+
+/* Random byte flips, insertions of format characters, deletions and
+ * truncations of a good file: the reader either accepts it or fails with
+ * a message naming the file (PATH:LINE or PATH:), never crashes (the
+ * sanitizer build runs this too). */
+static void fuzz_reader(const char *good, const char *name, int rse)
+{
+	static const char specials[] = "<>\"'&;=/ \t\n\r-.e0123456789\xff\x80";
+	FILE *f = fopen(good, "rb");
+	char src[16384], buf[20000];
+	size_t n = fread(src, 1, sizeof(src), f);
+	fclose(f);
+	const char *p = tmp_path(name);
+	size_t accepted = 0, rejected = 0;
+	for (int it = 0; it < 1000; it++) {
+		size_t m = n;
+		memcpy(buf, src, n);
+		for (unsigned k = 0, edits = 1 + fz_next(4); k < edits; k++) {
+			unsigned op = fz_next(4), at = fz_next((unsigned)m);
+			if (op == 0)
+				buf[at] = (char)fz_next(256);
+			else if (op == 1 && m + 1 < sizeof(buf)) {
+				memmove(buf + at + 1, buf + at, m - at);
+				buf[at] = specials[fz_next(sizeof(specials) - 1)];
+				m++;
+			} else if (op == 2 && m > 1) {
+				memmove(buf + at, buf + at + 1, m - at - 1);
+				m--;
+			} else if (op == 3) {
+				m = at + 1;
+			}
+		}
+		FILE *o = fopen(p, "wb");
+		fwrite(buf, 1, m, o);
+		fclose(o);
+		struct motor_curve mc;
+		struct ad_error err = { 0 };
+		int rc = rse ? motor_read_rse(p, 0, &mc, NULL, &err) : motor_read_eng(p, 0, &mc, NULL, &err);
+		if (rc == 0) {
+			accepted++;
+			CHECK(mc.n > 0);
+			for (size_t i = 1; i < mc.n; i++)
+				CHECK(mc.t_s[i] > mc.t_s[i - 1]);
+			motor_curve_free(&mc);
+		} else {
+			rejected++;
+			CHECK_MSG(strncmp(err.msg, p, strlen(p)) == 0, "message '%s' does not name the file",
+				  err.msg);
+			CHECK(mc.t_s == NULL);
+		}
+	}
+	CHECK(accepted > 0 && rejected > 0);
+}
+
+static void quiet_log(enum ad_log_level level, const char *msg, void *user)
+{
+	(void)level;
+	(void)msg;
+	(void)user;	/* the fuzzed files warn by the thousand */
+}
+
+TEST(fuzz_eng_reader)
+{
+	ad_log_set_handler(quiet_log, NULL);
+	fuzz_reader(test_fixture("motors/AeroTech_F32T.eng"), "fuzz.eng", 0);
+	ad_log_set_handler(NULL, NULL);
+}
+
+TEST(fuzz_rse_reader)
+{
+	ad_log_set_handler(quiet_log, NULL);
+	fuzz_reader(test_fixture("rse/test_two_engines.rse"), "fuzz.rse", 1);
+	ad_log_set_handler(NULL, NULL);
+}
