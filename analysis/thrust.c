@@ -51,8 +51,11 @@
  * the ignition would weight the ring by ~0; a rectangular window leaks
  * mains hum into side peaks). */
 #define RING_WINDOW SPECTRUM_HANN
-/* Sampling counts as uniform when every step is within 1 % of the median. */
-#define UNIFORM_TOL 0.01
+/* Sampling counts as uniform when every step is within 10 % of the mean
+ * step: a logger's rounded time stamps (12 or 13 ms at 80 Hz) are the
+ * same uniform sampling, and the spectrum and the filters work on the
+ * sample index. */
+#define UNIFORM_TOL 0.10
 /* Steps sampled for the median sample interval. */
 #define DT_SAMPLE_MAX 65536
 /* Crossings of the 5 % threshold need this many samples above it. */
@@ -645,15 +648,29 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		goto cleanup;
 	}
-	/* sample rate from the median step (of at most DT_SAMPLE_MAX steps
-	 * spread over the record); uniform if all steps agree */
+	/*
+	 * Sample step: the mean of the steps shorter than 1.5 median steps
+	 * (gaps excluded; the median alone misreads a logger whose integer
+	 * millisecond stamps alternate 12, 13, 12 ms). Uniform when every step
+	 * is within UNIFORM_TOL of it. The median comes from at most
+	 * DT_SAMPLE_MAX steps spread over the record.
+	 */
 	{
-		size_t m = n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX;
+		size_t m = n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX, cnt = 0;
+		double med, sum = 0;
 		for (size_t k = 0; k < m; k++) {
 			size_t i = 1 + (size_t)((double)k * (double)(n - 1) / (double)m);
 			dts[k] = t_s[i] - t_s[i - 1];
 		}
-		dt = median_inplace(dts, m);
+		med = median_inplace(dts, m);
+		for (size_t i = 1; i < n; i++) {
+			double d = t_s[i] - t_s[i - 1];
+			if (d < 1.5 * med) {
+				sum += d;
+				cnt++;
+			}
+		}
+		dt = sum / (double)cnt;
 	}
 	for (size_t i = 1; i < n; i++)
 		n_uniform += fabs(t_s[i] - t_s[i - 1] - dt) <= UNIFORM_TOL * dt;

@@ -50,7 +50,7 @@ struct thrust_result {
 	double stand_frequency_hz;	/* NAN when no ringing found */
 	double noise_rms_n;		/* from the tare window */
 	/* extensions (docs/analysis.md) */
-	int uniform;			/* every step within 1 % of the median */
+	int uniform;			/* every step within 10 % of the mean step */
 	int filtered;			/* the --filter was applied */
 	double tare_uncertainty_n;	/* standard uncertainty of the tare */
 	size_t tare_samples;		/* kept in the tare window; 0: no tare */

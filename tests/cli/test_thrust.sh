@@ -303,4 +303,22 @@ test_sim_high_power_stand() {
 	output_contains '"impulse_class":"M"'
 }
 
+# An HX711 logger's file (fixtures/foreign): Arduino millis and grams-force
+# at 80 Hz with a tare; the F32T curve comes back: impulse within 1 % of
+# the file's 56.72 N s (80 Hz sampling of the 20 ms ignition rise costs
+# a little), the tare 153.2 gf = 1.5024 N, rate 80 Hz, class F.
+test_hx711_foreign_file() {
+	run_prog "$AERODAQ" thrust --json --time-col millis --time-unit ms --force-col grams \
+		--force-unit gf "$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 56.725 0.567 || fail "impulse $(jnum total_impulse_ns)"
+	near "$(jnum tare_n)" 1.50238 0.002 || fail "tare $(jnum tare_n)"
+	near "$(jnum rate_hz)" 80 0.1 || fail "rate $(jnum rate_hz)"
+	output_contains '"impulse_class":"F"'
+	run_prog "$AERODAQ" thrust --time-col millis --force-col grams \
+		"$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
+	status_is 2
+	error_contains "unit"
+}
+
 run_tests
