@@ -705,6 +705,22 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 			base_lo = f_n[0];
 		}
 	}
+	{
+		/* a cell wired or calibrated the wrong way round reads the burn
+		 * as a dip: say so rather than analyse the noise */
+		double fmin_raw = f_n[0];
+		for (size_t i = 1; i < n; i++)
+			if (f_n[i] < fmin_raw)
+				fmin_raw = f_n[i];
+		if (base_lo - fmin_raw > 2.0 * (fmax_raw - base_lo)) {
+			rc = ad_error_set(err, AD_ERR_NUMERIC,
+					  "the force falls to %.6g N from its starting level of "
+					  "%.6g N and rises only to %.6g N: thrust must be "
+					  "positive (is the load cell or its calibration slope "
+					  "reversed?)", fmin_raw, base_lo, fmax_raw);
+			goto cleanup;
+		}
+	}
 	thr_c = base_lo + THRUST_BURN_FRACTION * (fmax_raw - base_lo);
 	for (i_c = 0; i_c < n && !(f_n[i_c] > thr_c && run_above(f_n, n, i_c, SPIKE_RUN, thr_c));
 	     i_c++)

@@ -516,6 +516,26 @@ TEST(bad_input_rejected)
 	CHECK_INT(thrust_analyse(t2, nanf, 4, &o, &r, NULL, &err), AD_ERR_FORMAT);
 }
 
+/* A reversed cell: the burn reads as a dip; the error says so. */
+TEST(reversed_cell_detected)
+{
+	double bt[] = { 0, 1.0, 1.1, 2.0, 2.1, 3.0 }, bf[] = { 0, 0, -100, -100, 0, 0 };
+	size_t n = 3001;
+	double *t = malloc(n * sizeof(double)), *f = malloc(n * sizeof(double));
+	struct thrust_options o;
+	struct thrust_result r;
+	struct ad_error err = { 0 };
+	thrust_options_default(&o);
+	sample_pwl(bt, bf, 6, 1000, n, t, f);
+	rng = 11;
+	for (size_t i = 0; i < n; i++)
+		f[i] += 0.05 * gauss();
+	CHECK_INT(thrust_analyse(t, f, n, &o, &r, NULL, &err), AD_ERR_NUMERIC);
+	CHECK(strstr(err.msg, "reversed") != NULL);
+	free(t);
+	free(f);
+}
+
 /* thrust_integrate clips exactly to [a, b] inside segments. */
 TEST(integrate_partial_segments)
 {
