@@ -100,7 +100,9 @@ void help_thrust(FILE *out)
 		"Options:\n");
 	for (size_t i = 0; i < AD_ARRAY_SIZE(thrust_options_table); i++) {
 		char left[64];
-		snprintf(left, sizeof(left), "--%s%s%s", thrust_options_table[i].opt.name,
+		snprintf(left, sizeof(left), "%s--%s%s%s",
+			 thrust_options_table[i].opt.val == OPT_VERBOSE ? "-v, " : "",
+			 thrust_options_table[i].opt.name,
 			 thrust_options_table[i].arg ? " " : "",
 			 thrust_options_table[i].arg ? thrust_options_table[i].arg : "");
 		fprintf(out, "  %-24s %s\n", left, thrust_options_table[i].help);
@@ -717,8 +719,12 @@ int cmd_thrust(int argc, char **argv)
 	if (c.plot_out) {
 		rc = make_plot(&c, &in, corr, &r, &err);
 		if (rc == AD_ERR_EXTERNAL) {
-			/* the numbers still come out; say how to get the plot */
+			/* the numbers still come out; say how to get the plot. A
+			 * missing gnuplot is not a failure of the analysis; gnuplot
+			 * failing on the script is (exit 1 after the numbers). */
 			fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
+			if (plot_gnuplot_available())
+				status = 1;
 		} else if (rc) {
 			free(corr);
 			free_input(&in);

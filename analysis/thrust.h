@@ -72,8 +72,14 @@ void thrust_options_default(struct thrust_options *o);
 
 /*
  * Analyses force f_n[i] at times t_s[i] (strictly increasing, n points).
- * The arrays are not modified; corrected force goes to corrected_n if
- * non-NULL (n values). Errors: no ignition found, too few samples, etc.
+ * The arrays are not modified; the corrected force (tare, drift, mass
+ * loss, filter as asked) goes to corrected_n if non-NULL (n values; also
+ * used as scratch, undefined on error). Errors, with the detail in err:
+ * AD_ERR_RANGE (fewer than 3 samples; no post-burn window for drift),
+ * AD_ERR_FORMAT (non-finite or non-increasing input), AD_ERR_ARG (mass
+ * loss without a propellant mass; filter on non-uniform sampling or out
+ * of band), AD_ERR_NUMERIC (no thrust, a reversed cell, no class). Every
+ * definition: docs/analysis.md.
  */
 int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		   const struct thrust_options *o, struct thrust_result *r,
