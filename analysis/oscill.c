@@ -1304,6 +1304,77 @@ out:
 	return rc;
 }
 
+int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_coast *out,
+		      struct ad_error *err)
+{
+	size_t h = (size_t)lround(0.05 * rate_hz), m = 0, cap;
+	double *w = NULL, *acc = NULL, sgn = 0, a, b, se_b, se_a;
+	int rc = 0;
+
+	memset(out, 0, sizeof(*out));
+	if (h < 3)
+		h = 3;
+	if (n < 10 * h)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "coast-down: %zu samples, need at least %zu (1 s)", n, 10 * h);
+	cap = n / h + 1;
+	w = malloc(cap * sizeof(*w));
+	acc = malloc(cap * sizeof(*acc));
+	if (!w || !acc) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	for (size_t c = h; c + h < n; c += h) {
+		/* x = a0 + a1 u + a2 u^2 over u = -h..h samples (symmetric) */
+		double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, dt = 1.0 / rate_hz;
+		for (long u = -(long)h; u <= (long)h; u++) {
+			double uu = (double)u * dt, v = x[(long)c + u] - x[c];
+			s0 += 1;
+			s2 += uu * uu;
+			s4 += uu * uu * uu * uu;
+			sx += v;
+			sux += uu * v;
+			su2x += uu * uu * v;
+		}
+		double a1 = sux / s2, a2 = (s0 * su2x - s2 * sx) / (s0 * s4 - s2 * s2);
+		if (m == 0) {
+			sgn = a1 >= 0 ? 1 : -1;
+			out->initial_rate_rad_s = fabs(a1);
+		}
+		if (sgn * a1 < 0.05 * out->initial_rate_rad_s)
+			break;	/* (nearly) stopped: dry friction holds it from here */
+		w[m] = sgn * a1;
+		acc[m] = sgn * 2.0 * a2;
+		m++;
+	}
+	if (!(out->initial_rate_rad_s > 0) || m < 5) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "coast-down: the model does not spin down over at least 5 windows "
+				  "of %.3g s (initial rate %.3g deg/s)",
+				  2.0 * (double)h / rate_hz, out->initial_rate_rad_s * 180.0 / AD_PI);
+		goto out;
+	}
+	/* dW/dt = -a W - b */
+	if (linfit(w, acc, NULL, m, &b, &a, &se_a, &se_b, NULL) < 0) {
+		rc = ad_error_set(err, AD_ERR_NUMERIC, "coast-down: the rate does not vary");
+		goto out;
+	}
+	out->viscous_per_s = -a;
+	out->viscous_stderr_per_s = se_a;
+	out->coulomb_rad_per_s2 = -b;
+	out->coulomb_stderr_rad_per_s2 = se_b;
+	out->n_windows = m;
+	if (out->viscous_per_s < -3 * se_a || out->coulomb_rad_per_s2 < -3 * se_b)
+		rc = ad_error_set(err, AD_ERR_NUMERIC,
+				  "coast-down: the rate decay is not friction (viscous %.3g 1/s, "
+				  "Coulomb %.3g rad/s^2): is this a spin-down record?",
+				  out->viscous_per_s, out->coulomb_rad_per_s2);
+out:
+	free(w);
+	free(acc);
+	return rc;
+}
+
 int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
 			  double record_min, double record_max, struct ad_error *err)
 {

@@ -268,6 +268,23 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
 			  double record_min, double record_max, struct ad_error *err);
 
+/*
+ * Wind-off coast-down (reference, "Tare"): the model is spun and its rate
+ * decays as dW/dt = -a W - b with a = c_mech / I_L (viscous) and
+ * b = M_f / I_L (Coulomb). x is the unwrapped angle (rad); local quadratic
+ * fits over 0.1 s windows give W and dW/dt, and a regression of dW/dt on
+ * W gives a and b (windows until W falls below 5 % of its start).
+ */
+struct oscill_coast {
+	double viscous_per_s, viscous_stderr_per_s;		/* a */
+	double coulomb_rad_per_s2, coulomb_stderr_rad_per_s2;	/* b */
+	double initial_rate_rad_s;
+	size_t n_windows;
+};
+
+int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_coast *out,
+		      struct ad_error *err);
+
 /* Mean and standard error of v[0..n) (stderr 0 when n < 2). */
 void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_out);
 
