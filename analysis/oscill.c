@@ -26,6 +26,8 @@
 #define NLS_XTOL 1e-12
 #define NLS_GTOL 1e-13
 #define NLS_MAXITER 200
+/* Residuals with a lag-1 autocorrelation above this are not white. */
+#define OSCILL_WHITE_LAG1 0.5
 /* Clipping: a flat run at the record extreme longer than this fraction of a period. */
 #define CLIP_PERIOD_FRACTION 0.08
 
@@ -712,6 +714,59 @@ static double rough_freq_hz(const double *x, size_t n, double rate_hz)
 	return (double)(count - 1) * rate_hz / (double)(last - first);
 }
 
+/*
+ * Random scatter of ln P_k about a smooth curve: the weighted (P^2)
+ * residual variance per unit weight of a quadratic in t, which absorbs a
+ * systematic change of slope (friction, nonlinearity) but not turbulence.
+ */
+static double quadratic_scatter(const double *t, const double *p, size_t m)
+{
+	double M[3][4] = { { 0 } }, c[3], rss = 0;
+
+	if (m < 5)
+		return 0;
+	for (size_t k = 0; k < m; k++) {
+		double w = p[k] * p[k], y = log(p[k]), g[3] = { 1, t[k], t[k] * t[k] };
+		for (int r = 0; r < 3; r++) {
+			M[r][3] += w * g[r] * y;
+			for (int q = 0; q < 3; q++)
+				M[r][q] += w * g[r] * g[q];
+		}
+	}
+	for (int col = 0; col < 3; col++) {	/* SPD: no pivoting needed */
+		if (!(M[col][col] > 0))
+			return 0;
+		for (int r = col + 1; r < 3; r++) {
+			double f = M[r][col] / M[col][col];
+			for (int q = col; q < 4; q++)
+				M[r][q] -= f * M[col][q];
+		}
+	}
+	for (int r = 2; r >= 0; r--) {
+		double v = M[r][3];
+		for (int q = r + 1; q < 3; q++)
+			v -= M[r][q] * c[q];
+		c[r] = v / M[r][r];
+	}
+	for (size_t k = 0; k < m; k++)
+		rss += p[k] * p[k] * sq(log(p[k]) - c[0] - c[1] * t[k] - c[2] * t[k] * t[k]);
+	return rss / (double)(m - 3);
+}
+
+/* Standard error of a third's slope with var(ln P_k) = s2 / P_k^2 (x 2: shared extrema). */
+static double third_stderr(const double *t, const double *p, size_t m, double s2)
+{
+	double sw = 0, st = 0, stt = 0;
+
+	for (size_t k = 0; k < m; k++) {
+		sw += p[k] * p[k];
+		st += p[k] * p[k] * t[k];
+	}
+	for (size_t k = 0; k < m; k++)
+		stt += p[k] * p[k] * sq(t[k] - st / sw);
+	return stt > 0 ? sqrt(2.0 * s2 / stt) : 0;
+}
+
 void oscill_result_free(struct oscill_result *res)
 {
 	if (!res)
@@ -726,7 +781,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		   struct ad_error *err)
 {
 	struct oscill_opts o = { 0 };
-	double *xb = NULL, fmin, fmax, fr, sigma, sigma_pp, pp_floor, w0, d0;
+	double *xb = NULL, fmin, fmax_hz, fr, sigma, sigma_pp, sigma_pp_white, pp_floor, w0, d0;
 	const double *x = x_in;
 	size_t n = n_in, q;
 	unsigned M = 1;
@@ -765,15 +820,15 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	res->n_samples = n;
 
 	fmin = o.fmin_hz > 0 ? o.fmin_hz : 0.05;
-	fmax = o.fmax_hz > 0 ? o.fmax_hz : rate_hz / 4.0;
+	fmax_hz = o.fmax_hz > 0 ? o.fmax_hz : rate_hz / 4.0;
 	if (fmin < 1.5 * rate_hz / (double)n)
 		fmin = 1.5 * rate_hz / (double)n;	/* at least ~1.5 cycles in the record */
-	if (!(fmax > fmin)) {
+	if (!(fmax_hz > fmin)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC, "decay too short (%.3g s) for a frequency",
 				  (double)n / rate_hz);
 		goto out;
 	}
-	rc = oscill_fft_frequency(x, n, rate_hz, fmin, fmax, 0.0, &res->fft, err);
+	rc = oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, 0.0, &res->fft, err);
 	if (rc < 0) {
 		ad_error_prefix(err, "spectrum");
 		goto out;
@@ -821,6 +876,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 			s4 += (double)(u * u) * (double)(u * u);
 		}
 		sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
+		sigma_pp_white = sigma_pp;
 	}
 	pp_floor = LOGDEC_MIN_PP_SIGMA * sigma_pp;
 	free(res->extrema);
@@ -868,6 +924,47 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	rc = nls_fit(x, n, rate_hz, o.fit_drift, d0, w0, res, err);
 	if (rc < 0)
 		goto out;
+	/*
+	 * Residual whiteness (reference: turbulence is process noise filtered
+	 * into a narrow band at w_n). Correlated residuals mean the decay
+	 * ends in a random oscillation rather than in sensor noise: the
+	 * amplitude floor is then that of the residual itself (no averaging
+	 * gain over a parabola), and the decrement methods stop above it.
+	 */
+	{
+		double r0 = 0, r1 = 0, prev = 0;
+		for (size_t i = 0; i < n; i++) {
+			double t = (double)i / rate_hz;
+			double e = x[i] - (res->amplitude_rad * exp(-res->damping_per_s * t) *
+						   sin(res->omega_d_rad_s * t + res->phase_rad) +
+					   res->offset_rad + res->drift_rad_per_s * t);
+			r0 += e * e;
+			if (i)
+				r1 += e * prev;
+			prev = e;
+		}
+		res->residual_lag1 = r0 > 0 ? r1 / r0 : 0;
+	}
+	if (res->residual_lag1 > OSCILL_WHITE_LAG1 && sqrt(2.0) * res->residual_rms_rad > sigma_pp) {
+		size_t keep = 0;
+		sigma_pp_white = sigma_pp;
+		sigma_pp = sqrt(2.0) * res->residual_rms_rad;
+		while (keep + 1 < res->n_extrema &&
+		       2.0 * res->amplitude_rad *
+				       exp(-res->damping_per_s *
+					   0.5 * (res->extrema[keep].t_s + res->extrema[keep + 1].t_s)) >=
+			       LOGDEC_MIN_PP_SIGMA * sigma_pp)
+			keep++;
+		keep++;	/* extrema = pairs + 1 */
+		if (keep >= 4 && keep < res->n_extrema) {
+			struct oscill_method m1;
+			struct ad_error e2;
+			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0) {
+				res->n_extrema = keep;
+				res->logdec = m1;
+			}
+		}
+	}
 	if (M > 1) {
 		/*
 		 * Block k averages t_k + u, u = 0..M-1 samples: the mean of
@@ -904,7 +1001,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	{
 		struct oscill_method fm;
 		struct ad_error e2;
-		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax, res->residual_rms_rad, &fm, &e2) == 0)
+		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
 			res->fft.freq_stderr_hz = fm.freq_stderr_hz;
 	}
 
@@ -918,14 +1015,21 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	}
 	if (res->n_extrema >= 13) {
 		size_t m = res->n_extrema - 1, third = m / 3;
-		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p));
+		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
 		if (t && p) {
 			peak_to_peak(res->extrema, res->n_extrema, t, p);
-			if (logdec_fit(t, p, third, sigma_pp, &res->early_damping_per_s, &res->early_stderr_per_s) == 0 &&
-			    logdec_fit(t + m - third, p + m - third, third, sigma_pp,
-					       &res->late_damping_per_s,
-				       &res->late_stderr_per_s) == 0) {
-				double s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
+			s2q = quadratic_scatter(t, p, m);
+			if (logdec_fit(t, p, third, sigma_pp_white, &res->early_damping_per_s,
+				       &res->early_stderr_per_s) == 0 &&
+			    logdec_fit(t + m - third, p + m - third, third, sigma_pp_white,
+				       &res->late_damping_per_s, &res->late_stderr_per_s) == 0) {
+				double s;
+				res->early_stderr_per_s = fmax(res->early_stderr_per_s,
+							       third_stderr(t, p, third, s2q));
+				res->late_stderr_per_s = fmax(res->late_stderr_per_s,
+							      third_stderr(t + m - third, p + m - third,
+									   third, s2q));
+				s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
 				res->consistency_valid = 1;
 				res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
 						    OSCILL_CONSISTENCY_SIGMA * s;
@@ -1268,21 +1372,26 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 		 * with hysteresis tol) is clearly larger than the one before:
 		 * the operator is taking hold of the model again
 		 */
-		for (size_t j = i; j < end; j++) {
-			double d = x[j] - rest;
-			int s = d > tol ? 1 : d < -tol ? -1 : sign;
-			if (s != sign && sign != 0) {
-				if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol) {
-					end = j;
-					break;
+		{
+			size_t last_cross = i, j;
+			for (j = i; j < end; j++) {
+				double d = x[j] - rest;
+				int s = d > tol ? 1 : d < -tol ? -1 : sign;
+				if (s != sign && sign != 0) {
+					if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
+						break;
+					prev_amp = half ? amp : fabs(runs[k].level - rest);
+					amp = 0;
+					half++;
+					last_cross = j;
 				}
-				prev_amp = half ? amp : fabs(runs[k].level - rest);
-				amp = 0;
-				half++;
+				sign = s;
+				if (fabs(d) > amp)
+					amp = fabs(d);
 			}
-			sign = s;
-			if (fabs(d) > amp)
-				amp = fabs(d);
+			/* the half cycle that grew (also the last one, a ramp into the next hold) */
+			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
+				end = last_cross;
 		}
 		r = &rel[nrel++];
 		r->hold_start = runs[k].start;

@@ -86,6 +86,7 @@ struct oscill_result {
 	double offset_rad, offset_stderr_rad;			/* c */
 	double drift_rad_per_s, drift_stderr_rad_per_s;	/* 0 unless fit_drift */
 	double residual_rms_rad;	/* sqrt(RSS / (n - p)) */
+	double residual_lag1;		/* lag-1 autocorrelation: ~0 white, ~1 turbulence */
 	double snr_db;			/* 10 log10(A^2 / (2 sigma^2)) */
 	size_t nls_iterations;
 
