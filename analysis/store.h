@@ -62,6 +62,8 @@ int store_open(const char *path, struct store **out, struct ad_error *err);
 void store_close(struct store *st);
 /* Path of the open file (owned by st). */
 const char *store_path(const struct store *st);
+/* Schema version of the open file (PRAGMA user_version), after migration. */
+int store_schema_version(struct store *st);
 
 /* ---- provenance ------------------------------------------------------ */
 
@@ -104,7 +106,13 @@ struct store_motor {
 	double total_impulse_ns, burn_time_s, average_thrust_n, peak_thrust_n, isp_s;
 	char note[256];
 	char created_utc[32];
-	size_t n_curves;		/* filled by lookups and lists */
+	/* filled by lookups and lists: the curves, and the values computed
+	 * from the first one (curve_id 0 and NAN when there is none) */
+	size_t n_curves;
+	int64_t curve_id;
+	double curve_total_impulse_ns, curve_burn_time_s, curve_average_thrust_n,
+	       curve_peak_thrust_n;
+	char curve_impulse_class[8];
 };
 
 /* One thrust curve of a motor, with the values computed from its points. */

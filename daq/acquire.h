@@ -10,9 +10,11 @@
  *
  * Stop requests (STYLE.md §7): acq_request_stop() is async-signal-safe;
  * a command's SIGINT/SIGTERM handler calls it. The first request stops
- * cleanly and keeps the data (status complete, reason "stopped by the
- * user"); the second cancels (the file is still closed properly, status
- * incomplete, reason "cancelled").
+ * cleanly and keeps the data: after the trigger it records tail_s more
+ * (the post-burn window the analysis needs), then finishes with status
+ * complete, reason "stopped by the user at t=..."; before the trigger it
+ * stops at once. A second request cancels at once: the file is still
+ * closed properly, status incomplete, reason "cancelled".
  */
 #ifndef DAQ_ACQUIRE_H
 #define DAQ_ACQUIRE_H
@@ -38,6 +40,7 @@ struct acq_status {
 	uint64_t samples;	/* scans read from the device so far */
 	uint64_t written;	/* rows in the run file so far */
 	uint64_t dropped;	/* scans lost (0 unless the device overran) */
+	int stopping;		/* first stop request seen: recording the tail */
 };
 
 typedef void (*acq_status_fn)(const struct acq_status *st, void *user);
@@ -58,6 +61,14 @@ struct acq_iter {
 	double force_now;
 	int trigger;		/* out: trigger now */
 	int stop;		/* out: stop cleanly */
+	/*
+	 * The latest scan in range units (volts), one per rig channel in rig
+	 * order; NULL until the first scan arrived. The igniter's continuity
+	 * check reads its channel here when it is streamed (a board's AI
+	 * subdevice is busy while it streams: no single reading possible).
+	 */
+	const double *volts_now;
+	size_t n_channels;
 };
 
 typedef int (*acq_hook_fn)(struct acq_iter *it, void *user, struct ad_error *err);
