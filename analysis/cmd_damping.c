@@ -250,7 +250,50 @@ struct record {
 	struct oscill_release *rel;
 	size_t n_rel;
 	double vmin, vmax;
+	double *raw;		/* the angle's raw ADC counts, when the run file has them */
+	double maxdata;
 };
+
+/*
+ * A run file written by the acquisition has the angle's raw counts
+ * (channel.NAME.raw_column) and the ADC's maxdata: a count of 0 or
+ * maxdata is the converter's end of range, i.e. a clipped sensor.
+ */
+static void load_raw(const char *path, struct record *r)
+{
+	const struct ad_table *t = r->s.table;
+	char key[192];
+	const char *rawc = NULL, *md = NULL;
+
+	for (size_t i = 0; i < t->n_meta && !rawc; i++) {
+		const char *k = t->meta_keys[i];
+		size_t l = strlen(k);
+		if (strncmp(k, "channel.", 8) == 0 && l > 7 && strcmp(k + l - 7, ".column") == 0 &&
+		    strcmp(t->meta_values[i], r->s.value_column) == 0) {
+			snprintf(key, sizeof(key), "%.*s.raw_column", (int)(l - 7), k);
+			rawc = table_meta(t, key);
+			snprintf(key, sizeof(key), "%.*s.maxdata", (int)(l - 7), k);
+			md = table_meta(t, key);
+		}
+	}
+	if (!rawc || !md || ad_parse_double(md, &r->maxdata) < 0 || table_column(t, rawc) < 0)
+		return;
+	{
+		struct ad_table *aux = NULL;
+		struct table_read_opts to = { 0 };
+		struct ad_error err = { 0 };
+		const char *cols[1] = { rawc };
+		to.columns = cols;
+		to.n_columns = 1;
+		if (table_read(path, &to, &aux, &err) < 0 || aux->n_rows != r->s.n) {
+			table_free(aux);
+			return;
+		}
+		r->raw = aux->cols[table_column(aux, rawc)];
+		aux->cols[table_column(aux, rawc)] = NULL;	/* keep the column, free the rest */
+		table_free(aux);
+	}
+}
 
 static void record_load(const struct opts *o, const char *path, double threshold_deg,
 			struct record *r)
@@ -271,6 +314,7 @@ static void record_load(const struct opts *o, const char *path, double threshold
 		cli_die(2, "%s: %zu samples: too short for a decay analysis", path, r->s.n);
 	if (uniform_rate(&r->s, &r->rate, &err) < 0)
 		cli_die_err(&err);
+	load_raw(path, r);
 	r->vmin = r->vmax = r->s.v[0];
 	for (size_t i = 0; i < r->s.n; i++) {
 		if (r->s.v[i] < r->vmin)
@@ -293,6 +337,7 @@ static void record_load(const struct opts *o, const char *path, double threshold
 
 static void record_free(struct record *r)
 {
+	free(r->raw);
 	free(r->rel);
 	series_free(&r->s);
 }
@@ -313,6 +358,15 @@ static int analyse_release(const struct opts *o, const struct record *r, size_t 
 	oo.fit_drift = o->drift;
 	rc = oscill_analyse(r->s.v + rel->release, rel->end - rel->release, r->rate, &oo, &d->fit,
 			    err);
+	if (rc == 0 && r->raw) {
+		for (size_t i = rel->hold_start; i < rel->end; i++)
+			if (r->raw[i] <= 0 || r->raw[i] >= r->maxdata) {
+				rc = ad_error_set(err, AD_ERR_RANGE,
+						  "the angle sensor is at the end of the ADC's range (raw %.0f of 0..%.0f) at t=%.3f s: clipped sensor; reduce the release angle or the channel's gain",
+						  r->raw[i], r->maxdata, r->s.t_s[i]);
+				break;
+			}
+	}
 	if (rc == 0)
 		rc = oscill_check_clipping(r->s.v + rel->release, rel->end - rel->release, r->rate,
 					   d->fit.nls.freq_hz, r->vmin, r->vmax, err);

@@ -1495,9 +1495,9 @@ int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq
 		if (x[i] == record_max || x[i] == record_min) {
 			if (++run > lim)
 				return ad_error_set(err, AD_ERR_RANGE,
-						    "the angle sits at the end of the sensor's range "
-						    "(%.4g) for %zu samples at t=%.3f s: clipped sensor",
-						    x[i], run, (double)i / rate_hz);
+						    "the angle sits flat at the record's extreme for %zu samples, "
+						    "%.3f s after the release: clipped sensor",
+						    run, (double)i / rate_hz);
 		} else {
 			run = 0;
 		}
