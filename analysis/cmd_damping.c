@@ -86,6 +86,7 @@ struct damping_report {
 	int has_responses;
 	struct oscill_responses responses;
 	int any_inconsistent;
+	int any_coulomb;	/* some release has Delta > 3 sigma */
 	int has_tare, has_coast;
 	struct damping_tare tare;
 	struct damping_coast coast;
@@ -452,6 +453,16 @@ static void coast_from(const struct opts *o, struct damping_coast *cd)
 	series_free(&s);
 }
 
+/*
+ * Dry friction shows as a Feeny-Liang Delta above three of its standard
+ * errors; the viscous-model D is then inflated (reference: +25..57 % for
+ * Delta = 1 % of the release) and the Feeny-Liang D is the one to use.
+ */
+static int coulomb_significant(const struct oscill_result *f)
+{
+	return f->coulomb_valid && f->coulomb_rad > 3.0 * f->coulomb_stderr_rad;
+}
+
 /* ---- per release and summary ---------------------------------------------- */
 
 static void fill_values(const struct opts *o, const struct damping_report *rep,
@@ -599,6 +610,7 @@ static int analyse_all(const struct opts *o, struct record *r, struct damping_re
 		if (d->ok) {
 			rep->n_ok++;
 			rep->any_inconsistent |= d->fit.inconsistent;
+			rep->any_coulomb |= coulomb_significant(&d->fit);
 		}
 	}
 	if (rep->n_ok == 0)
@@ -720,6 +732,7 @@ static void print_json(const struct opts *o, const struct damping_report *rep)
 		jnum(r, "snr_db", d->fit.snr_db);
 		jcoeffs(r, &d->v);
 		cJSON_AddBoolToObject(r, "early_late_disagree", d->fit.inconsistent);
+		cJSON_AddBoolToObject(r, "coulomb_significant", coulomb_significant(&d->fit));
 		cJSON_AddItemToArray(arr, r);
 	}
 	cJSON_AddItemToObject(root, "releases", arr);
@@ -747,6 +760,7 @@ static void print_json(const struct opts *o, const struct damping_report *rep)
 		cJSON_AddItemToObject(sum, "responses", rs);
 	}
 	cJSON_AddBoolToObject(sum, "early_late_disagree", rep->any_inconsistent);
+	cJSON_AddBoolToObject(sum, "coulomb_significant", rep->any_coulomb);
 	cJSON_AddItemToObject(root, "summary", sum);
 	if (rep->has_tare) {
 		cJSON *t = cJSON_CreateObject();
@@ -836,6 +850,11 @@ static void print_text(const struct opts *o, const struct damping_report *rep)
 		printf("  %-10s %12.6g %12.2g %12.6g %12.2g\n", "nls", d->v.nls.freq_hz,
 		       d->v.nls.freq_stderr_hz, d->v.nls.damping_per_s, d->v.nls.damping_stderr_per_s);
 		print_values(&d->v);
+		if (coulomb_significant(&d->fit))
+			printf("  warning: Coulomb friction Delta = %.3g +- %.2g deg is significant: the "
+			       "viscous D above is inflated; the Feeny-Liang D is %.5g +- %.2g 1/s\n",
+			       d->fit.coulomb_rad * RAD2DEG, d->fit.coulomb_stderr_rad * RAD2DEG,
+			       d->fit.coulomb_damping_per_s, d->fit.coulomb_damping_stderr_per_s);
 		if (d->fit.inconsistent)
 			printf("  warning: D of the early third (%.4g +- %.2g) and of the late third "
 			       "(%.4g +- %.2g) disagree: friction or a nonlinear moment\n",

@@ -959,10 +959,9 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		if (keep >= 4 && keep < res->n_extrema) {
 			struct oscill_method m1;
 			struct ad_error e2;
-			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0) {
-				res->n_extrema = keep;
+			/* only the decrement stops there: Coulomb and the thirds see all */
+			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
 				res->logdec = m1;
-			}
 		}
 	}
 	if (M > 1) {
@@ -1013,7 +1012,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 				   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
 			res->coulomb_valid = 1;
 	}
-	if (res->n_extrema >= 13) {
+	if (res->n_extrema >= 10) {
 		size_t m = res->n_extrema - 1, third = m / 3;
 		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
 		if (t && p) {
