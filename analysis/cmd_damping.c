@@ -259,48 +259,72 @@ struct record {
  * A run file written by the acquisition has the angle's raw counts
  * (channel.NAME.raw_column) and the ADC's maxdata: a count of 0 or
  * maxdata is the converter's end of range, i.e. a clipped sensor.
+ * Returns the raw column's name (owned by the table) or NULL.
  */
-static void load_raw(const char *path, struct record *r)
+static const char *raw_column_name(const struct record *r, double *maxdata)
 {
 	const struct ad_table *t = r->s.table;
 	char key[192];
-	const char *rawc = NULL, *md = NULL;
 
-	for (size_t i = 0; i < t->n_meta && !rawc; i++) {
-		const char *k = t->meta_keys[i];
+	for (size_t i = 0; i < t->n_meta; i++) {
+		const char *k = t->meta_keys[i], *rawc, *md;
 		size_t l = strlen(k);
-		if (strncmp(k, "channel.", 8) == 0 && l > 7 && strcmp(k + l - 7, ".column") == 0 &&
-		    strcmp(t->meta_values[i], r->s.value_column) == 0) {
-			snprintf(key, sizeof(key), "%.*s.raw_column", (int)(l - 7), k);
-			rawc = table_meta(t, key);
-			snprintf(key, sizeof(key), "%.*s.maxdata", (int)(l - 7), k);
-			md = table_meta(t, key);
-		}
+		if (strncmp(k, "channel.", 8) != 0 || l <= 7 || strcmp(k + l - 7, ".column") != 0 ||
+		    strcmp(t->meta_values[i], r->s.value_column) != 0)
+			continue;
+		snprintf(key, sizeof(key), "%.*s.raw_column", (int)(l - 7), k);
+		rawc = table_meta(t, key);
+		snprintf(key, sizeof(key), "%.*s.maxdata", (int)(l - 7), k);
+		md = table_meta(t, key);
+		if (rawc && md && ad_parse_double(md, maxdata) == 0 && table_column(t, rawc) >= 0)
+			return rawc;
 	}
-	if (!rawc || !md || ad_parse_double(md, &r->maxdata) < 0 || table_column(t, rawc) < 0)
-		return;
-	{
-		struct ad_table *aux = NULL;
-		struct table_read_opts to = { 0 };
-		struct ad_error err = { 0 };
-		const char *cols[1] = { rawc };
-		to.columns = cols;
-		to.n_columns = 1;
-		if (table_read(path, &to, &aux, &err) < 0 || aux->n_rows != r->s.n) {
-			table_free(aux);
-			return;
-		}
-		r->raw = aux->cols[table_column(aux, rawc)];
-		aux->cols[table_column(aux, rawc)] = NULL;	/* keep the column, free the rest */
-		table_free(aux);
-	}
+	return NULL;
 }
 
-static void record_load(const struct opts *o, const char *path, double threshold_deg,
-			struct record *r)
+/*
+ * The other columns a record needs besides time and angle (raw counts,
+ * pitot, temperature), in one more narrow read of the file; names[i] NULL
+ * for a column not wanted. Returns the table (NULL if none wanted).
+ */
+static struct ad_table *read_aux(const char *path, const char *const *names, size_t n,
+				 size_t n_rows)
+{
+	const char *cols[4];
+	size_t nc = 0;
+	struct table_read_opts to = { 0 };
+	struct ad_error err = { 0 };
+	struct ad_table *aux = NULL;
+
+	for (size_t i = 0; i < n; i++)
+		if (names[i])
+			cols[nc++] = names[i];
+	if (!nc)
+		return NULL;
+	to.columns = cols;
+	to.n_columns = nc;
+	if (table_read(path, &to, &aux, &err) < 0)
+		cli_die_err(&err);
+	if (aux->n_rows != n_rows)
+		cli_die(2, "%s: %zu rows in the second read for %zu in the first", path, aux->n_rows,
+			n_rows);
+	return aux;
+}
+
+/* Takes the raw column out of aux into r->raw. */
+static void attach_raw(struct record *r, struct ad_table *aux, const char *rawc)
+{
+	int c = aux && rawc ? table_column(aux, rawc) : -1;
+
+	if (c < 0 || !aux->cols[c])
+		return;
+	r->raw = aux->cols[c];
+	aux->cols[c] = NULL;
+}
+
+static void record_read(const struct opts *o, const char *path, struct record *r)
 {
 	struct series_opts so = { 0 };
-	struct oscill_release_opts ro = { 0 };
 	struct ad_error err = { 0 };
 
 	memset(r, 0, sizeof(*r));
@@ -315,7 +339,6 @@ static void record_load(const struct opts *o, const char *path, double threshold
 		cli_die(2, "%s: %zu samples: too short for a decay analysis", path, r->s.n);
 	if (uniform_rate(&r->s, &r->rate, &err) < 0)
 		cli_die_err(&err);
-	load_raw(path, r);
 	r->vmin = r->vmax = r->s.v[0];
 	for (size_t i = 0; i < r->s.n; i++) {
 		if (r->s.v[i] < r->vmin)
@@ -323,6 +346,14 @@ static void record_load(const struct opts *o, const char *path, double threshold
 		if (r->s.v[i] > r->vmax)
 			r->vmax = r->s.v[i];
 	}
+}
+
+static void record_releases(const struct opts *o, const char *path, double threshold_deg,
+			    struct record *r)
+{
+	struct oscill_release_opts ro = { 0 };
+	struct ad_error err = { 0 };
+
 	ro.threshold_rad = threshold_deg / RAD2DEG;
 	ro.min_hold_s = o->min_hold;
 	if (oscill_find_releases(r->s.v, r->s.n, r->rate, &ro, &r->rel, &r->n_rel, &err) < 0)
@@ -387,7 +418,14 @@ static void tare_from(const struct opts *o, double threshold_deg, struct damping
 	double *wn2 = NULL, *dd = NULL;
 	size_t m = 0;
 
-	record_load(o, o->tare, threshold_deg, &r);
+	record_read(o, o->tare, &r);
+	{
+		const char *rawc = raw_column_name(&r, &r.maxdata);
+		struct ad_table *aux = read_aux(o->tare, &rawc, 1, r.s.n);
+		attach_raw(&r, aux, rawc);
+		table_free(aux);
+	}
+	record_releases(o, o->tare, threshold_deg, &r);
 	wn2 = calloc(r.n_rel, sizeof(*wn2));
 	dd = calloc(r.n_rel, sizeof(*dd));
 	if (!wn2 || !dd)
@@ -1052,21 +1090,8 @@ int cmd_damping(int argc, char **argv)
 	cli_install_log(o.verbose);
 
 	/* the record first (its rig_path), then the rig for the [balance] values */
-	{
-		struct series_opts so = { 0 };
-		struct ad_error err = { 0 };
-		struct series probe;
-		so.quantity = "angle";
-		so.value_col = o.angle_col;
-		so.time_col = o.time_col;
-		so.value_unit = o.angle_unit;
-		so.time_unit = o.time_unit;
-		/* load once to read the metadata (cheap: two columns) */
-		if (series_load(o.run, &so, &probe, &err) < 0)
-			cli_die_err(&err);
-		load_rig_for(o.rig, probe.table, &rig, &have_rig);
-		series_free(&probe);
-	}
+	record_read(&o, o.run, &r);
+	load_rig_for(o.rig, r.s.table, &rig, &have_rig);
 	if (have_rig && rig.balance.present) {
 		if (o.inertia < 0 && rig.balance.inertia_kgm2 > 0)
 			o.inertia = rig.balance.inertia_kgm2;
@@ -1083,7 +1108,7 @@ int cmd_damping(int argc, char **argv)
 		ad_warn("no inertia (give --inertia KGM2, or a rig with [balance] inertia_kgm2; "
 			"'aerodaq inertia' measures it): C1, C2, K1, K2 not computed");
 
-	record_load(&o, o.run, threshold_deg, &r);
+	record_releases(&o, o.run, threshold_deg, &r);
 	memset(&rep, 0, sizeof(rep));
 	rep.rate_hz = r.rate;
 	if (o.tare) {
@@ -1110,28 +1135,20 @@ int cmd_damping(int argc, char **argv)
 			if (l > 2 && strcmp(ln + l - 2, "_k") == 0)
 				tunit = "K";
 		}
-		/* the pitot and temperature columns: a second, narrow read of the file */
-		if (cp >= 0 || ct >= 0) {
-			const char *cols[2];
+		/* raw counts, pitot and temperature: one more, narrow read of the file */
+		{
 			char pcol[64] = "", tcol[64] = "";
-			size_t nc = 0;
-			struct table_read_opts to = { 0 };
-			struct ad_error err = { 0 };
-			if (cp >= 0) {
+			const char *names[3];
+			const char *rawc = raw_column_name(&r, &r.maxdata);
+			if (cp >= 0)
 				ad_strlcpy(pcol, r.s.table->col_names[cp], sizeof(pcol));
-				cols[nc++] = pcol;
-			}
-			if (ct >= 0) {
+			if (ct >= 0)
 				ad_strlcpy(tcol, r.s.table->col_names[ct], sizeof(tcol));
-				cols[nc++] = tcol;
-			}
-			to.columns = cols;
-			to.n_columns = nc;
-			if (table_read(o.run, &to, &aux, &err) < 0)
-				cli_die_err(&err);
-			if (aux->n_rows != r.s.n)
-				cli_die(2, "%s: %zu rows of pitot/temperature for %zu of angle", o.run,
-					aux->n_rows, r.s.n);
+			names[0] = rawc;
+			names[1] = cp >= 0 ? pcol : NULL;
+			names[2] = ct >= 0 ? tcol : NULL;
+			aux = read_aux(o.run, names, 3, r.s.n);
+			attach_raw(&r, aux, rawc);
 			cp = cp >= 0 ? table_column(aux, pcol) : -1;
 			ct = ct >= 0 ? table_column(aux, tcol) : -1;
 		}

@@ -31,6 +31,8 @@
 /* Clipping: a flat run at the record extreme longer than this fraction of a period. */
 #define CLIP_PERIOD_FRACTION 0.08
 
+static int cmp_double(const void *a, const void *b);
+
 static double sq(double v)
 {
 	return v * v;
@@ -693,22 +695,35 @@ out:
 
 /* ---- the whole analysis ----------------------------------------------- */
 
-/* Upward crossings of the mean: a rough frequency to choose the block length. */
+/*
+ * Upward crossings of the mean with hysteresis (5 % of the largest
+ * excursion, so that sensor noise in the settled tail does not count): a
+ * rough frequency to choose the block length.
+ */
 static double rough_freq_hz(const double *x, size_t n, double rate_hz)
 {
-	double mean = 0;
+	double mean = 0, big = 0, h;
 	size_t first = 0, last = 0, count = 0;
+	int low = 0;
 
 	for (size_t i = 0; i < n; i++)
 		mean += x[i];
 	mean /= (double)n;
-	for (size_t i = 1; i < n; i++)
-		if (x[i - 1] < mean && x[i] >= mean) {
+	for (size_t i = 0; i < n; i++)
+		if (fabs(x[i] - mean) > big)
+			big = fabs(x[i] - mean);
+	h = 0.05 * big;
+	for (size_t i = 0; i < n; i++) {
+		if (x[i] < mean - h)
+			low = 1;
+		else if (low && x[i] > mean + h) {
+			low = 0;
 			if (!count)
 				first = i;
 			last = i;
 			count++;
 		}
+	}
 	if (count < 3)
 		return 0;
 	return (double)(count - 1) * rate_hz / (double)(last - first);
@@ -854,12 +869,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 				r[k++] = rms;
 		}
 		/* the smallest third: late extrema, where misfit of the shape is least */
-		for (size_t a = 1; a < k; a++)
-			for (size_t b = a; b > 0 && r[b - 1] > r[b]; b--) {
-				double tmp = r[b];
-				r[b] = r[b - 1];
-				r[b - 1] = tmp;
-			}
+		qsort(r, k, sizeof(*r), cmp_double);
 		sigma = k ? r[k / 3] : 0.0;
 		free(r);
 	}
