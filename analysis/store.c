@@ -413,7 +413,7 @@ static int check_magic(const char *path, off_t size, struct ad_error *err)
 	got = fread(head, 1, sizeof head, f);
 	fclose(f);
 	if (got < sizeof head || memcmp(head, magic, sizeof head) != 0)
-		return ad_error_set(err, AD_ERR_DB,
+		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: not an aerodaq database (not an SQLite file); refused, file left untouched",
 				    path);
 	return 0;
@@ -442,17 +442,17 @@ static int check_existing(struct store *st, int *fresh, struct ad_error *err)
 		return 0;
 	}
 	if (app != STORE_APPLICATION_ID)
-		return ad_error_set(err, AD_ERR_DB,
+		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: not an aerodaq database (an SQLite file of another application, "
 				    "application_id 0x%llx, %lld schema objects); refused, file left untouched",
 				    st->path, app, tables);
 	if (ver > STORE_SCHEMA_VERSION)
-		return ad_error_set(err, AD_ERR_DB,
+		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: schema version %lld is newer than this aerodaq understands (%d); "
 				    "use a newer aerodaq. Refused, file left untouched",
 				    st->path, ver, STORE_SCHEMA_VERSION);
 	if (ver < 1)
-		return ad_error_set(err, AD_ERR_DB,
+		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: aerodaq database without a schema version; refused, file left untouched",
 				    st->path);
 	/* A damaged file must be refused before we write into it. */
@@ -460,19 +460,19 @@ static int check_existing(struct store *st, int *fresh, struct ad_error *err)
 		goto corrupt_db;
 	rc = sqlite3_step(s);
 	if (rc != SQLITE_ROW || strcmp((const char *)sqlite3_column_text(s, 0), "ok") != 0) {
-		ad_error_set(err, AD_ERR_DB,
+		ad_error_set(err, AD_ERR_FORMAT,
 			     "%s: corrupt aerodaq database (quick_check: %s); refused, file left untouched",
 			     st->path,
 			     rc == SQLITE_ROW ? (const char *)sqlite3_column_text(s, 0)
 					      : sqlite3_errmsg(st->db));
 		sqlite3_finalize(s);
-		return AD_ERR_DB;
+		return AD_ERR_FORMAT;
 	}
 	sqlite3_finalize(s);
 	return 0;
 corrupt_db:
 corrupt:
-	return ad_error_set(err, AD_ERR_DB,
+	return ad_error_set(err, AD_ERR_FORMAT,
 			    "%s: not an aerodaq database or corrupt (%s); refused, file left untouched",
 			    st->path, sqlite3_errmsg(st->db));
 }
@@ -537,7 +537,7 @@ int store_open(const char *path, struct store **out, struct ad_error *err)
 	}
 	if (stat(path, &sb) == 0) {
 		if (!S_ISREG(sb.st_mode))
-			return ad_error_set(err, AD_ERR_DB, "%s: not a regular file", path);
+			return ad_error_set(err, AD_ERR_FORMAT, "%s: not a regular file", path);
 		if ((rc = check_magic(path, sb.st_size, err)) < 0)
 			return rc;
 	} else if (errno == ENOENT) {

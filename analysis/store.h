@@ -18,9 +18,10 @@
  * Errors: 0 or a negative enum ad_errcode with the detail in err:
  * AD_ERR_NOTFOUND (no such name), AD_ERR_AMBIGUOUS (the message lists
  * every candidate, "I65: ambiguous: AeroTech I65W, AeroTech HP-I65W"),
- * AD_ERR_FORMAT (a malformed import file, "PATH:LINE: expected ..."),
- * AD_ERR_DB (not an aerodaq database, corrupt, newer schema, SQLite
- * failure), AD_ERR_RANGE (a value out of its bounds), AD_ERR_ARG.
+ * AD_ERR_FORMAT (a malformed import file, "PATH:LINE: expected ...";
+ * a file refused by store_open: not an aerodaq database, corrupt, newer
+ * schema), AD_ERR_DB (an SQLite failure), AD_ERR_RANGE (a value out of
+ * its bounds), AD_ERR_ARG (e.g. a removal that would orphan records).
  */
 #ifndef AN_STORE_H
 #define AN_STORE_H
@@ -53,8 +54,8 @@ int store_default_path(char *buf, size_t size, struct ad_error *err);
 /*
  * Opens path (NULL: store_default_path()), creating the file and its
  * directories on first use, and migrates an older schema forward in one
- * transaction. Refused without writing a byte (AD_ERR_DB, message says
- * why): a file that is not an SQLite database, an SQLite database of
+ * transaction. Refused without writing a byte (AD_ERR_FORMAT, the message
+ * says why and "file left untouched"): a file that is not an SQLite database, an SQLite database of
  * another application, a corrupt aerodaq database, one with a newer
  * schema than STORE_SCHEMA_VERSION. A zero-length file counts as new.
  */

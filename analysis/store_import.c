@@ -71,16 +71,18 @@ static void delays_to_rasp(const char *in, char *out, size_t size)
 /* ---- thrustcurve-db JSON -------------------------------------------- */
 
 /*
- * Byte offsets of the top-level array elements, so that a bad element
+ * Line numbers of the top-level array elements, so that a bad element
  * can be reported with its line (cJSON gives only a parse-error pointer).
  */
-static size_t *element_offsets(const char *buf, size_t len, size_t *n)
+static size_t *element_lines(const char *buf, size_t len, size_t *n)
 {
-	size_t *off = NULL, cap = 0, cnt = 0;
+	size_t *off = NULL, cap = 0, cnt = 0, line = 1;
 	int depth = 0, in_str = 0;
 
 	for (size_t i = 0; i < len; i++) {
 		char c = buf[i];
+		if (c == '\n')
+			line++;
 		if (in_str) {
 			if (c == '\\')
 				i++;
@@ -102,7 +104,7 @@ static size_t *element_offsets(const char *buf, size_t len, size_t *n)
 					off = p;
 					cap = nc;
 				}
-				off[cnt++] = i;
+				off[cnt++] = line;
 			}
 			depth++;
 		} else if (c == ']' || c == '}') {
@@ -270,12 +272,12 @@ int store_import_tcdb(struct store *st, const char *path, const char *sha256,
 				  path);
 		goto done;
 	}
-	off = element_offsets(buf, len, &n_off);
+	off = element_lines(buf, len, &n_off);
 	cJSON_ArrayForEach(el, root)
 	{
 		struct store_motor m;
 		struct motor_curve curve;
-		struct tc_ctx c = { path, off && i < n_off ? line_of(buf, off[i]) : 1, i, "?", err };
+		struct tc_ctx c = { path, off && i < n_off ? off[i] : 1, i, "?", err };
 
 		motor_curve_init(&curve);
 		rc = tc_motor(&c, el, &m, &curve);

@@ -86,7 +86,7 @@ static int counts_equal(const struct store_counts *a, const struct store_counts 
 	return memcmp(a, b, sizeof *a) == 0;
 }
 
-/* Refusal: store_open fails with AD_ERR_DB mentioning why, bytes unchanged. */
+/* Refusal: store_open fails mentioning why, and the bytes are unchanged. */
 static void check_refused(const char *path, const char *why)
 {
 	struct ad_error err;
@@ -95,7 +95,7 @@ static void check_refused(const char *path, const char *why)
 	char *before = slurp(path, &n0), *after;
 	int rc = store_open(path, &st, &err);
 
-	CHECK_INT(rc, AD_ERR_DB);
+	CHECK_INT(rc, AD_ERR_FORMAT);	/* bad input: exit status 2 */
 	CHECK(st == NULL);
 	CHECK_MSG(strstr(err.msg, why) != NULL, "message '%s' lacks '%s'", err.msg, why);
 	CHECK_MSG(strstr(err.msg, "untouched") != NULL, "message '%s' lacks 'untouched'", err.msg);
