@@ -38,6 +38,12 @@ struct store {
 	int tx_depth;
 	int tx_failed;
 	char import_source[16];	/* for .eng / .rse motors and curves */
+	/* prepared lookups kept for reuse (a lookup by name is several) */
+	struct {
+		char *sql;
+		sqlite3_stmt *stmt;
+	} cache[16];
+	unsigned cache_next;
 };
 
 /* ---- schema and migrations ----------------------------------------- */
@@ -188,6 +194,42 @@ static int prep(struct store *st, const char *sql, sqlite3_stmt **s, struct ad_e
 	if (sqlite3_prepare_v2(st->db, sql, -1, s, NULL) != SQLITE_OK)
 		return db_fail(st, err, "prepare");
 	return 0;
+}
+
+/*
+ * A prepared statement from the connection's cache (lookups run the same
+ * few statements thousands of times: preparing costs more than running
+ * them). Give it back with unprep(), never sqlite3_finalize().
+ */
+static int prep_cached(struct store *st, const char *sql, sqlite3_stmt **s,
+		       struct ad_error *err)
+{
+	unsigned i;
+
+	for (i = 0; i < AD_ARRAY_SIZE(st->cache); i++)
+		if (st->cache[i].sql && strcmp(st->cache[i].sql, sql) == 0) {
+			*s = st->cache[i].stmt;
+			return 0;
+		}
+	if (sqlite3_prepare_v3(st->db, sql, -1, SQLITE_PREPARE_PERSISTENT, s, NULL) != SQLITE_OK)
+		return db_fail(st, err, "prepare");
+	i = st->cache_next++ % AD_ARRAY_SIZE(st->cache);
+	if (st->cache[i].stmt)
+		sqlite3_finalize(st->cache[i].stmt);
+	free(st->cache[i].sql);
+	st->cache[i].sql = ad_strdup(sql);
+	st->cache[i].stmt = st->cache[i].sql ? *s : NULL;
+	if (!st->cache[i].sql) {
+		sqlite3_finalize(*s);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
+	return 0;
+}
+
+static void unprep(sqlite3_stmt *s)
+{
+	sqlite3_reset(s);
+	sqlite3_clear_bindings(s);
 }
 
 static void bind_text(sqlite3_stmt *s, int i, const char *v)
@@ -571,6 +613,11 @@ void store_close(struct store *st)
 {
 	if (!st)
 		return;
+	for (size_t i = 0; i < AD_ARRAY_SIZE(st->cache); i++) {
+		if (st->cache[i].stmt)
+			sqlite3_finalize(st->cache[i].stmt);
+		free(st->cache[i].sql);
+	}
 	if (st->db)
 		sqlite3_close(st->db);
 	free(st->path);
@@ -743,7 +790,7 @@ int store_get_motor(struct store *st, int64_t id, struct store_motor *out,
 		    struct ad_error *err)
 {
 	sqlite3_stmt *s;
-	int rc = prep(st, "SELECT " MOTOR_COLS MOTOR_FROM " WHERE m.id = ?1", &s, err);
+	int rc = prep_cached(st, "SELECT " MOTOR_COLS MOTOR_FROM " WHERE m.id = ?1", &s, err);
 
 	if (rc < 0)
 		return rc;
@@ -757,7 +804,7 @@ int store_get_motor(struct store *st, int64_t id, struct store_motor *out,
 	} else {
 		rc = db_fail(st, err, "motor");
 	}
-	sqlite3_finalize(s);
+	unprep(s);
 	return rc;
 }
 
@@ -774,7 +821,7 @@ static int motor_rule(struct store *st, const char *where, const char *a, const 
 
 	snprintf(sql, sizeof sql, "SELECT " MOTOR_COLS MOTOR_FROM " WHERE %s ORDER BY m.id",
 		 where);
-	if ((rc = prep(st, sql, &s, err)) < 0)
+	if ((rc = prep_cached(st, sql, &s, err)) < 0)
 		return rc;
 	bind_text(s, 1, a);
 	if (b)
@@ -790,10 +837,11 @@ static int motor_rule(struct store *st, const char *where, const char *a, const 
 			nfound++;	/* counted, not kept */
 	}
 	if (rc != SQLITE_DONE) {
-		sqlite3_finalize(s);
-		return db_fail(st, err, "motor lookup");
+		rc = db_fail(st, err, "motor lookup");
+		unprep(s);
+		return rc;
 	}
-	sqlite3_finalize(s);
+	unprep(s);
 	return nfound;
 }
 
