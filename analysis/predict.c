@@ -15,6 +15,7 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 
+#include "analysis/thrust.h"
 #include "common/util.h"
 
 #define LN2 0.69314718055994530942
@@ -141,30 +142,45 @@ static int check_input(const struct predict_input *in, int need_motor_avg,
 	return 0;
 }
 
+/*
+ * tanh x and ln cosh x for x >= 0 from one exponential: with
+ * em = e^{-2x} - 1, tanh x = -em / (2 + em) and ln cosh x = x +
+ * log1p(em / 2); below x = 0.5 ln cosh goes through sinh to avoid the
+ * cancellation of x against log1p.
+ */
+static void tanh_lncosh(double x, double *th, double *lc)
+{
+	double em = expm1(-2.0 * x);
+
+	*th = -em / (2.0 + em);
+	*lc = x < 0.5 ? lncosh(x) : x + log1p(0.5 * em);
+}
+
 /* The closed form on already-checked numbers (the hot path of the fits). */
 static void closed_form(double F, double t_b, double m, double m_b, double m0, double k,
 			double g, struct predict_result *r)
 {
 	double w = F - m * g;				/* net boost force without drag */
-	double a = sqrt(w * k) / m;			/* eqs 6, 8 */
-	double x = a * t_b;
+	double swk = sqrt(w * k);
+	double a = swk / m;				/* eqs 6, 8 */
 	double vtc = sqrt(m_b * g / k);
+	double th, lc;
 
+	tanh_lncosh(a * t_b, &th, &lc);
 	r->avg_boost_mass_kg = m;
 	r->burnout_mass_kg = m_b;
 	r->launch_mass_kg = m0;
 	r->k_kg_per_m = k;
 	r->thrust_to_weight = F / (m0 * g);
-	r->boost_terminal_mps = sqrt(w / k);
+	r->boost_terminal_mps = swk / k;		/* sqrt(w / k) */
 	r->boost_rate_per_s = a;
 	r->coast_terminal_mps = vtc;
-	r->burnout_velocity_mps = r->boost_terminal_mps * tanh(x);	/* eq 6 */
-	r->burnout_altitude_m = m / k * lncosh(x);			/* eq 8 */
-	r->coast_time_s = sqrt(m_b / (g * k)) *
-			  atan(r->burnout_velocity_mps / vtc);		/* eq 13 */
-	r->coast_height_m = m_b / (2.0 * k) *
-			    log1p(k * r->burnout_velocity_mps * r->burnout_velocity_mps /
-				  (m_b * g));				/* eq 17 */
+	r->burnout_velocity_mps = r->boost_terminal_mps * th;		/* eq 6 */
+	r->burnout_altitude_m = m / k * lc;				/* eq 8 */
+	/* u = v_b / v_tc: eq 13's atan argument; u^2 = k v_b^2 / (m_b g) of eq 17 */
+	double u = r->burnout_velocity_mps / vtc;
+	r->coast_time_s = vtc / g * atan(u);				/* eq 13 */
+	r->coast_height_m = m_b / (2.0 * k) * log1p(u * u);		/* eq 17 */
 	r->apogee_m = r->burnout_altitude_m + r->coast_height_m;
 	r->time_to_apogee_s = t_b + r->coast_time_s;			/* eq 14 */
 	r->warnings = 0;
@@ -662,6 +678,88 @@ int predict_caporaso(double F, double m, double m_b, double k, double t_b, doubl
 			    log1p(k * out->burnout_velocity * out->burnout_velocity / (m_b * g));
 	out->coast_time_s = sqrt(m_b / (g * k)) * atan(sqrt(k / (m_b * g)) * out->burnout_velocity);
 	out->apogee = out->burnout_altitude + out->coast_height;
+	return 0;
+}
+
+/* ---- a thrust curve reduced to the closed form's motor ---- */
+
+/* Integral of the piecewise-linear curve (knots x, y, m of them) over [a, b]. */
+static double curve_integral(const double *x, const double *y, size_t m, double a, double b)
+{
+	double s = 0.0;
+
+	for (size_t i = 0; i + 1 < m; i++) {
+		double lo = fmax(a, x[i]), hi = fmin(b, x[i + 1]);
+		if (hi <= lo)
+			continue;
+		double slope = (y[i + 1] - y[i]) / (x[i + 1] - x[i]);
+		double ylo = y[i] + slope * (lo - x[i]), yhi = y[i] + slope * (hi - x[i]);
+		s += 0.5 * (ylo + yhi) * (hi - lo);
+	}
+	return s;
+}
+
+int predict_curve_average(const double *t_s, const double *f_n, size_t n,
+			  double *average_thrust_n, double *burn_time_s,
+			  double *window_impulse_ns, double *total_impulse_ns,
+			  struct ad_error *err)
+{
+	double *x = NULL, *y = NULL, peak = 0.0, thr, t_on = -1.0, t_off = -1.0, imp, win;
+	size_t m = n + 1;
+
+	if (n == 0)
+		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no points");
+	x = malloc(m * sizeof(*x));
+	y = malloc(m * sizeof(*y));
+	if (!x || !y) {
+		free(x);
+		free(y);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
+	x[0] = 0.0;
+	y[0] = 0.0;
+	for (size_t i = 0; i < n; i++) {
+		if (!isfinite(t_s[i]) || !isfinite(f_n[i]) || f_n[i] < 0.0 || t_s[i] <= x[i]) {
+			free(x);
+			free(y);
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "thrust curve point %zu (t %g s, F %g N): times must "
+					    "increase from 0 and thrust be >= 0", i + 1, t_s[i], f_n[i]);
+		}
+		x[i + 1] = t_s[i];
+		y[i + 1] = f_n[i];
+		peak = fmax(peak, f_n[i]);
+	}
+	if (!(peak > 0.0)) {
+		free(x);
+		free(y);
+		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no thrust");
+	}
+	thr = THRUST_BURN_FRACTION * peak;
+	/* first rise above the threshold (the implied start is 0 < thr) */
+	for (size_t i = 0; i + 1 < m && t_on < 0.0; i++)
+		if (y[i] <= thr && y[i + 1] > thr)
+			t_on = x[i] + (thr - y[i]) / (y[i + 1] - y[i]) * (x[i + 1] - x[i]);
+	/* last fall below it; a curve that ends above it burns out at its end */
+	if (y[m - 1] > thr)
+		t_off = x[m - 1];
+	for (size_t i = m - 1; i > 0 && t_off < 0.0; i--)
+		if (y[i - 1] > thr && y[i] <= thr)
+			t_off = x[i - 1] + (y[i - 1] - thr) / (y[i - 1] - y[i]) * (x[i] - x[i - 1]);
+	imp = curve_integral(x, y, m, 0.0, x[m - 1]);
+	win = curve_integral(x, y, m, t_on, t_off);
+	free(x);
+	free(y);
+	if (!(t_off > t_on))
+		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no burn window");
+	if (average_thrust_n)
+		*average_thrust_n = win / (t_off - t_on);
+	if (burn_time_s)
+		*burn_time_s = t_off - t_on;
+	if (window_impulse_ns)
+		*window_impulse_ns = win;
+	if (total_impulse_ns)
+		*total_impulse_ns = imp;
 	return 0;
 }
 
