@@ -1021,3 +1021,44 @@ TEST(sha256_known_vector)
 	CHECK_STR(hex, "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 	CHECK_INT(store_sha256_file("/nonexistent", hex, &err), AD_ERR_IO);
 }
+
+/* The store's curve numbers agree with aerodaq thrust's 5 % window. */
+TEST(curve_stats_agree_with_thrust_burn_window)
+{
+	struct store *st = store_with_excerpt("agree.db");
+	struct store_motor *list = NULL;
+	struct ad_error err;
+	size_t n = 0, compared = 0;
+
+	if (!st)
+		return;
+	CHECK(store_list_motors(st, NULL, &list, &n, &err) == 0);
+	for (size_t i = 0; i < n; i++) {
+		struct motor_curve c;
+		struct store_curve s;
+		double *t, *f, ign, bo, win, pk;
+		if (list[i].n_curves == 0)
+			continue;
+		CHECK(store_load_curve(st, list[i].id, 0, &c, &err) == 0);
+		/* thrust_burn_window wants the (0,0) point written out */
+		t = malloc((c.n + 1) * sizeof *t);
+		f = malloc((c.n + 1) * sizeof *f);
+		t[0] = f[0] = 0;
+		memcpy(t + 1, c.t_s, c.n * sizeof *t);
+		memcpy(f + 1, c.f_n, c.n * sizeof *f);
+		store_curve_stats(c.t_s, c.f_n, c.n, &s);
+		CHECK(thrust_burn_window(t, f, c.n + 1, THRUST_BURN_FRACTION, &ign, &bo, &win, &pk,
+					 NULL) == 0);
+		CHECK_REL(s.burn_time_s, bo - ign, 1e-12);
+		CHECK_REL(s.window_impulse_ns, win, 1e-12);
+		CHECK_REL(s.peak_thrust_n, pk, 0);
+		CHECK_REL(s.total_impulse_ns, thrust_integrate(t, f, c.n + 1, 0, t[c.n]), 1e-12);
+		compared++;
+		free(t);
+		free(f);
+		motor_curve_free(&c);
+	}
+	CHECK_INT(compared, 7);
+	free(list);
+	store_close(st);
+}
