@@ -354,8 +354,9 @@ static void motor_from_store(struct store *st, const struct store_motor *sm, int
 			m->prop_mass_kg = sm->prop_mass_kg;
 	} else {
 		if (!(sm->average_thrust_n > 0) || !(sm->burn_time_s > 0))
-			cli_die(2, "motor '%s' has no curve and no stated average thrust and burn "
-				"time", m->name);
+			cli_die(2, "motor '%s' has no stated average thrust and burn time%s",
+				m->name, sm->n_curves > 0 ? " (drop --stated to use its curve)"
+							  : " and no thrust curve");
 		m->thrust_n = sm->average_thrust_n;
 		m->burn_time_s = sm->burn_time_s;
 		m->motor_mass_kg = sm->total_mass_kg;
@@ -479,11 +480,35 @@ struct flight_fit {
 	size_t n;
 	struct store_flight *fl;
 	double *cds;
+	char (*motor_used)[160];	/* per flight: the motor its fit used */
 };
 
+/*
+ * The motor of a flight known only by name: the name as recorded, then
+ * without a delay suffix ("I65-15" -> "I65", "J125-P" -> "J125").
+ */
+static int find_flight_motor(struct store *st, const char *name, struct store_motor *sm)
+{
+	struct ad_error err;
+	char base[64];
+	char *dash;
+
+	if (store_find_motor(st, name, sm, &err) == 0)
+		return 0;
+	ad_strlcpy(base, name, sizeof(base));
+	dash = strrchr(base, '-');
+	if (!dash || dash == base)
+		return -1;
+	for (const char *c = dash + 1; *c; c++)
+		if (!((*c >= '0' && *c <= '9') || *c == 'P' || *c == 'p'))
+			return -1;
+	*dash = '\0';
+	return store_find_motor(st, base, sm, &err) == 0 ? 0 : -1;
+}
+
 static void fit_flights(const struct args *a, struct store *st, const struct vehicle_in *vi,
-			const struct motor_in *given_motor, const struct site *cmd_site,
-			struct flight_fit *ff)
+			const struct motor_in *cmd_motor, const struct site *cmd_site,
+			struct flight_fit *ff, struct warnings *w)
 {
 	struct ad_error err;
 	struct predict_flight *pf;
@@ -495,7 +520,8 @@ static void fit_flights(const struct args *a, struct store *st, const struct veh
 			vi->v.name);
 	pf = calloc(ff->n, sizeof(*pf));
 	ff->cds = calloc(ff->n, sizeof(double));
-	if (!pf || !ff->cds)
+	ff->motor_used = calloc(ff->n, sizeof(*ff->motor_used));
+	if (!pf || !ff->cds || !ff->motor_used)
 		cli_die(1, "out of memory");
 	for (size_t i = 0; i < ff->n; i++) {
 		const struct store_flight *f = &ff->fl[i];
@@ -509,13 +535,20 @@ static void fit_flights(const struct args *a, struct store *st, const struct veh
 			if (store_get_motor(st, f->motor_id, &sm, &err))
 				cli_die_err(&err);
 			motor_from_store(st, &sm, a->stated, &m);
-		} else if (given_motor) {
-			m = *given_motor;
-			motor_curve_init(&m.curve);	/* not owned here */
 		} else {
-			cli_die(2, "flight %zu of '%s' (%s): motor '%s' is not in the database; "
-				"give --motor NAME for it", i + 1, vi->v.name, f->date, f->motor_name);
+			struct store_motor sm;
+			if (find_flight_motor(st, f->motor_name, &sm) == 0) {
+				motor_from_store(st, &sm, a->stated, &m);
+			} else {
+				/* not in the database: the command's motor, said so */
+				m = *cmd_motor;
+				motor_curve_init(&m.curve);	/* the curve is not owned here */
+				warn_add(w, "flight %zu (%s): motor '%s' is not in the database; "
+					 "fitted with the command's motor %s", i + 1, f->date,
+					 f->motor_name, cmd_motor->name);
+			}
 		}
+		ad_strlcpy(ff->motor_used[i], m.name, sizeof(ff->motor_used[i]));
 		predict_input_init(in);
 		in->thrust_n = m.thrust_n;
 		in->burn_time_s = m.burn_time_s;
@@ -796,7 +829,7 @@ int cmd_predict(int argc, char **argv)
 			if (predict_fit_cd(&in, a.fit_apogee, &fitted_cd, &err))
 				cli_die_err(&err);
 		} else {
-			fit_flights(&a, st, &vi, a.motor ? &m : NULL, &site, &ff);
+			fit_flights(&a, st, &vi, &m, &site, &ff, &w);
 			fitted_cd = ff.fit.cd;
 		}
 		in.cd = fitted_cd;
@@ -933,6 +966,7 @@ int cmd_predict(int argc, char **argv)
 					cJSON *f = cJSON_CreateObject();
 					cJSON_AddStringToObject(f, "date", ff.fl[i].date);
 					cJSON_AddStringToObject(f, "motor", ff.fl[i].motor_name);
+					cJSON_AddStringToObject(f, "motor_used", ff.motor_used[i]);
 					json_num(f, "apogee_m", ff.fl[i].apogee_m);
 					json_num(f, "cd", ff.cds[i]);
 					cJSON_AddItemToArray(arr, f);
@@ -1028,10 +1062,13 @@ int cmd_predict(int argc, char **argv)
 					printf(" +- %.5f (single flights %.5f .. %.5f, sd %.5f)",
 					       ff.fit.cd_stderr, ff.fit.cd_min, ff.fit.cd_max,
 					       ff.fit.cd_stddev);
+				else if (ff.fit.cd_stderr > 0)
+					printf(" +- %.5f (from the tracking error)", ff.fit.cd_stderr);
 				printf(", rms residual %.1f m\n", ff.fit.rms_residual_m);
 				for (size_t i = 0; i < ff.n; i++)
-					printf("    %-12s %-16s tracked %8.1f m  Cd %.5f\n", ff.fl[i].date,
-					       ff.fl[i].motor_name, ff.fl[i].apogee_m, ff.cds[i]);
+					printf("    %-12s %-16s apogee %8.1f m  Cd %.5f  (motor %s)\n",
+					       ff.fl[i].date, ff.fl[i].motor_name, ff.fl[i].apogee_m,
+					       ff.cds[i], ff.motor_used[i]);
 			}
 			if (a.save_cd)
 				printf("  stored on vehicle '%s'\n", vi.v.name);
@@ -1119,6 +1156,7 @@ int cmd_predict(int argc, char **argv)
 	free(sweep);
 	free(ff.fl);
 	free(ff.cds);
+	free(ff.motor_used);
 	predict_numeric_result_free(&nr);
 	motor_curve_free(&m.curve);
 	if (st)

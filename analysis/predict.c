@@ -503,19 +503,23 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
 				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 				goto out;
 			}
+			/*
+			 * A minimum is located to about sqrt(DBL_EPSILON) relative
+			 * (the sum is flat there), so stop at 1e-9.
+			 */
 			status = gsl_min_fminimizer_set(m, &fn, best, a, b);
-			while (status == GSL_SUCCESS || status == GSL_CONTINUE) {
+			while (status == GSL_SUCCESS) {
 				status = gsl_min_fminimizer_iterate(m);
 				if (status)
 					break;
-				a = gsl_min_fminimizer_x_lower(m);
-				b = gsl_min_fminimizer_x_upper(m);
-				status = gsl_min_test_interval(a, b, 0.0, 1e-10);
+				best = gsl_min_fminimizer_x_minimum(m);
+				status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m),
+							       gsl_min_fminimizer_x_upper(m),
+							       0.0, 1e-9);
 				if (status == GSL_SUCCESS || ++iter >= 200)
 					break;
+				status = GSL_SUCCESS;
 			}
-			if (status == GSL_SUCCESS)
-				best = gsl_min_fminimizer_x_minimum(m);
 			gsl_min_fminimizer_free(m);
 		}
 	}
@@ -637,8 +641,9 @@ int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,
 			if (status)
 				break;
 			best = gsl_min_fminimizer_x_minimum(s);
+			/* about sqrt(DBL_EPSILON) of the mass: the apogee is flat at its top */
 			status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(s),
-						       gsl_min_fminimizer_x_upper(s), 1e-10, 0.0);
+						       gsl_min_fminimizer_x_upper(s), 1e-12, 1e-8);
 			if (status == GSL_SUCCESS || ++iter >= 200)
 				break;
 			status = GSL_SUCCESS;

@@ -175,7 +175,7 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
  * Empty mass that maximises the closed-form apogee with k fixed (the
  * vehicle's k from in, or in->k_kg_per_m), searched over [0, the mass at
  * which F = m g): a coarse scan, then Brent's minimiser (gsl_min) in the
- * bracket around the best point to 1e-10 kg. An optimum at zero empty
+ * bracket around the best point to about 1e-8 relative. An optimum at zero empty
  * mass (a very soft motor) is returned as 0 with *at_bound = 1.
  */
 int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,

@@ -272,19 +272,29 @@ TEST(cd_least_squares_flights)
 	CHECK(fit.cd_stderr > 0.0);
 	CHECK(fit.rms_residual_m > 0.0);
 	{
-		/* gradient of the sum of squares vanishes at the fitted Cd */
-		double h = 1e-5, sp = 0, sm = 0;
-		for (int i = 0; i < 3; i++) {
-			struct predict_result r;
-			struct predict_input in = f[i].in;
-			in.cd = fit.cd + h;
-			predict_closed_form(&in, &r, &err);
-			sp += (r.apogee_m - f[i].apogee_m) * (r.apogee_m - f[i].apogee_m);
-			in.cd = fit.cd - h;
-			predict_closed_form(&in, &r, &err);
-			sm += (r.apogee_m - f[i].apogee_m) * (r.apogee_m - f[i].apogee_m);
+		/*
+		 * An independent minimisation of the same sum: golden section
+		 * over [0.45, 0.55] by 120 steps (interval 1e-26), no GSL.
+		 */
+		double a = 0.45, b = 0.55, gr = (sqrt(5.0) - 1) / 2;
+		for (int it = 0; it < 120; it++) {
+			double c = b - gr * (b - a), d = a + gr * (b - a), sc = 0, sd = 0;
+			for (int i = 0; i < 3; i++) {
+				struct predict_result r;
+				struct predict_input in = f[i].in;
+				in.cd = c;
+				predict_closed_form(&in, &r, &err);
+				sc += (r.apogee_m - f[i].apogee_m) * (r.apogee_m - f[i].apogee_m);
+				in.cd = d;
+				predict_closed_form(&in, &r, &err);
+				sd += (r.apogee_m - f[i].apogee_m) * (r.apogee_m - f[i].apogee_m);
+			}
+			if (sc < sd)
+				b = d;
+			else
+				a = c;
 		}
-		CHECK_NEAR((sp - sm) / (2 * h), 0.0, 1e-3 * (sp + sm) / h);
+		CHECK_NEAR(fit.cd, 0.5 * (a + b), 1e-7);
 	}
 	/* identical flights: exactly their Cd, no spread */
 	f[1] = f[0];
