@@ -136,6 +136,7 @@ struct acq {
 	uint64_t below_since;
 	int below;
 	uint64_t tail_scans;
+	uint64_t user_stop_scan;	/* first stop request: end of its tail; 0 none */
 	double force_now;
 	int stop;		/* 0 running, else enum acq_stop + 1 */
 	uint64_t stop_scan;
@@ -302,7 +303,7 @@ static int write_scans(struct acq *a, const uint32_t *raw, size_t n, uint64_t fi
 						a->below = 1;
 						a->below_since = k;
 					}
-					if (k - a->below_since >= a->tail_scans) {
+					if (k - a->below_since + 1 >= a->tail_scans) {
 						set_stop(a, ACQ_STOP_BURNOUT, k + 1);
 						s++;
 						row += ncol;
@@ -312,6 +313,12 @@ static int write_scans(struct acq *a, const uint32_t *raw, size_t n, uint64_t fi
 			}
 			if (k + 1 >= a->max_scans) {
 				set_stop(a, ACQ_STOP_DURATION, k + 1);
+				s++;
+				row += ncol;
+				break;
+			}
+			if (a->user_stop_scan && k + 1 >= a->user_stop_scan) {
+				set_stop(a, ACQ_STOP_USER, k + 1);
 				s++;
 				row += ncol;
 				break;
@@ -422,6 +429,7 @@ static void report(struct acq *a, uint64_t written)
 	st.samples = a->scan;
 	st.written = written;
 	st.dropped = 0;
+	st.stopping = a->user_stop_scan != 0;
 	a->o->status(&st, a->o->status_user);
 }
 
@@ -473,6 +481,15 @@ static int setup(struct acq *a, struct ad_error *err)
 	cfg.rate_hz = r->rate_hz;
 	cfg.n_channels = a->nch;
 	cfg.channels = a->req;
+	/*
+	 * trigger = none with no hook: a counted acquisition, so the device
+	 * itself stops after the duration (comedi stop_src = TRIG_COUNT);
+	 * the duration rule below stops at the same scan.
+	 */
+	if (r->trigger == RIG_TRIGGER_NONE && !a->o->hook) {
+		double d = a->o->duration_s > 0 ? a->o->duration_s : r->max_duration_s;
+		cfg.n_scans = (uint64_t)ceil(d * r->rate_hz);
+	}
 	rc = daq_stream_configure(a->dev, &cfg, err);
 	if (rc) {
 		ad_error_prefix(err, "%s", r->path);
@@ -588,14 +605,20 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			goto out;
 	}
 
+	double volts_now[RIG_MAX_CHANNELS];
+	int have_volts = 0;
 	double interval = o->status_interval_s > 0 ? o->status_interval_s : 0.1;
 	double next_status = ad_now_s();
 	for (;;) {
 		int req = acq_stop_requests();
 		if (req >= 2) {
 			set_stop(&a, ACQ_STOP_CANCEL, a.scan);
-		} else if (req == 1) {
-			set_stop(&a, ACQ_STOP_USER, a.scan);
+		} else if (req == 1 && !a.user_stop_scan) {
+			/* stop cleanly: record the tail (post-burn window), then finish */
+			if (a.triggered && a.tail_scans > 0)
+				a.user_stop_scan = a.scan + a.tail_scans;
+			else
+				set_stop(&a, ACQ_STOP_USER, a.scan);
 		}
 		if (a.stop)
 			break;
@@ -615,7 +638,11 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			if (rc)
 				goto out_abort;
 		}
-		long n = daq_stream_read(a.dev, a.buf, a.chunk, 200, &rerr);
+		size_t want = a.chunk;
+		if (!a.triggered && a.rig->trigger == RIG_TRIGGER_COMMAND && !o->hook_triggers &&
+		    a.ring_cap - a.ring_count < want)
+			want = a.ring_cap - a.ring_count;	/* fire exactly when the ring is full */
+		long n = daq_stream_read(a.dev, a.buf, want, 200, &rerr);
 		if (n == 0) {
 			set_stop(&a, ACQ_STOP_END, a.scan);
 			break;
@@ -634,6 +661,10 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			break;
 		}
 		if (n > 0) {
+			const uint32_t *last = a.buf + (size_t)(n - 1) * a.nch;
+			for (size_t c = 0; c < a.nch; c++)
+				volts_now[c] = daq_raw_to_range(&a.info[c].conv, last[c]);
+			have_volts = 1;
 			rc = process_chunk(&a, a.buf, (size_t)n, err);
 			if (rc)
 				goto out_abort;
@@ -642,7 +673,8 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 		}
 		if (o->hook) {
 			struct acq_iter it = { a.dev, a.scan, (double)a.scan * a.dt, a.triggered,
-					       a.force_now, 0, 0 };
+					       a.force_now, 0, 0, have_volts ? volts_now : NULL,
+					       a.nch };
 			rc = o->hook(&it, o->hook_user, &rerr);
 			if (rc) {
 				rc_run = rc;
