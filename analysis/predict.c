@@ -688,75 +688,46 @@ int predict_caporaso(double F, double m, double m_b, double k, double t_b, doubl
 
 /* ---- a thrust curve reduced to the closed form's motor ---- */
 
-/* Integral of the piecewise-linear curve (knots x, y, m of them) over [a, b]. */
-static double curve_integral(const double *x, const double *y, size_t m, double a, double b)
-{
-	double s = 0.0;
-
-	for (size_t i = 0; i + 1 < m; i++) {
-		double lo = fmax(a, x[i]), hi = fmin(b, x[i + 1]);
-		if (hi <= lo)
-			continue;
-		double slope = (y[i + 1] - y[i]) / (x[i + 1] - x[i]);
-		double ylo = y[i] + slope * (lo - x[i]), yhi = y[i] + slope * (hi - x[i]);
-		s += 0.5 * (ylo + yhi) * (hi - lo);
-	}
-	return s;
-}
-
+/*
+ * The window is thrust_burn_window()'s (analysis/thrust.h), the one
+ * `aerodaq thrust` reports, on the curve with its implied (0,0) start.
+ */
 int predict_curve_average(const double *t_s, const double *f_n, size_t n,
 			  double *average_thrust_n, double *burn_time_s,
 			  double *window_impulse_ns, double *total_impulse_ns,
 			  struct ad_error *err)
 {
-	double *x = NULL, *y = NULL, peak = 0.0, thr, t_on = -1.0, t_off = -1.0, imp, win;
+	double *x = NULL, *y = NULL, peak = 0.0, t_on, t_off, win, imp;
 	size_t m = n + 1;
+	int rc = 0;
 
 	if (n == 0)
 		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no points");
 	x = malloc(m * sizeof(*x));
 	y = malloc(m * sizeof(*y));
 	if (!x || !y) {
-		free(x);
-		free(y);
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
 	}
 	x[0] = 0.0;
 	y[0] = 0.0;
 	for (size_t i = 0; i < n; i++) {
 		if (!isfinite(t_s[i]) || !isfinite(f_n[i]) || f_n[i] < 0.0 || t_s[i] <= x[i]) {
-			free(x);
-			free(y);
-			return ad_error_set(err, AD_ERR_FORMAT,
-					    "thrust curve point %zu (t %g s, F %g N): times must "
-					    "increase from 0 and thrust be >= 0", i + 1, t_s[i], f_n[i]);
+			rc = ad_error_set(err, AD_ERR_FORMAT,
+					  "thrust curve point %zu (t %g s, F %g N): times must "
+					  "increase from 0 and thrust be >= 0", i + 1, t_s[i], f_n[i]);
+			goto out;
 		}
 		x[i + 1] = t_s[i];
 		y[i + 1] = f_n[i];
 		peak = fmax(peak, f_n[i]);
 	}
-	if (!(peak > 0.0)) {
-		free(x);
-		free(y);
-		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no thrust");
+	if (!(peak > 0.0) || thrust_burn_window(x, y, m, THRUST_BURN_FRACTION, &t_on, &t_off,
+						&win, NULL, NULL) != 0 || !(t_off > t_on)) {
+		rc = ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no thrust");
+		goto out;
 	}
-	thr = THRUST_BURN_FRACTION * peak;
-	/* first rise above the threshold (the implied start is 0 < thr) */
-	for (size_t i = 0; i + 1 < m && t_on < 0.0; i++)
-		if (y[i] <= thr && y[i + 1] > thr)
-			t_on = x[i] + (thr - y[i]) / (y[i + 1] - y[i]) * (x[i + 1] - x[i]);
-	/* last fall below it; a curve that ends above it burns out at its end */
-	if (y[m - 1] > thr)
-		t_off = x[m - 1];
-	for (size_t i = m - 1; i > 0 && t_off < 0.0; i--)
-		if (y[i - 1] > thr && y[i] <= thr)
-			t_off = x[i - 1] + (y[i - 1] - thr) / (y[i - 1] - y[i]) * (x[i] - x[i - 1]);
-	imp = curve_integral(x, y, m, 0.0, x[m - 1]);
-	win = curve_integral(x, y, m, t_on, t_off);
-	free(x);
-	free(y);
-	if (!(t_off > t_on))
-		return ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no burn window");
+	imp = thrust_integrate(x, y, m, 0.0, x[m - 1]);
 	if (average_thrust_n)
 		*average_thrust_n = win / (t_off - t_on);
 	if (burn_time_s)
@@ -765,7 +736,10 @@ int predict_curve_average(const double *t_s, const double *f_n, size_t n,
 		*window_impulse_ns = win;
 	if (total_impulse_ns)
 		*total_impulse_ns = imp;
-	return 0;
+out:
+	free(x);
+	free(y);
+	return rc;
 }
 
 /* ---- numerical integration ---- */
