@@ -1,7 +1,7 @@
 /*
  * bench_predict.c - speed of the predictor (issue 6): closed-form
  * predictions per second against a bare loop of the same length in the
- * same run (best of 5), the time of one Cd fit (Brent root of eq 17 in Cd), and of
+ * same run (best of 20, CPU time), the time of one Cd fit (Brent root of eq 17 in Cd), and of
  * one --numeric flight (rk8pd) with the AeroTech I65W curve and with
  * constant thrust. Targets: >= 10 M predictions/s, a fit <= 20 us, a
  * numeric flight <= 5 ms. Prints the figures for docs/predict.md; exits
@@ -9,10 +9,23 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "analysis/motor.h"
 #include "analysis/predict.h"
 #include "common/util.h"
+
+/*
+ * CPU time of this process: the build machine is shared by several jobs,
+ * and wall time would count the time others run on our core.
+ */
+static double cpu_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static void hypersonic_i65(struct predict_input *in)
 {
@@ -29,7 +42,7 @@ static void hypersonic_i65(struct predict_input *in)
 
 int main(void)
 {
-	enum { N_CF = 4000000, N_FIT = 20000, N_NUM = 200 };
+	enum { N_CF = 1000000, N_FIT = 20000, N_NUM = 200 };
 	struct predict_input in;
 	struct predict_result r;
 	struct ad_error err;
@@ -40,29 +53,30 @@ int main(void)
 	hypersonic_i65(&in);
 
 	/*
-	 * Best of 5 repetitions (the machine is shared): the baseline is the
-	 * same loop with the same varying input and no prediction.
+	 * Best of 20 repetitions in CPU time (the machine is shared): the
+	 * baseline is the same loop with the same varying input and no
+	 * prediction.
 	 */
 	t_base = t_cf = 1e9;
-	for (int rep = 0; rep < 5; rep++) {
+	for (int rep = 0; rep < 20; rep++) {
 		double tb, tc;
 
 		acc = 0.0;
-		t0 = ad_now_s();
+		t0 = cpu_s();
 		for (int i = 0; i < N_CF; i++) {
 			in.cd = 0.3 + (i & 1023) * 1e-4;
 			acc += in.cd;
 		}
-		tb = ad_now_s() - t0;
+		tb = cpu_s() - t0;
 		sink = acc;
 		acc = 0.0;
-		t0 = ad_now_s();
+		t0 = cpu_s();
 		for (int i = 0; i < N_CF; i++) {
 			in.cd = 0.3 + (i & 1023) * 1e-4;
 			predict_closed_form(&in, &r, &err);
 			acc += r.apogee_m;
 		}
-		tc = ad_now_s() - t0;
+		tc = cpu_s() - t0;
 		sink = acc;
 		t_base = tb < t_base ? tb : t_base;
 		t_cf = tc < t_cf ? tc : t_cf;
@@ -70,14 +84,14 @@ int main(void)
 
 	acc = 0.0;
 	in.cd = 0.48;
-	t0 = ad_now_s();
+	t0 = cpu_s();
 	for (int i = 0; i < N_FIT; i++) {
 		double cd;
 		if (predict_fit_cd(&in, 2900.0 + (i & 255), &cd, &err))
 			return 1;
 		acc += cd;
 	}
-	t_fit = (ad_now_s() - t0) / N_FIT;
+	t_fit = (cpu_s() - t0) / N_FIT;
 	sink = acc;
 
 	{
@@ -97,21 +111,21 @@ int main(void)
 		o.curve_t_s = c.t_s;
 		o.curve_f_n = c.f_n;
 		o.curve_n = c.n;
-		t0 = ad_now_s();
+		t0 = cpu_s();
 		for (int i = 0; i < N_NUM; i++) {
 			if (predict_numeric(&in, &o, &n, &err))
 				return 1;
 			sink = n.apogee_m;
 		}
-		t_num_curve = (ad_now_s() - t0) / N_NUM;
+		t_num_curve = (cpu_s() - t0) / N_NUM;
 		o.thrust_model = PREDICT_THRUST_CONSTANT;
-		t0 = ad_now_s();
+		t0 = cpu_s();
 		for (int i = 0; i < N_NUM; i++) {
 			if (predict_numeric(&in, &o, &n, &err))
 				return 1;
 			sink = n.apogee_m;
 		}
-		t_num_const = (ad_now_s() - t0) / N_NUM;
+		t_num_const = (cpu_s() - t0) / N_NUM;
 		motor_curve_free(&c);
 	}
 	(void)sink;
