@@ -379,6 +379,31 @@ test_eng_errors() {
 	error_contains "bad.eng"
 }
 
+test_corrupt_motor_fixtures() {
+	# fixtures/corrupt/predict: well-formed files that cannot fly
+	C="$TOP/fixtures/corrupt/predict"
+	run_prog "$AERODAQ" predict --eng "$C/weak.eng" "${HYP[@]}"
+	status_is 2
+	error_contains "no liftoff"
+	run_prog "$AERODAQ" predict --eng "$C/zero-thrust.eng" "${HYP[@]}"
+	status_is 2
+	error_contains "zero-thrust.eng: the thrust curve has no thrust"
+	run_prog "$AERODAQ" predict --eng "$C/stalls.eng" "${HYP[@]}" --numeric
+	status_is 2
+	error_contains "stops climbing during the burn"
+	[ -z "$out" ] || fail "partial output on stdout"
+}
+
+test_plot_without_gnuplot() {
+	# the numbers still come out; the message says how to get plots; exit 1
+	mkdir -p "$TMP/nobin"
+	run_prog env PATH="$TMP/nobin" "$AERODAQ" predict "${I65[@]}" "${HYP[@]}" --plot "$TMP/nog.png"
+	status_is 1
+	output_contains "apogee"
+	error_contains "gnuplot"
+	[ -s "$TMP/nog.gp" ] || fail "script not written without gnuplot"
+}
+
 test_help() {
 	run_prog "$AERODAQ" predict --help
 	status_is 0

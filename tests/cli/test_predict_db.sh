@@ -126,6 +126,16 @@ test_motor_with_stored_curve() {
 	run_prog "$AERODAQ" predict --motor J125W --mass 0.68 --diameter 0.062 --cd 0.48 --numeric --json
 	status_is 0
 	case "$out" in *'"thrust":"curve"'*) ;; *) fail "numeric did not use the stored curve";; esac
+	# the same curve through RockSim .rse (db export) gives the same motor
+	"$AERODAQ" db --db "$DB" export J125W --rse -o "$TMP/j125w.rse" >/dev/null 2>&1 || { fail "db export --rse"; return; }
+	run_prog "$AERODAQ" predict --rse "$TMP/j125w.rse" --mass 0.68 --diameter 0.062 --cd 0.48 --json
+	status_is 0
+	near "$(jnum thrust_n)" "$f_file" 1e-6 "thrust from the .rse"
+	near "$(jnum burn_time_s)" "$t_file" 1e-6 "burn time from the .rse"
+	# --stated needs stated values (an imported .eng has none)
+	run_prog "$AERODAQ" predict --motor J125W --stated --mass 0.68 --diameter 0.062 --cd 0.48
+	status_is 2
+	error_contains "drop --stated to use its curve"
 }
 
 test_refusals() {
