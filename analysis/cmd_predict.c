@@ -647,6 +647,8 @@ static int stability_rows(const struct vehicle_in *vi, const struct motor_in *m,
 						 &rows[n].p, &err))
 				cli_die_err(&err);
 			n++;
+		} else {
+			warn_add(w, "no stability at guide exit: %s", err.msg);
 		}
 	}
 	/* density at altitude by eq 19's fit; the last burning instant's jet damping */
@@ -1130,6 +1132,9 @@ int cmd_predict(int argc, char **argv)
 				       stab[i].p.rho_kg_m3, stab[i].p.c1_nm_per_rad,
 				       stab[i].p.c2_nms_per_rad, stab[i].p.natural_freq_hz,
 				       stab[i].p.damping_ratio, predict_band_name(stab[i].p.band));
+			if (!have_numeric)
+				printf("  (the closed form peaks at burnout; --numeric gives the curve's "
+				       "peak speed)\n");
 		}
 		fflush(stdout);
 	}
