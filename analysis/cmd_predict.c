@@ -780,10 +780,9 @@ static void print_pct(const char *label, double a, double b)
 	printf("  %-24s %12.2f %12.2f %+9.1f %%\n", label, a, b, (a / b - 1.0) * 100.0);
 }
 
-int cmd_predict(int argc, char **argv)
-{
+/* Everything one run computed, for the printers. */
+struct report {
 	struct args a;
-	struct store *st = NULL;
 	struct motor_in m;
 	struct vehicle_in vi;
 	struct site site;
@@ -794,376 +793,398 @@ int cmd_predict(int argc, char **argv)
 	struct flight_fit ff;
 	struct warnings w;
 	struct stab_row stab[3];
+	double sound, mach, delay, dep_alt, dep_vel, opt_mass, opt_apogee, fitted_cd;
+	double *sweep;			/* n_sweep (cd, apogee) pairs */
+	int opt_bound, have_numeric, n_stab;
+	size_t n_sweep;
+};
+
+/* --json: one object, keys as issue 6 (docs/predict.md lists them all). */
+static void print_json(const struct report *rp)
+{
+	cJSON *o = cJSON_CreateObject(), *arr, *x;
+	char *s;
+
+	cJSON_AddStringToObject(o, "motor", rp->m.name);
+	cJSON_AddStringToObject(o, "motor_source", rp->m.source);
+	cJSON_AddStringToObject(o, "vehicle", rp->vi.v.name);
+	json_num(o, "thrust_n", rp->in.thrust_n);
+	json_num(o, "burn_time_s", rp->in.burn_time_s);
+	json_num(o, "motor_mass_kg", rp->in.motor_mass_kg);
+	json_num(o, "prop_mass_kg", rp->in.prop_mass_kg);
+	json_num(o, "empty_mass_kg", rp->in.empty_mass_kg);
+	json_num(o, "diameter_m", rp->in.k_kg_per_m > 0 ? NAN : rp->in.diameter_m);
+	if (!rp->a.fit_cd)
+		json_num(o, "cd", rp->in.k_kg_per_m > 0 ? NAN : rp->in.cd);
+	json_num(o, "g_mps2", rp->in.g_mps2);
+	json_num(o, "temperature_f", rp->site.temp_f);
+	json_num(o, "avg_boost_mass_kg", rp->r.avg_boost_mass_kg);
+	json_num(o, "burnout_mass_kg", rp->r.burnout_mass_kg);
+	json_num(o, "k_kg_per_m", rp->r.k_kg_per_m);
+	json_num(o, "rho_kg_m3", rp->in.rho_kg_m3);
+	json_num(o, "burnout_velocity_mps", rp->r.burnout_velocity_mps);
+	json_num(o, "burnout_altitude_m", rp->r.burnout_altitude_m);
+	json_num(o, "coast_time_s", rp->r.coast_time_s);
+	json_num(o, "coast_height_m", rp->r.coast_height_m);
+	json_num(o, "apogee_m", rp->r.apogee_m);
+	json_num(o, "apogee_ft", rp->r.apogee_m / AD_FT_M);
+	json_num(o, "time_to_apogee_s", rp->r.time_to_apogee_s);
+	json_num(o, "speed_of_sound_mps", rp->sound);
+	json_num(o, "burnout_mach", rp->mach);
+	json_num(o, "thrust_to_weight", rp->r.thrust_to_weight);
+	json_num(o, "optimum_delay_s", rp->r.coast_time_s);
+	if (rp->m.n_delays > 0) {
+		x = cJSON_AddObjectToObject(o, "nearest_delay");
+		json_num(x, "delay_s", rp->delay);
+		json_num(x, "deploy_time_s", rp->in.burn_time_s + rp->delay);
+		json_num(x, "deploy_altitude_m", rp->dep_alt);
+		json_num(x, "deploy_velocity_mps", rp->dep_vel);
+	} else {
+		cJSON_AddNullToObject(o, "nearest_delay");
+	}
+	if (rp->a.fit_cd) {
+		json_num(o, "cd", rp->fitted_cd);
+		if (!given(rp->a.fit_apogee)) {
+			x = cJSON_AddObjectToObject(o, "cd_fit");
+			json_num(x, "flights", (double)rp->ff.n);
+			json_num(x, "cd_stderr", rp->ff.fit.cd_stderr);
+			json_num(x, "cd_min", rp->ff.fit.cd_min);
+			json_num(x, "cd_max", rp->ff.fit.cd_max);
+			json_num(x, "cd_mean", rp->ff.fit.cd_mean);
+			json_num(x, "cd_stddev", rp->ff.fit.cd_stddev);
+			json_num(x, "rms_residual_m", rp->ff.fit.rms_residual_m);
+			arr = cJSON_AddArrayToObject(x, "per_flight");
+			for (size_t i = 0; i < rp->ff.n; i++) {
+				cJSON *f = cJSON_CreateObject();
+				cJSON_AddStringToObject(f, "date", rp->ff.fl[i].date);
+				cJSON_AddStringToObject(f, "motor", rp->ff.fl[i].motor_name);
+				cJSON_AddStringToObject(f, "motor_used", rp->ff.motor_used[i]);
+				json_num(f, "apogee_m", rp->ff.fl[i].apogee_m);
+				json_num(f, "cd", rp->ff.cds[i]);
+				cJSON_AddItemToArray(arr, f);
+			}
+		}
+	}
+	if (rp->a.optimize) {
+		json_num(o, "optimum_empty_mass_kg", rp->opt_mass);
+		json_num(o, "optimum_apogee_m", rp->opt_apogee);
+		cJSON_AddBoolToObject(o, "optimum_at_zero_mass", rp->opt_bound);
+	}
+	if (rp->n_sweep) {
+		arr = cJSON_AddArrayToObject(o, "sweep");
+		for (size_t i = 0; i < rp->n_sweep; i++) {
+			cJSON *p = cJSON_CreateObject();
+			json_num(p, "cd", rp->sweep[2 * i]);
+			json_num(p, "apogee_m", rp->sweep[2 * i + 1]);
+			cJSON_AddItemToArray(arr, p);
+		}
+	}
+	if (rp->a.caporaso) {
+		x = cJSON_AddObjectToObject(o, "caporaso");
+		json_num(x, "burnout_velocity_mps", rp->cap.burnout_velocity);
+		json_num(x, "burnout_altitude_m", rp->cap.burnout_altitude);
+		json_num(x, "coast_height_m", rp->cap.coast_height);
+		json_num(x, "coast_time_s", rp->cap.coast_time_s);
+		json_num(x, "apogee_m", rp->cap.apogee);
+	}
+	if (rp->have_numeric) {
+		x = cJSON_AddObjectToObject(o, "numeric");
+		cJSON_AddStringToObject(x, "thrust",
+					(rp->a.c_thrust || rp->m.curve.n == 0) ? "constant" : "curve");
+		cJSON_AddStringToObject(x, "mass", rp->a.c_mass ? "constant" : "falling with impulse");
+		cJSON_AddStringToObject(x, "density", rp->a.c_rho ? "constant" : "exp(-h/10243)");
+		json_num(x, "apogee_m", rp->nr.apogee_m);
+		json_num(x, "max_velocity_mps", rp->nr.max_velocity_mps);
+		json_num(x, "max_velocity_time_s", rp->nr.max_velocity_time_s);
+		json_num(x, "burnout_velocity_mps", rp->nr.burnout_velocity_mps);
+		json_num(x, "burnout_altitude_m", rp->nr.burnout_altitude_m);
+		json_num(x, "burnout_time_s", rp->nr.burnout_time_s);
+		json_num(x, "time_to_apogee_s", rp->nr.time_to_apogee_s);
+		json_num(x, "liftoff_time_s", rp->nr.liftoff_time_s);
+		json_num(x, "closed_form_difference_pct", (rp->r.apogee_m / rp->nr.apogee_m - 1) * 100);
+	}
+	if (rp->n_stab) {
+		arr = cJSON_AddArrayToObject(o, "stability");
+		for (int i = 0; i < rp->n_stab; i++) {
+			cJSON *p = cJSON_CreateObject();
+			cJSON_AddStringToObject(p, "point", rp->stab[i].where);
+			json_num(p, "time_s", rp->stab[i].time_s);
+			json_num(p, "altitude_m", rp->stab[i].altitude_m);
+			json_num(p, "speed_mps", rp->stab[i].p.speed_mps);
+			json_num(p, "rho_kg_m3", rp->stab[i].p.rho_kg_m3);
+			json_num(p, "c1_nm_per_rad", rp->stab[i].p.c1_nm_per_rad);
+			json_num(p, "c2_nms_per_rad", rp->stab[i].p.c2_nms_per_rad);
+			json_num(p, "c2_jet_nms_per_rad", rp->stab[i].p.c2_jet_nms_per_rad);
+			json_num(p, "natural_frequency_rad_s", rp->stab[i].p.natural_freq_rad_s);
+			json_num(p, "natural_frequency_hz", rp->stab[i].p.natural_freq_hz);
+			json_num(p, "damping_ratio", rp->stab[i].p.damping_ratio);
+			cJSON_AddStringToObject(p, "band", predict_band_name(rp->stab[i].p.band));
+			cJSON_AddItemToArray(arr, p);
+		}
+	}
+	arr = cJSON_AddArrayToObject(o, "warnings");
+	for (int i = 0; i < rp->w.n; i++)
+		cJSON_AddItemToArray(arr, cJSON_CreateString(rp->w.text[i]));
+	s = cJSON_PrintUnformatted(o);
+	if (!s)
+		cli_die(1, "out of memory");
+	puts(s);
+	free(s);
+	cJSON_Delete(o);
+}
+
+/* The article's table and the requested blocks. */
+static void print_text(const struct report *rp)
+{
+	printf("%s on %s (closed form: Gearhart 1992, seed 000 eqs 1-19)\n", rp->vi.v.name, rp->m.name);
+	printf("  motor: F %.4g N, t_b %.4g s (%s), motor %.4g kg, propellant %.4g kg\n",
+	       rp->in.thrust_n, rp->in.burn_time_s, rp->m.source, rp->in.motor_mass_kg, rp->in.prop_mass_kg);
+	if (rp->in.k_kg_per_m > 0)
+		printf("  vehicle: empty %.4g kg, k %.6g kg/m (given)\n", rp->in.empty_mass_kg,
+		       rp->in.k_kg_per_m);
+	else
+		printf("  vehicle: empty %.4g kg, d %.4g m, Cd %.5g%s\n", rp->in.empty_mass_kg,
+		       rp->in.diameter_m, rp->in.cd, rp->a.fit_cd ? " (fitted)" : "");
+	printf("  site: %s, g %.6g m/s^2, speed of sound %.1f m/s (%.1f F%s)\n", rp->site.text,
+	       rp->in.g_mps2, rp->sound, rp->site.temp_f, rp->site.temp_given ? "" : ", standard day");
+	if (rp->a.fit_cd) {
+		if (given(rp->a.fit_apogee)) {
+			printf("\n  Cd fitted to the tracked apogee %.1f m: %.5f\n", rp->a.fit_apogee,
+			       rp->fitted_cd);
+		} else {
+			printf("\n  Cd by least squares over %zu flight%s: %.5f", rp->ff.n,
+			       rp->ff.n == 1 ? "" : "s", rp->ff.fit.cd);
+			if (rp->ff.n >= 2)
+				printf(" +- %.5f (single flights %.5f .. %.5f, sd %.5f)",
+				       rp->ff.fit.cd_stderr, rp->ff.fit.cd_min, rp->ff.fit.cd_max,
+				       rp->ff.fit.cd_stddev);
+			else if (rp->ff.fit.cd_stderr > 0)
+				printf(" +- %.5f (from the tracking error)", rp->ff.fit.cd_stderr);
+			printf(", rms residual %.1f m\n", rp->ff.fit.rms_residual_m);
+			for (size_t i = 0; i < rp->ff.n; i++)
+				printf("    %-12s %-16s apogee %8.1f m  Cd %.5f  (motor %s)\n",
+				       rp->ff.fl[i].date, rp->ff.fl[i].motor_name, rp->ff.fl[i].apogee_m,
+				       rp->ff.cds[i], rp->ff.motor_used[i]);
+		}
+		if (rp->a.save_cd)
+			printf("  stored on vehicle '%s'\n", rp->vi.v.name);
+	}
+	printf("\n");
+	printf("  %-26s %12.4f kg\n", "average boost mass", rp->r.avg_boost_mass_kg);
+	printf("  %-26s %12.4f kg\n", "burnout mass", rp->r.burnout_mass_kg);
+	printf("  %-26s %12.6g kg/m\n", "k", rp->r.k_kg_per_m);
+	printf("  %-26s %12.1f m/s\n", "burnout velocity", rp->r.burnout_velocity_mps);
+	printf("  %-26s %12.1f m\n", "burnout altitude", rp->r.burnout_altitude_m);
+	printf("  %-26s %12.2f s\n", "coast time", rp->r.coast_time_s);
+	printf("  %-26s %12.1f m  (%.0f ft)\n", "apogee", rp->r.apogee_m, rp->r.apogee_m / AD_FT_M);
+	printf("  %-26s %12.2f s\n", "time to apogee", rp->r.time_to_apogee_s);
+	printf("  %-26s %12.3f\n", "Mach at burnout", rp->mach);
+	printf("  %-26s %12.2f\n", "thrust-to-weight", rp->r.thrust_to_weight);
+	printf("  %-26s %12.1f s\n", "optimum delay", rp->r.coast_time_s);
+	if (rp->m.n_delays > 0)
+		printf("  %-26s %12.0f s: at %.1f s, %.1f m, %.1f m/s %s\n",
+		       "nearest offered delay", rp->delay, rp->in.burn_time_s + rp->delay, rp->dep_alt,
+		       fabs(rp->dep_vel), rp->dep_vel >= 0 ? "rising" : "falling");
+	else
+		printf("  %-26s %12s\n", "nearest offered delay",
+		       rp->m.delay_text[0] ? "none (plugged)" : "none known (--delays LIST)");
+	if (rp->a.optimize)
+		printf("\n  optimum empty mass %.4f kg%s: apogee %.1f m (k fixed)\n", rp->opt_mass,
+		       rp->opt_bound ? " (the lightest airframe: the bound)" : "", rp->opt_apogee);
+	if (rp->n_sweep) {
+		printf("\n  %8s %12s %12s\n", "Cd", "apogee (m)", "apogee (ft)");
+		for (size_t i = 0; i < rp->n_sweep; i++)
+			printf("  %8.4f %12.1f %12.0f\n", rp->sweep[2 * i], rp->sweep[2 * i + 1],
+			       rp->sweep[2 * i + 1] / AD_FT_M);
+	}
+	if (rp->a.caporaso) {
+		printf("\n  Caporaso (seed 001; approximate, see docs/predict.md)\n");
+		printf("  %-24s %12s %12s %10s\n", "", "Caporaso", "Gearhart", "Cap/Gea");
+		print_pct("burnout velocity (m/s)", rp->cap.burnout_velocity, rp->r.burnout_velocity_mps);
+		print_pct("burnout altitude (m)", rp->cap.burnout_altitude, rp->r.burnout_altitude_m);
+		print_pct("coast time (s)", rp->cap.coast_time_s, rp->r.coast_time_s);
+		print_pct("apogee (m)", rp->cap.apogee, rp->r.apogee_m);
+	}
+	if (rp->have_numeric) {
+		printf("\n  numeric (GSL rk8pd): thrust %s, mass %s, density %s\n",
+		       rp->a.c_thrust ? "constant" : rp->m.curve.n == 0 ? "constant (no curve)" : "from the curve",
+		       rp->a.c_mass ? "constant (closed form's)" : "falling with burned impulse",
+		       rp->a.c_rho ? "constant" : "exp(-h/10243)");
+		printf("  %-24s %12s %12s %10s\n", "", "closed form", "numeric", "cf/num");
+		print_pct("apogee (m)", rp->r.apogee_m, rp->nr.apogee_m);
+		print_pct("burnout velocity (m/s)", rp->r.burnout_velocity_mps, rp->nr.burnout_velocity_mps);
+		print_pct("max velocity (m/s)", rp->r.burnout_velocity_mps, rp->nr.max_velocity_mps);
+		print_pct("time to apogee (s)", rp->r.time_to_apogee_s, rp->nr.time_to_apogee_s);
+	}
+	if (rp->n_stab) {
+		printf("\n  dynamic stability (Mandell; OpenRocket's damping bands)\n");
+		printf("  %-11s %7s %8s %8s %10s %10s %8s %7s  %s\n", "point", "t (s)", "V (m/s)",
+		       "rho", "C1 (N m)", "C2 (N m s)", "f_n (Hz)", "zeta", "band");
+		for (int i = 0; i < rp->n_stab; i++)
+			printf("  %-11s %7.2f %8.1f %8.4f %10.4g %10.4g %8.2f %7.4f  %s\n",
+			       rp->stab[i].where, rp->stab[i].time_s, rp->stab[i].p.speed_mps,
+			       rp->stab[i].p.rho_kg_m3, rp->stab[i].p.c1_nm_per_rad,
+			       rp->stab[i].p.c2_nms_per_rad, rp->stab[i].p.natural_freq_hz,
+			       rp->stab[i].p.damping_ratio, predict_band_name(rp->stab[i].p.band));
+		if (!rp->have_numeric)
+			printf("  (the closed form peaks at burnout; --numeric gives the curve's "
+			       "peak speed)\n");
+	}
+	fflush(stdout);
+}
+
+int cmd_predict(int argc, char **argv)
+{
+	struct report rep;
+	struct store *st = NULL;
 	struct ad_error err;
-	double sound, mach, delay = NAN, dep_alt = NAN, dep_vel = NAN;
-	double opt_mass = NAN, opt_apogee = NAN, *sweep = NULL, sw_a = 0, sw_b = 0, sw_s = 0;
-	double fitted_cd = NAN;
-	int opt_bound = 0, have_numeric = 0, n_stab = 0, rc;
-	size_t n_sweep = 0;
+	double sw_a = 0, sw_b = 0, sw_s = 0;
+	int rc;
 
+	memset(&rep, 0, sizeof(rep));
+	rep.delay = rep.dep_alt = rep.dep_vel = NAN;
+	rep.opt_mass = rep.opt_apogee = rep.fitted_cd = NAN;
 	cli_install_log(0);
-	parse_args(argc, argv, &a);
-	check_args(&a);
-	memset(&ff, 0, sizeof(ff));
-	memset(&w, 0, sizeof(w));
-	memset(&nr, 0, sizeof(nr));
-	if (a.sweep)
-		n_sweep = parse_sweep(a.sweep, &sw_a, &sw_b, &sw_s);
-	load_motor(&a, &st, &m);
-	load_vehicle(&a, &st, &vi);
-	site_of(&a, &site);
+	parse_args(argc, argv, &rep.a);
+	check_args(&rep.a);
+	if (rep.a.sweep)
+		rep.n_sweep = parse_sweep(rep.a.sweep, &sw_a, &sw_b, &sw_s);
+	load_motor(&rep.a, &st, &rep.m);
+	load_vehicle(&rep.a, &st, &rep.vi);
+	site_of(&rep.a, &rep.site);
 
-	predict_input_init(&in);
-	in.thrust_n = m.thrust_n;
-	in.burn_time_s = m.burn_time_s;
-	in.motor_mass_kg = m.motor_mass_kg;
-	in.prop_mass_kg = m.prop_mass_kg;
-	in.empty_mass_kg = vi.v.empty_mass_kg;
-	in.diameter_m = given(vi.v.diameter_m) ? vi.v.diameter_m : 0.0;
-	in.cd = given(vi.v.cd) ? vi.v.cd : 0.0;
-	in.k_kg_per_m = given(a.k) ? a.k : 0.0;
-	in.rho_kg_m3 = site.rho;
-	in.g_mps2 = site.g;
+	predict_input_init(&rep.in);
+	rep.in.thrust_n = rep.m.thrust_n;
+	rep.in.burn_time_s = rep.m.burn_time_s;
+	rep.in.motor_mass_kg = rep.m.motor_mass_kg;
+	rep.in.prop_mass_kg = rep.m.prop_mass_kg;
+	rep.in.empty_mass_kg = rep.vi.v.empty_mass_kg;
+	rep.in.diameter_m = given(rep.vi.v.diameter_m) ? rep.vi.v.diameter_m : 0.0;
+	rep.in.cd = given(rep.vi.v.cd) ? rep.vi.v.cd : 0.0;
+	rep.in.k_kg_per_m = given(rep.a.k) ? rep.a.k : 0.0;
+	rep.in.rho_kg_m3 = rep.site.rho;
+	rep.in.g_mps2 = rep.site.g;
 
 	/* Cd from flights first: everything else is then for the fitted Cd */
-	if (a.fit_cd) {
-		if (given(a.fit_apogee)) {
-			if (predict_fit_cd(&in, a.fit_apogee, &fitted_cd, &err))
+	if (rep.a.fit_cd) {
+		if (given(rep.a.fit_apogee)) {
+			if (predict_fit_cd(&rep.in, rep.a.fit_apogee, &rep.fitted_cd, &err))
 				cli_die_err(&err);
 		} else {
-			fit_flights(&a, st, &vi, &m, &site, &ff, &w);
-			fitted_cd = ff.fit.cd;
+			fit_flights(&rep.a, st, &rep.vi, &rep.m, &rep.site, &rep.ff, &rep.w);
+			rep.fitted_cd = rep.ff.fit.cd;
 		}
-		in.cd = fitted_cd;
+		rep.in.cd = rep.fitted_cd;
 	}
-	if (predict_closed_form(&in, &r, &err))
+	if (predict_closed_form(&rep.in, &rep.r, &err))
 		cli_die_err(&err);
 
-	sound = predict_speed_of_sound(predict_fahrenheit_to_kelvin(site.temp_f));
-	mach = r.burnout_velocity_mps / sound;
-	if (mach > PREDICT_MACH_LIMIT)
-		warn_add(&w, "Mach %.2f at burnout is above %.1f: constant Cd is no longer valid "
+	rep.sound = predict_speed_of_sound(predict_fahrenheit_to_kelvin(rep.site.temp_f));
+	rep.mach = rep.r.burnout_velocity_mps / rep.sound;
+	if (rep.mach > PREDICT_MACH_LIMIT)
+		warn_add(&rep.w, "Mach %.2f at burnout is above %.1f: constant Cd is no longer valid "
 			 "(the transonic drag rise is not modelled, the apogee is optimistic)",
-			 mach, PREDICT_MACH_LIMIT);
-	if (r.warnings & PREDICT_WARN_LOW_TW)
-		warn_add(&w, "thrust-to-weight %.2f is below %.0f: slow off the launch guide",
-			 r.thrust_to_weight, PREDICT_MIN_THRUST_TO_WEIGHT);
-	if (r.warnings & PREDICT_WARN_STICKS)
-		warn_add(&w, "average thrust %.1f N does not exceed the launch weight %.1f N: the "
+			 rep.mach, PREDICT_MACH_LIMIT);
+	if (rep.r.warnings & PREDICT_WARN_LOW_TW)
+		warn_add(&rep.w, "thrust-to-weight %.2f is below %.0f: slow off the launch guide",
+			 rep.r.thrust_to_weight, PREDICT_MIN_THRUST_TO_WEIGHT);
+	if (rep.r.warnings & PREDICT_WARN_STICKS)
+		warn_add(&rep.w, "average thrust %.1f N does not exceed the launch weight %.1f N: the "
 			 "closed form flies on the average mass, the real rocket may not leave the pad",
-			 in.thrust_n, r.launch_mass_kg * in.g_mps2);
-	if (m.n_delays > 0)
-		predict_nearest_delay(&in, &r, m.delays, (size_t)m.n_delays, &delay, &dep_alt,
-				      &dep_vel);
-	if (a.optimize) {
-		if (predict_optimum_mass(&in, &opt_mass, &opt_apogee, &opt_bound, &err))
+			 rep.in.thrust_n, rep.r.launch_mass_kg * rep.in.g_mps2);
+	if (rep.m.n_delays > 0)
+		predict_nearest_delay(&rep.in, &rep.r, rep.m.delays, (size_t)rep.m.n_delays,
+				      &rep.delay, &rep.dep_alt, &rep.dep_vel);
+	if (rep.a.optimize) {
+		if (predict_optimum_mass(&rep.in, &rep.opt_mass, &rep.opt_apogee, &rep.opt_bound,
+					 &err))
 			cli_die_err(&err);
 	}
-	if (n_sweep) {
-		sweep = malloc(n_sweep * 2 * sizeof(double));
-		if (!sweep)
+	if (rep.n_sweep) {
+		rep.sweep = malloc(rep.n_sweep * 2 * sizeof(double));
+		if (!rep.sweep)
 			cli_die(1, "out of memory");
-		for (size_t i = 0; i < n_sweep; i++) {
-			struct predict_input s = in;
+		for (size_t i = 0; i < rep.n_sweep; i++) {
+			struct predict_input s = rep.in;
 			struct predict_result sr;
 			s.cd = sw_a + sw_s * (double)i;
 			if (predict_closed_form(&s, &sr, &err))
 				cli_die_err(&err);
-			sweep[2 * i] = s.cd;
-			sweep[2 * i + 1] = sr.apogee_m;
+			rep.sweep[2 * i] = s.cd;
+			rep.sweep[2 * i + 1] = sr.apogee_m;
 		}
 	}
-	if (a.caporaso) {
-		if (predict_caporaso(in.thrust_n, r.avg_boost_mass_kg, r.burnout_mass_kg,
-				     r.k_kg_per_m, in.burn_time_s, in.g_mps2, &cap, &err))
+	if (rep.a.caporaso) {
+		if (predict_caporaso(rep.in.thrust_n, rep.r.avg_boost_mass_kg, rep.r.burnout_mass_kg,
+				     rep.r.k_kg_per_m, rep.in.burn_time_s, rep.in.g_mps2, &rep.cap, &err))
 			cli_die_err(&err);
 	}
-	if (a.numeric) {
+	if (rep.a.numeric) {
 		struct predict_numeric_options o;
 		predict_numeric_options_init(&o);
-		if (a.c_thrust || m.curve.n == 0) {
+		if (rep.a.c_thrust || rep.m.curve.n == 0) {
 			o.thrust_model = PREDICT_THRUST_CONSTANT;
 		} else {
-			o.curve_t_s = m.curve.t_s;
-			o.curve_f_n = m.curve.f_n;
-			o.curve_n = m.curve.n;
+			o.curve_t_s = rep.m.curve.t_s;
+			o.curve_f_n = rep.m.curve.f_n;
+			o.curve_n = rep.m.curve.n;
 		}
-		o.constant_mass = a.c_mass;
-		o.constant_density = a.c_rho;
-		o.record_steps = a.plot && !a.sweep;
-		if (predict_numeric(&in, &o, &nr, &err))
+		o.constant_mass = rep.a.c_mass;
+		o.constant_density = rep.a.c_rho;
+		o.record_steps = rep.a.plot && !rep.a.sweep;
+		if (predict_numeric(&rep.in, &o, &rep.nr, &err))
 			cli_die_err(&err);
-		have_numeric = 1;
-		if (nr.max_velocity_mps / sound > PREDICT_MACH_LIMIT && mach <= PREDICT_MACH_LIMIT)
-			warn_add(&w, "numeric peak speed Mach %.2f is above %.1f: constant Cd is no "
-				 "longer valid", nr.max_velocity_mps / sound, PREDICT_MACH_LIMIT);
+		rep.have_numeric = 1;
+		if (rep.nr.max_velocity_mps / rep.sound > PREDICT_MACH_LIMIT &&
+		    rep.mach <= PREDICT_MACH_LIMIT)
+			warn_add(&rep.w, "numeric peak speed Mach %.2f is above %.1f: constant Cd is no "
+				 "longer valid", rep.nr.max_velocity_mps / rep.sound, PREDICT_MACH_LIMIT);
 	}
-	n_stab = stability_rows(&vi, &m, &in, &r, have_numeric ? &nr : NULL, stab, &w);
+	rep.n_stab = stability_rows(&rep.vi, &rep.m, &rep.in, &rep.r,
+				    rep.have_numeric ? &rep.nr : NULL, rep.stab, &rep.w);
 
-	if (a.save_cd) {
+	if (rep.a.save_cd) {
 		char how[128];
-		if (given(a.fit_apogee))
-			snprintf(how, sizeof(how), "flight fit (one apogee, %.0f m)", a.fit_apogee);
+		if (given(rep.a.fit_apogee))
+			snprintf(how, sizeof(how), "flight fit (one apogee, %.0f m)", rep.a.fit_apogee);
 		else
-			snprintf(how, sizeof(how), "flight fit (%zu flight%s, rms %.1f m)", ff.n,
-				 ff.n == 1 ? "" : "s", ff.fit.rms_residual_m);
-		if (store_set_vehicle_cd(st, vi.v.id, fitted_cd, how, &err))
+			snprintf(how, sizeof(how), "flight fit (%zu flight%s, rms %.1f m)", rep.ff.n,
+				 rep.ff.n == 1 ? "" : "s", rep.ff.fit.rms_residual_m);
+		if (store_set_vehicle_cd(st, rep.vi.v.id, rep.fitted_cd, how, &err))
 			cli_die_err(&err);
 	}
 
-	if (a.json) {
-		cJSON *o = cJSON_CreateObject(), *arr, *x;
-		char *s;
-
-		cJSON_AddStringToObject(o, "motor", m.name);
-		cJSON_AddStringToObject(o, "motor_source", m.source);
-		cJSON_AddStringToObject(o, "vehicle", vi.v.name);
-		json_num(o, "thrust_n", in.thrust_n);
-		json_num(o, "burn_time_s", in.burn_time_s);
-		json_num(o, "motor_mass_kg", in.motor_mass_kg);
-		json_num(o, "prop_mass_kg", in.prop_mass_kg);
-		json_num(o, "empty_mass_kg", in.empty_mass_kg);
-		json_num(o, "diameter_m", in.k_kg_per_m > 0 ? NAN : in.diameter_m);
-		if (!a.fit_cd)
-			json_num(o, "cd", in.k_kg_per_m > 0 ? NAN : in.cd);
-		json_num(o, "g_mps2", in.g_mps2);
-		json_num(o, "temperature_f", site.temp_f);
-		json_num(o, "avg_boost_mass_kg", r.avg_boost_mass_kg);
-		json_num(o, "burnout_mass_kg", r.burnout_mass_kg);
-		json_num(o, "k_kg_per_m", r.k_kg_per_m);
-		json_num(o, "rho_kg_m3", in.rho_kg_m3);
-		json_num(o, "burnout_velocity_mps", r.burnout_velocity_mps);
-		json_num(o, "burnout_altitude_m", r.burnout_altitude_m);
-		json_num(o, "coast_time_s", r.coast_time_s);
-		json_num(o, "coast_height_m", r.coast_height_m);
-		json_num(o, "apogee_m", r.apogee_m);
-		json_num(o, "apogee_ft", r.apogee_m / AD_FT_M);
-		json_num(o, "time_to_apogee_s", r.time_to_apogee_s);
-		json_num(o, "speed_of_sound_mps", sound);
-		json_num(o, "burnout_mach", mach);
-		json_num(o, "thrust_to_weight", r.thrust_to_weight);
-		json_num(o, "optimum_delay_s", r.coast_time_s);
-		if (m.n_delays > 0) {
-			x = cJSON_AddObjectToObject(o, "nearest_delay");
-			json_num(x, "delay_s", delay);
-			json_num(x, "deploy_time_s", in.burn_time_s + delay);
-			json_num(x, "deploy_altitude_m", dep_alt);
-			json_num(x, "deploy_velocity_mps", dep_vel);
-		} else {
-			cJSON_AddNullToObject(o, "nearest_delay");
-		}
-		if (a.fit_cd) {
-			json_num(o, "cd", fitted_cd);
-			if (!given(a.fit_apogee)) {
-				x = cJSON_AddObjectToObject(o, "cd_fit");
-				json_num(x, "flights", (double)ff.n);
-				json_num(x, "cd_stderr", ff.fit.cd_stderr);
-				json_num(x, "cd_min", ff.fit.cd_min);
-				json_num(x, "cd_max", ff.fit.cd_max);
-				json_num(x, "cd_mean", ff.fit.cd_mean);
-				json_num(x, "cd_stddev", ff.fit.cd_stddev);
-				json_num(x, "rms_residual_m", ff.fit.rms_residual_m);
-				arr = cJSON_AddArrayToObject(x, "per_flight");
-				for (size_t i = 0; i < ff.n; i++) {
-					cJSON *f = cJSON_CreateObject();
-					cJSON_AddStringToObject(f, "date", ff.fl[i].date);
-					cJSON_AddStringToObject(f, "motor", ff.fl[i].motor_name);
-					cJSON_AddStringToObject(f, "motor_used", ff.motor_used[i]);
-					json_num(f, "apogee_m", ff.fl[i].apogee_m);
-					json_num(f, "cd", ff.cds[i]);
-					cJSON_AddItemToArray(arr, f);
-				}
-			}
-		}
-		if (a.optimize) {
-			json_num(o, "optimum_empty_mass_kg", opt_mass);
-			json_num(o, "optimum_apogee_m", opt_apogee);
-			cJSON_AddBoolToObject(o, "optimum_at_zero_mass", opt_bound);
-		}
-		if (n_sweep) {
-			arr = cJSON_AddArrayToObject(o, "sweep");
-			for (size_t i = 0; i < n_sweep; i++) {
-				cJSON *p = cJSON_CreateObject();
-				json_num(p, "cd", sweep[2 * i]);
-				json_num(p, "apogee_m", sweep[2 * i + 1]);
-				cJSON_AddItemToArray(arr, p);
-			}
-		}
-		if (a.caporaso) {
-			x = cJSON_AddObjectToObject(o, "caporaso");
-			json_num(x, "burnout_velocity_mps", cap.burnout_velocity);
-			json_num(x, "burnout_altitude_m", cap.burnout_altitude);
-			json_num(x, "coast_height_m", cap.coast_height);
-			json_num(x, "coast_time_s", cap.coast_time_s);
-			json_num(x, "apogee_m", cap.apogee);
-		}
-		if (have_numeric) {
-			x = cJSON_AddObjectToObject(o, "numeric");
-			cJSON_AddStringToObject(x, "thrust",
-						(a.c_thrust || m.curve.n == 0) ? "constant" : "curve");
-			cJSON_AddStringToObject(x, "mass", a.c_mass ? "constant" : "falling with impulse");
-			cJSON_AddStringToObject(x, "density", a.c_rho ? "constant" : "exp(-h/10243)");
-			json_num(x, "apogee_m", nr.apogee_m);
-			json_num(x, "max_velocity_mps", nr.max_velocity_mps);
-			json_num(x, "max_velocity_time_s", nr.max_velocity_time_s);
-			json_num(x, "burnout_velocity_mps", nr.burnout_velocity_mps);
-			json_num(x, "burnout_altitude_m", nr.burnout_altitude_m);
-			json_num(x, "burnout_time_s", nr.burnout_time_s);
-			json_num(x, "time_to_apogee_s", nr.time_to_apogee_s);
-			json_num(x, "liftoff_time_s", nr.liftoff_time_s);
-			json_num(x, "closed_form_difference_pct", (r.apogee_m / nr.apogee_m - 1) * 100);
-		}
-		if (n_stab) {
-			arr = cJSON_AddArrayToObject(o, "stability");
-			for (int i = 0; i < n_stab; i++) {
-				cJSON *p = cJSON_CreateObject();
-				cJSON_AddStringToObject(p, "point", stab[i].where);
-				json_num(p, "time_s", stab[i].time_s);
-				json_num(p, "altitude_m", stab[i].altitude_m);
-				json_num(p, "speed_mps", stab[i].p.speed_mps);
-				json_num(p, "rho_kg_m3", stab[i].p.rho_kg_m3);
-				json_num(p, "c1_nm_per_rad", stab[i].p.c1_nm_per_rad);
-				json_num(p, "c2_nms_per_rad", stab[i].p.c2_nms_per_rad);
-				json_num(p, "c2_jet_nms_per_rad", stab[i].p.c2_jet_nms_per_rad);
-				json_num(p, "natural_frequency_rad_s", stab[i].p.natural_freq_rad_s);
-				json_num(p, "natural_frequency_hz", stab[i].p.natural_freq_hz);
-				json_num(p, "damping_ratio", stab[i].p.damping_ratio);
-				cJSON_AddStringToObject(p, "band", predict_band_name(stab[i].p.band));
-				cJSON_AddItemToArray(arr, p);
-			}
-		}
-		arr = cJSON_AddArrayToObject(o, "warnings");
-		for (int i = 0; i < w.n; i++)
-			cJSON_AddItemToArray(arr, cJSON_CreateString(w.text[i]));
-		s = cJSON_PrintUnformatted(o);
-		if (!s)
-			cli_die(1, "out of memory");
-		puts(s);
-		free(s);
-		cJSON_Delete(o);
-	} else {
-		printf("%s on %s (closed form: Gearhart 1992, seed 000 eqs 1-19)\n", vi.v.name, m.name);
-		printf("  motor: F %.4g N, t_b %.4g s (%s), motor %.4g kg, propellant %.4g kg\n",
-		       in.thrust_n, in.burn_time_s, m.source, in.motor_mass_kg, in.prop_mass_kg);
-		if (in.k_kg_per_m > 0)
-			printf("  vehicle: empty %.4g kg, k %.6g kg/m (given)\n", in.empty_mass_kg,
-			       in.k_kg_per_m);
-		else
-			printf("  vehicle: empty %.4g kg, d %.4g m, Cd %.5g%s\n", in.empty_mass_kg,
-			       in.diameter_m, in.cd, a.fit_cd ? " (fitted)" : "");
-		printf("  site: %s, g %.6g m/s^2, speed of sound %.1f m/s (%.1f F%s)\n", site.text,
-		       in.g_mps2, sound, site.temp_f, site.temp_given ? "" : ", standard day");
-		if (a.fit_cd) {
-			if (given(a.fit_apogee)) {
-				printf("\n  Cd fitted to the tracked apogee %.1f m: %.5f\n", a.fit_apogee,
-				       fitted_cd);
-			} else {
-				printf("\n  Cd by least squares over %zu flight%s: %.5f", ff.n,
-				       ff.n == 1 ? "" : "s", ff.fit.cd);
-				if (ff.n >= 2)
-					printf(" +- %.5f (single flights %.5f .. %.5f, sd %.5f)",
-					       ff.fit.cd_stderr, ff.fit.cd_min, ff.fit.cd_max,
-					       ff.fit.cd_stddev);
-				else if (ff.fit.cd_stderr > 0)
-					printf(" +- %.5f (from the tracking error)", ff.fit.cd_stderr);
-				printf(", rms residual %.1f m\n", ff.fit.rms_residual_m);
-				for (size_t i = 0; i < ff.n; i++)
-					printf("    %-12s %-16s apogee %8.1f m  Cd %.5f  (motor %s)\n",
-					       ff.fl[i].date, ff.fl[i].motor_name, ff.fl[i].apogee_m,
-					       ff.cds[i], ff.motor_used[i]);
-			}
-			if (a.save_cd)
-				printf("  stored on vehicle '%s'\n", vi.v.name);
-		}
-		printf("\n");
-		printf("  %-26s %12.4f kg\n", "average boost mass", r.avg_boost_mass_kg);
-		printf("  %-26s %12.4f kg\n", "burnout mass", r.burnout_mass_kg);
-		printf("  %-26s %12.6g kg/m\n", "k", r.k_kg_per_m);
-		printf("  %-26s %12.1f m/s\n", "burnout velocity", r.burnout_velocity_mps);
-		printf("  %-26s %12.1f m\n", "burnout altitude", r.burnout_altitude_m);
-		printf("  %-26s %12.2f s\n", "coast time", r.coast_time_s);
-		printf("  %-26s %12.1f m  (%.0f ft)\n", "apogee", r.apogee_m, r.apogee_m / AD_FT_M);
-		printf("  %-26s %12.2f s\n", "time to apogee", r.time_to_apogee_s);
-		printf("  %-26s %12.3f\n", "Mach at burnout", mach);
-		printf("  %-26s %12.2f\n", "thrust-to-weight", r.thrust_to_weight);
-		printf("  %-26s %12.1f s\n", "optimum delay", r.coast_time_s);
-		if (m.n_delays > 0)
-			printf("  %-26s %12.0f s: at %.1f s, %.1f m, %.1f m/s %s\n",
-			       "nearest offered delay", delay, in.burn_time_s + delay, dep_alt,
-			       fabs(dep_vel), dep_vel >= 0 ? "rising" : "falling");
-		else
-			printf("  %-26s %12s\n", "nearest offered delay",
-			       m.delay_text[0] ? "none (plugged)" : "none known (--delays LIST)");
-		if (a.optimize)
-			printf("\n  optimum empty mass %.4f kg%s: apogee %.1f m (k fixed)\n", opt_mass,
-			       opt_bound ? " (the lightest airframe: the bound)" : "", opt_apogee);
-		if (n_sweep) {
-			printf("\n  %8s %12s %12s\n", "Cd", "apogee (m)", "apogee (ft)");
-			for (size_t i = 0; i < n_sweep; i++)
-				printf("  %8.4f %12.1f %12.0f\n", sweep[2 * i], sweep[2 * i + 1],
-				       sweep[2 * i + 1] / AD_FT_M);
-		}
-		if (a.caporaso) {
-			printf("\n  Caporaso (seed 001; approximate, see docs/predict.md)\n");
-			printf("  %-24s %12s %12s %10s\n", "", "Caporaso", "Gearhart", "Cap/Gea");
-			print_pct("burnout velocity (m/s)", cap.burnout_velocity, r.burnout_velocity_mps);
-			print_pct("burnout altitude (m)", cap.burnout_altitude, r.burnout_altitude_m);
-			print_pct("coast time (s)", cap.coast_time_s, r.coast_time_s);
-			print_pct("apogee (m)", cap.apogee, r.apogee_m);
-		}
-		if (have_numeric) {
-			printf("\n  numeric (GSL rk8pd): thrust %s, mass %s, density %s\n",
-			       a.c_thrust ? "constant" : m.curve.n == 0 ? "constant (no curve)" : "from the curve",
-			       a.c_mass ? "constant (closed form's)" : "falling with burned impulse",
-			       a.c_rho ? "constant" : "exp(-h/10243)");
-			printf("  %-24s %12s %12s %10s\n", "", "closed form", "numeric", "cf/num");
-			print_pct("apogee (m)", r.apogee_m, nr.apogee_m);
-			print_pct("burnout velocity (m/s)", r.burnout_velocity_mps, nr.burnout_velocity_mps);
-			print_pct("max velocity (m/s)", r.burnout_velocity_mps, nr.max_velocity_mps);
-			print_pct("time to apogee (s)", r.time_to_apogee_s, nr.time_to_apogee_s);
-		}
-		if (n_stab) {
-			printf("\n  dynamic stability (Mandell; OpenRocket's damping bands)\n");
-			printf("  %-11s %7s %8s %8s %10s %10s %8s %7s  %s\n", "point", "t (s)", "V (m/s)",
-			       "rho", "C1 (N m)", "C2 (N m s)", "f_n (Hz)", "zeta", "band");
-			for (int i = 0; i < n_stab; i++)
-				printf("  %-11s %7.2f %8.1f %8.4f %10.4g %10.4g %8.2f %7.4f  %s\n",
-				       stab[i].where, stab[i].time_s, stab[i].p.speed_mps,
-				       stab[i].p.rho_kg_m3, stab[i].p.c1_nm_per_rad,
-				       stab[i].p.c2_nms_per_rad, stab[i].p.natural_freq_hz,
-				       stab[i].p.damping_ratio, predict_band_name(stab[i].p.band));
-			if (!have_numeric)
-				printf("  (the closed form peaks at burnout; --numeric gives the curve's "
-				       "peak speed)\n");
-		}
-		fflush(stdout);
-	}
-	for (int i = 0; i < w.n; i++)
-		fprintf(stderr, "%s: warning: %s\n", cli_command(), w.text[i]);
+	if (rep.a.json)
+		print_json(&rep);
+	else
+		print_text(&rep);
+	for (int i = 0; i < rep.w.n; i++)
+		fprintf(stderr, "%s: warning: %s\n", cli_command(), rep.w.text[i]);
 
 	rc = 0;
-	if (a.plot) {
+	if (rep.a.plot) {
 		char title[256];
-		snprintf(title, sizeof(title), "%s, %s", vi.v.name, m.name);
+		snprintf(title, sizeof(title), "%s, %s", rep.vi.v.name, rep.m.name);
 		for (char *c = title; *c; c++)
 			if (*c == '"')
 				*c = '\'';
-		if (n_sweep)
-			rc = plot_figure1(a.plot, sweep, n_sweep,
-					  given(a.fit_apogee) ? a.fit_apogee : NAN, title, &err);
+		if (rep.n_sweep)
+			rc = plot_figure1(rep.a.plot, rep.sweep, rep.n_sweep,
+					  given(rep.a.fit_apogee) ? rep.a.fit_apogee : NAN, title, &err);
 		else
-			rc = plot_figure2(a.plot, &in, &r, have_numeric ? &nr : NULL, title, &err);
+			rc = plot_figure2(rep.a.plot, &rep.in, &rep.r,
+					  rep.have_numeric ? &rep.nr : NULL, title, &err);
 		if (rc) {
 			fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
 			rc = ad_exit_status(rc);
 		}
 	}
-	free(sweep);
-	free(ff.fl);
-	free(ff.cds);
-	free(ff.motor_used);
-	predict_numeric_result_free(&nr);
-	motor_curve_free(&m.curve);
+	free(rep.sweep);
+	free(rep.ff.fl);
+	free(rep.ff.cds);
+	free(rep.ff.motor_used);
+	predict_numeric_result_free(&rep.nr);
+	motor_curve_free(&rep.m.curve);
 	if (st)
 		store_close(st);
 	return rc;
