@@ -938,7 +938,8 @@ static void print_text(const struct report *rp)
 {
 	printf("%s on %s (closed form: Gearhart 1992, seed 000 eqs 1-19)\n", rp->vi.v.name, rp->m.name);
 	printf("  motor: F %.4g N, t_b %.4g s (%s), motor %.4g kg, propellant %.4g kg\n",
-	       rp->in.thrust_n, rp->in.burn_time_s, rp->m.source, rp->in.motor_mass_kg, rp->in.prop_mass_kg);
+	       rp->in.thrust_n, rp->in.burn_time_s, rp->m.source, rp->in.motor_mass_kg,
+	       rp->in.prop_mass_kg);
 	if (rp->in.k_kg_per_m > 0)
 		printf("  vehicle: empty %.4g kg, k %.6g kg/m (given)\n", rp->in.empty_mass_kg,
 		       rp->in.k_kg_per_m);
@@ -1007,7 +1008,9 @@ static void print_text(const struct report *rp)
 	}
 	if (rp->have_numeric) {
 		printf("\n  numeric (GSL rk8pd): thrust %s, mass %s, density %s\n",
-		       rp->a.c_thrust ? "constant" : rp->m.curve.n == 0 ? "constant (no curve)" : "from the curve",
+		       rp->a.c_thrust	   ? "constant"
+		       : rp->m.curve.n == 0 ? "constant (no curve)"
+					    : "from the curve",
 		       rp->a.c_mass ? "constant (closed form's)" : "falling with burned impulse",
 		       rp->a.c_rho ? "constant" : "exp(-h/10243)");
 		printf("  %-24s %12s %12s %10s\n", "", "closed form", "numeric", "cf/num");
