@@ -16,6 +16,7 @@
 #include "common/log.h"
 #include "common/util.h"
 #include "daq/acquire.h"
+#include "daq/fire_arm.h"
 #include "daq/rig.h"
 
 int cmd_fire(int argc, char **argv);
@@ -38,6 +39,10 @@ void help_fire(FILE *out)
 		"      --duration S     stop after S seconds (instead of max_duration_s)\n"
 		"  -n, --note TEXT      a note written into the run file\n"
 		"  -q, --quiet          no live display or log lines, only the summary\n"
+		"      --arm            run the igniter safety sequence ([igniter] section):\n"
+		"                       type the rig's name, continuity check, countdown,\n"
+		"                       firing pulse (t = 0); any key or Ctrl-C aborts\n"
+		"      --yes            skip typing the name (simulated devices only)\n"
 		"\n"
 		"On a terminal the live line shows elapsed time, force now, peak, samples\n"
 		"and dropped scans; otherwise a log line is printed every second.\n"
@@ -101,6 +106,8 @@ int cmd_fire(int argc, char **argv)
 		{ "duration", required_argument, NULL, 'D' },
 		{ "note", required_argument, NULL, 'n' },
 		{ "quiet", no_argument, NULL, 'q' },
+		{ "arm", no_argument, NULL, 'A' },
+		{ "yes", no_argument, NULL, 'Y' },
 		{ NULL, 0, NULL, 0 },
 	};
 	struct acq_options o = { 0 };
@@ -111,6 +118,8 @@ int cmd_fire(int argc, char **argv)
 	const char *rig_path = NULL;
 	struct sigaction sa;
 	int c, rc;
+	int arm = 0, yes = 0;
+	struct fire_arm *fa = NULL;
 
 	o.status_interval_s = 0.1;
 	while ((c = getopt_long(argc, argv, "r:o:fd:n:q", longopts, NULL)) != -1) {
@@ -122,6 +131,8 @@ int cmd_fire(int argc, char **argv)
 		case 'D': o.duration_s = cli_double("--duration", optarg, 1e-3, 86400 * 7); break;
 		case 'n': o.note = optarg; break;
 		case 'q': lv.quiet = 1; break;
+		case 'A': arm = 1; break;
+		case 'Y': yes = 1; break;
 		default: cli_usage_error("unknown option");
 		}
 	}
@@ -140,6 +151,15 @@ int cmd_fire(int argc, char **argv)
 	if (rc)
 		cli_die_err(&err);
 	o.rig = rig;
+	if (yes && !arm)
+		cli_usage_error("--yes only goes with --arm");
+	if (arm) {
+		rc = fire_arm_new(rig, o.device ? o.device : rig->device, yes, &fa, &err);
+		if (rc)
+			cli_die_err(&err);
+		fire_arm_attach(fa, &o);
+		lv.quiet = 1;	/* the sequence owns the terminal */
+	}
 
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
@@ -151,8 +171,19 @@ int cmd_fire(int argc, char **argv)
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
 	acq_reset_stop();
+	if (fa)
+		fire_arm_install_signals();
 
 	rc = acq_run(&o, &res, &err);
+	if (fa) {
+		struct ad_error aerr = { 0 };
+		int arc = fire_arm_finish(fa, rc, &err, &aerr);
+		fire_arm_free(fa);
+		if (arc && !rc) {
+			rc = arc;
+			err = aerr;
+		}
+	}
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
 	signal(SIGINT, SIG_DFL);
