@@ -1,0 +1,33 @@
+# output-check.awk - reads the merged log of an armed `aerodaq fire`
+# (its stderr) and of a sampler reading the igniter's AO value back
+# ("ao VOLTS" lines, comedi_test's loopback), appended in time order, and
+# checks that the output was high only during the firing pulse:
+#   - no high reading before the "FIRING" report (the igniter reports
+#     FIRING before it raises the output);
+#   - after the end report (SAFE, ABORTED or FAILED: the output is driven
+#     low BEFORE it is reported) at most one reading in flight may still
+#     be high, and none after a low one;
+# with -v want_high=1 at least 2 high readings during the pulse, with
+# want_high=0 none at all. Prints "ok ..." or "bad ...".
+BEGIN { phase = 0; high = 0; bad = "" }
+/^ao / {
+	v = $2 + 0; h = v > 2.5
+	if (phase == 0 && h && bad == "") bad = "output high (" v " V) before FIRING was reported"
+	if (phase == 1 && h) high++
+	if (phase == 2) {
+		after++
+		if (h && (seen_low || after > 1) && bad == "") bad = "output high (" v " V) after the end of the sequence"
+		if (!h) seen_low = 1
+	}
+	n++
+	next
+}
+/FIRING:/ { if (phase == 0) phase = 1 }
+/SAFE: pulse|ABORTED|FAILED|not confirmed|continuity .* outside/ { if (phase < 2) { phase = 2; endline = $0 } }
+END {
+	if (phase < 2 && bad == "") bad = "no end of the sequence in the log"
+	if (want_high && high < 2 && bad == "") bad = "only " high " high readings during the pulse"
+	if (!want_high && high > 0 && bad == "") bad = high " high readings"
+	if (bad != "") { print "bad " bad; exit 1 }
+	printf "ok %d readings, %d high during the pulse, low after '%s'\n", n, high, substr(endline, 1, 60)
+}
