@@ -581,6 +581,24 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s", c->path,
 				    cmderr());
 	double rate = cmd_rate_hz(&c->cmd);
+	if (rc == 0 && fabs(rate - cfg->rate_hz) > COMEDI_RATE_TOLERANCE * cfg->rate_hz &&
+	    c->cmd.scan_begin_src == TRIG_TIMER && c->cmd.convert_src == TRIG_TIMER) {
+		/*
+		 * The conversion period (scan period / n) was rounded up and n
+		 * of them no longer fit in the scan (comedi_test: 8 channels at
+		 * 10 kHz, 12.5 us -> 13 us, 104 us per scan). Convert the
+		 * channels of a scan as fast as the board can instead (convert
+		 * 1 ns: the driver raises it to its minimum), which also keeps
+		 * the channels of a scan closest together in time.
+		 */
+		c->cmd.scan_begin_arg = period_ns;
+		c->cmd.convert_arg = 1;
+		rc = cmd_test_loop(c->dev, &c->cmd);
+		if (rc < 0)
+			return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s",
+					    c->path, cmderr());
+		rate = cmd_rate_hz(&c->cmd);
+	}
 	if (rc > 0 || rate <= 0)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "[rig] rate_hz = %g: %s refuses %u channels at this rate "

@@ -23,7 +23,9 @@ MODE=check
 [ "${1:-}" = "--bench" ] && MODE=bench
 # A hung guest must not hang CI: the whole boot is bounded.
 VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-100}
-[ "$MODE" = bench ] && VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-400}
+VM_MEM=512M
+# The benchmark keeps 10 s of 8-channel run files on the guest's tmpfs.
+[ "$MODE" = bench ] && VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-400} && VM_MEM=2048M
 export AERODAQ_VM_DIR=$VM
 
 t0=$(date +%s)
@@ -67,7 +69,7 @@ echo "$MODE" > "$ROOT/vm/mode"
 
 LOG=$VM/serial-$MODE.log
 echo "check-comedi: booting $(cat "$K/package" 2>/dev/null) under qemu (TCG), log $LOG"
-timeout "$VM_TIMEOUT" qemu-system-x86_64 -accel tcg -cpu max -m 512M -smp 1 \
+timeout "$VM_TIMEOUT" qemu-system-x86_64 -accel tcg -cpu max -m $VM_MEM -smp 1 \
 	-kernel "$K/vmlinuz" -initrd "$VM/initramfs.cpio.gz" \
 	-append "console=ttyS0 panic=-1 quiet loglevel=3" \
 	-nographic -no-reboot -nic none </dev/null >"$LOG" 2>&1

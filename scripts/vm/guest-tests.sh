@@ -50,7 +50,19 @@ check_devices() {
 	aerodaq devices comedi:/dev/comedi3 > /dev/null 2> $W/miss.err
 	[ $? != 0 ] && grep -q 'comedi3' $W/miss.err ||
 		{ fail "devices: /dev/comedi3 (unattached) was not refused: $(cat $W/miss.err)"; return; }
-	pass "devices: board comedi_test, 2 subdevices (ai 8 ch, ao 8 ch), ranges +-10/+-5 V, streaming ai"
+	# Rig errors against the real board name the key to fix (exit 2).
+	sed 's/^range = 0/range = 7/' /vm/waves.rig > $W/badrange.rig
+	aerodaq fire --rig $W/badrange.rig -o $W/bad1.csv -q > /dev/null 2> $W/bad1.err
+	rc=$?
+	[ $rc = 2 ] && grep -q 'range = 7: subdevice 0 has 2 ranges (0..1)' $W/bad1.err ||
+		{ fail "devices: range 7 gave exit $rc: $(cat $W/bad1.err)"; return; }
+	sed 's/^rate_hz = 1000$/rate_hz = 300000/' /vm/waves.rig > $W/badrate.rig
+	aerodaq fire --rig $W/badrate.rig -o $W/bad2.csv -q > /dev/null 2> $W/bad2.err
+	rc=$?
+	[ $rc = 2 ] && grep -q 'rate_hz = 300000: not achievable with 3 channels' $W/bad2.err ||
+		{ fail "devices: 300 kHz x 3 gave exit $rc: $(cat $W/bad2.err)"; return; }
+	[ ! -e $W/bad1.csv ] && [ ! -e $W/bad2.csv ] || { fail "devices: a refused rig left a run file"; return; }
+	pass "devices: board comedi_test, 2 subdevices (ai 8 ch, ao 8 ch), ranges +-10/+-5 V, streaming ai; range 7 and 300 kHz x 3 refused naming the key"
 }
 
 # ---- --read round trip through the AO loopback -------------------------
