@@ -9,6 +9,7 @@
 #   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
 #   make thrustcurve-db  fetch ThrustCurve.org's motors with npm (optional data)
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
+#   make bench-comedi    its throughput under qemu vs a bare read loop (minutes)
 #   make install PREFIX=/usr/local DESTDIR=
 
 PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
@@ -61,7 +62,8 @@ UNIT_BINS := $(UNIT_SRCS:tests/unit/%.c=$(BUILD)/tests/%)
 CLI_TESTS := $(wildcard tests/cli/test_*.sh)
 BENCH_SRCS := $(wildcard tests/bench/bench_*.c)
 BENCH_BINS := $(BENCH_SRCS:tests/bench/%.c=$(BUILD)/bench/%)
-BENCH_SCRIPTS := $(wildcard tests/bench/bench_*.sh)
+# bench_comedi.sh boots a VM for minutes: only `make bench-comedi` runs it.
+BENCH_SCRIPTS := $(filter-out tests/bench/bench_comedi.sh,$(wildcard tests/bench/bench_*.sh))
 
 all: $(BUILD)/aerodaq
 
@@ -113,6 +115,9 @@ demo: $(BUILD)/aerodaq | deps-runtime
 
 check-comedi: $(BUILD)/aerodaq
 	@scripts/check-comedi.sh
+
+bench-comedi: $(BUILD)/aerodaq
+	@bash tests/bench/bench_comedi.sh
 
 install: $(BUILD)/aerodaq
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
