@@ -71,6 +71,8 @@ void fire_arm_install_signals(void)
 	sigaction(SIGTERM, &sa, NULL);
 	sigaction(SIGHUP, &sa, NULL);
 	sigaction(SIGQUIT, &sa, NULL);
+	/* Ctrl-Z would freeze the process with the output possibly high: abort. */
+	sigaction(SIGTSTP, &sa, NULL);
 	arm_signal = 0;
 	arm_signals = 0;
 }
@@ -291,6 +293,7 @@ static const char *signame(int sig)
 	case SIGTERM: return "SIGTERM";
 	case SIGHUP: return "SIGHUP (terminal lost)";
 	case SIGQUIT: return "SIGQUIT";
+	case SIGTSTP: return "Ctrl-Z (SIGTSTP)";
 	default: return "signal";
 	}
 }

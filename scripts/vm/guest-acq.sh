@@ -12,6 +12,13 @@ check_counted() {
 	rc=$?
 	if [ $rc != 0 ]; then fail "counted: aerodaq fire exited $rc: $(head -3 $W/c.err)"; return; fi
 	grep -q '^# rate_hz: 1000$' $W/waves.csv || { fail "counted: rate_hz metadata: $(grep rate_hz $W/waves.csv)"; return; }
+	# the board, and the conversion that keeps raw recoverable: comedi_test
+	# has no calibration, so the range's linear one, 20 V / 65535 per count
+	for m in '# backend: comedi' '# board: comedi_test' '# channel.saw.maxdata: 65535' \
+		'# channel.saw.conv_source: linear' '# channel.square.range_min: -10' \
+		'# channel.saw.conversion_coef: -10 0.000305180437933'; do
+		grep -q "^$m" $W/waves.csv || { fail "counted: no '$m' line: $(grep "^# channel.saw.conv\|^# board" $W/waves.csv)"; return; }
+	done
 	res=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=2000 \
 		-f /vm/wave-check.awk $W/waves.csv)
 	case $res in

@@ -90,6 +90,30 @@ test_list_without_boards() {
 	echo "$out" | jq -e '.devices | length == 0' >/dev/null || fail "JSON: $out"
 }
 
+test_sim_stand_is_described() {
+	run_prog "$AERODAQ" devices sim:stand
+	status_is 0
+	output_contains "board: sim stand"
+	output_contains "channel 3: maxdata 65535, range -10..10 V, linear conversion"
+	run_prog "$AERODAQ" devices sim:stand --json
+	status_is 0
+	echo "$out" | jq -e '.backend == "sim" and (.channels | length) == 4' >/dev/null || fail "JSON: $out"
+}
+
+test_read_single_on_the_sim_continuity_circuit() {
+	# docs/sim.md: 5 V, 3.3 kOhm pull-up; 1 kOhm + 1 Ohm igniter || 1 MOhm ADC
+	# good: 5 * 1000.0 / 4301.0 = 1.1625 V; open: 5 * 1e6 / 1003300 = 4.9836 V
+	run_prog "$AERODAQ" devices "sim:stand?igniter=good" --read 0/2
+	status_is 0
+	awk -v v="$out" 'BEGIN { exit !(v > 1.1615 && v < 1.1635) }' || fail "good igniter reads $out"
+	run_prog "$AERODAQ" devices "sim:stand?igniter=open" --read 0/2 --json
+	status_is 0
+	echo "$out" | jq -e '.value > 4.9826 and .value < 4.9846' >/dev/null || fail "open igniter: $out"
+	run_prog "$AERODAQ" devices sim:stand --read 0/9
+	[ "$status" -ne 0 ] || fail "channel 9 read on the sim"
+	error_contains "channel 9"
+}
+
 test_help() {
 	run_prog "$AERODAQ" devices --help
 	status_is 0
