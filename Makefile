@@ -99,7 +99,7 @@ export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
 # Runtime packages (gnuplot) are installed, like the build ones, by the
 # project's own script; it does nothing when they are present.
 deps-runtime:
-	@scripts/deps.sh runtime
+	@scripts/deps.sh runtime test
 
 check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)

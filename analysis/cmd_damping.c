@@ -109,7 +109,7 @@ void help_damping(FILE *out)
 		"decrement, and the headline numbers by nonlinear least squares.\n"
 		"\n"
 		"Options:\n"
-		"  --rig FILE           rig with a [balance] section (default: the run's rig_path)\n"
+		"  --rig FILE           rig with a [balance] section (default: the run's rig_file)\n"
 		"  --inertia KGM2       I_L of model plus balance (else the rig's inertia_kgm2)\n"
 		"  --inertia-stderr KGM2  its standard uncertainty (propagated)\n"
 		"  --airspeed MPS       tunnel airspeed (else from the pitot channel)\n"
@@ -145,7 +145,7 @@ struct opts {
 static void load_rig_for(const char *path, const struct ad_table *t, struct rig *rig, int *have)
 {
 	struct ad_error err = { 0 };
-	const char *rp = path ? path : table_meta(t, "rig_path");
+	const char *rp = path ? path : table_meta(t, "rig_file");
 	struct stat st;
 
 	*have = 0;
@@ -1089,7 +1089,7 @@ int cmd_damping(int argc, char **argv)
 	o.run = argv[optind];
 	cli_install_log(o.verbose);
 
-	/* the record first (its rig_path), then the rig for the [balance] values */
+	/* the record first (its rig_file), then the rig for the [balance] values */
 	record_read(&o, o.run, &r);
 	load_rig_for(o.rig, r.s.table, &rig, &have_rig);
 	if (have_rig && rig.balance.present) {

@@ -1,7 +1,8 @@
 #!/bin/sh
 # deps.sh - installs what aerodaq needs, by group:
 #   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), pkg-config
-#   runtime  gnuplot (plots; the numbers come out without it), jq (the CLI tests read --json)
+#   runtime  gnuplot (plots; the numbers come out without it)
+#   test     tools the command-line tests use: jq, the sqlite3 shell, bc, jq (the CLI tests read --json)
 #   vm       qemu, busybox and cpio for `make check-comedi`, and the kernel:
 #            the current Debian cloud kernel (resolved through the
 #            linux-image-cloud-amd64 metapackage) is downloaded into
@@ -16,7 +17,8 @@
 set -u
 
 pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libcjson-dev libinih-dev nettle-dev"
-pkgs_runtime="gnuplot-nox jq"
+pkgs_runtime="gnuplot-nox"
+pkgs_test="jq sqlite3 bc"
 pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"
 
 check_only=0
@@ -68,9 +70,10 @@ for g in $groups; do
 	case $g in
 	build) want="$want $pkgs_build" ;;
 	runtime) want="$want $pkgs_runtime" ;;
+	test) want="$want $pkgs_test" ;;
 	vm) want="$want $pkgs_vm" ;;
-	all) want="$want $pkgs_build $pkgs_runtime $pkgs_vm" ;;
-	*) echo "deps.sh: unknown group '$g' (build, runtime, vm, all)" >&2; exit 2 ;;
+	all) want="$want $pkgs_build $pkgs_runtime $pkgs_test $pkgs_vm" ;;
+	*) echo "deps.sh: unknown group '$g' (build, runtime, test, vm, npm, all)" >&2; exit 2 ;;
 	esac
 done
 
