@@ -95,6 +95,7 @@ $(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
 
 export AERODAQ_SRCDIR := $(CURDIR)
 export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
+export AERODAQ_SANITIZE := $(SANITIZE)
 
 # Runtime packages (gnuplot) are installed, like the build ones, by the
 # project's own script; it does nothing when they are present.
