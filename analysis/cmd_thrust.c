@@ -660,8 +660,9 @@ static void print_summary(const struct thrust_cli *c, const struct input *in,
 	printf("  total impulse   %.6g N s +- %.3g N s (k = 1), %.6g to %.6g s\n",
 	       r->total_impulse_ns, r->impulse_uncertainty_ns, r->thrust_start_s,
 	       r->thrust_end_s);
-	printf("                  (calibration %.3g, noise %.3g, baseline %.3g N s)\n",
-	       r->u_cal_ns, r->u_noise_ns, r->u_tare_ns);
+	printf("                  (calibration %.3g, noise %.3g, baseline %.3g N s)%s\n",
+	       r->u_cal_ns, r->u_noise_ns, r->u_tare_ns,
+	       r->tare_samples ? "" : "; no noise estimate without pre-ignition samples");
 	printf("  window impulse  %.6g N s (inside the burn window)\n", r->window_impulse_ns);
 	printf("  average thrust  %.6g N (window impulse / burn time)\n", r->average_thrust_n);
 	printf("  peak thrust     %.6g N at %.6g s\n", r->peak_thrust_n, r->peak_time_s);
