@@ -195,7 +195,19 @@ TEST(writer_rejects_non_finite)
 	CHECK_INT(runfile_create(tmp_path("nan.csv"), 1, &w, &err), 0);
 	CHECK_INT(runfile_begin_data(w, 1, &col, &err), 0);
 	CHECK_INT(runfile_write_rows(w, v, 2, &err), AD_ERR_ARG);
-	CHECK(strstr(err.msg, "not finite") && strstr(err.msg, "x_n"));
+	CHECK(strstr(err.msg, "row 2, column 'x_n'") && strstr(err.msg, "not finite"));
+	/* the call was refused whole: the writer goes on, the file stays clean */
+	CHECK_INT(runfile_write_rows(w, v, 1, &err), 0);
+	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
+	struct ad_table *t;
+	CHECK_INT(table_read(tmp_path("nan.csv"), NULL, &t, &err), 0);
+	CHECK_INT(t ? t->n_rows : 0, 1);
+	CHECK(t && t->complete);
+	table_free(t);
+	struct runfile_column dup[2] = { { "a", 1 }, { "a", 1 } };
+	CHECK_INT(runfile_create(tmp_path("dup.csv"), 1, &w, &err), 0);
+	CHECK_INT(runfile_begin_data(w, 2, dup, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "'a' given twice") != NULL);
 	runfile_abort(w);
 }
 
@@ -370,7 +382,7 @@ TEST(foreign_tsv_semicolon_whitespace_headerless)
 	CHECK_INT(rc, 0);
 	CHECK_NEAR(t ? t->cols[1][1] : 0, -2e-3, 0);
 	table_free(t);
-	t = read_text("f4.txt", "  0.000   1.0\n  0.001   2.0  \n0.002 3.0", &rc, &err);
+	t = read_text("f4.txt", "  0.000   1.0\n  # indented comment\n  0.001   2.0  \n\t\n0.002 3.0", &rc, &err);
 	CHECK_INT(rc, 0);
 	if (t) {
 		CHECK_INT(t->n_rows, 3);	/* foreign: a complete last line without newline is kept */
@@ -433,23 +445,26 @@ TEST(corrupt_runfiles)
 		     "expected a run-file format version");
 	expect_error("corrupt/runfile/no-header.csv", AD_ERR_FORMAT, ":3:",
 		     "expected the column header");
-	expect_error("corrupt/runfile/header-only.csv", AD_ERR_FORMAT, ":",
-		     "no data rows");
-	expect_error("corrupt/runfile/binary.csv", AD_ERR_FORMAT, ":", "binary data");
+	expect_error("corrupt/runfile/header-only.csv", AD_ERR_FORMAT, ":3:",
+		     "header only, no data rows");
+	expect_error("corrupt/runfile/binary.csv", AD_ERR_FORMAT, ":4:", "binary data");
+	/* found by `make fuzz`: a long version field overflowed the quote buffer */
+	expect_error("corrupt/runfile/fuzz-long-version.csv", AD_ERR_FORMAT, ":1:",
+		     "expected a run-file format version");
 }
 
 TEST(corrupt_csv)
 {
-	expect_error("corrupt/csv/empty.csv", AD_ERR_FORMAT, ":", "empty file");
+	expect_error("corrupt/csv/empty.csv", AD_ERR_FORMAT, ": ", "empty file");
 	expect_error("corrupt/csv/header-only.csv", AD_ERR_FORMAT, ":1:",
 		     "header only, no data rows");
-	expect_error("corrupt/csv/comments-only.csv", AD_ERR_FORMAT, ":",
+	expect_error("corrupt/csv/comments-only.csv", AD_ERR_FORMAT, ": ",
 		     "no data (only comments");
 	expect_error("corrupt/csv/field-count.csv", AD_ERR_FORMAT, ":4:",
 		     "expected 2 fields, got 3");
 	expect_error("corrupt/csv/non-numeric.csv", AD_ERR_FORMAT, ":3:",
 		     "expected a number in column 'thrust_n', got 'abc'");
-	expect_error("corrupt/csv/binary.bin", AD_ERR_FORMAT, ":", "binary data");
+	expect_error("corrupt/csv/binary.bin", AD_ERR_FORMAT, ":1:", "binary data");
 	expect_error("corrupt/csv/decimal-comma.csv", AD_ERR_FORMAT, ":2:",
 		     "expected a number in column 'force_n', got '1,5'");
 }
@@ -651,4 +666,73 @@ TEST(fuzz_mutations_never_crash)
 	}
 	free(buf);
 	free(good);
+}
+
+TEST(number_syntax)
+{
+	static const char *const good[] = { "1.", ".5", "+3", "-0.0", "1E3", " 2 ", "1e-400",
+					    "123456789012345678901234567890", "4.9e-324" };
+	static const double want[] = { 1, 0.5, 3, 0, 1000, 2, 0, 1.2345678901234568e29, 4.9e-324 };
+	static const char *const bad[] = { "nan", "inf", "0x10", "1e400", "1.2.3", "--1", "1e",
+					   "-", ".", "1,0", "12abc", "" };
+	struct ad_error err = { 0 };
+	char text[128];
+	int rc;
+
+	for (size_t i = 0; i < sizeof(good) / sizeof(good[0]); i++) {
+		snprintf(text, sizeof(text), "x,y\n%s,1\n", good[i]);
+		struct ad_table *t = read_text("num.csv", text, &rc, &err);
+		CHECK_MSG(rc == 0, "'%s': %s", good[i], err.msg);
+		if (t)
+			CHECK_MSG(t->cols[0][0] == want[i], "'%s' -> %.17g", good[i], t->cols[0][0]);
+		table_free(t);
+	}
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "x,y\n%s,1\n2,3\n", bad[i]);
+		struct ad_table *t = read_text("num.csv", text, &rc, &err);
+		CHECK_MSG(rc == AD_ERR_FORMAT && strstr(err.msg, ":2: expected"),
+			  "'%s' accepted or wrong message: %s", bad[i], err.msg);
+		table_free(t);
+	}
+}
+
+/*
+ * A slow stream (20 rows/s, far from filling the buffer) still reaches the
+ * file at least once a second: a child writes one row every 50 ms without
+ * ever calling runfile_sync; 2.2 s in, the file must already hold the rows
+ * of the first second or more.
+ */
+TEST(slow_stream_flushed_every_second)
+{
+	const char *p = tmp_path("slow.csv");
+	char path[4096];
+	pid_t pid;
+	struct ad_table *t = NULL;
+	struct ad_error err = { 0 };
+
+	ad_strlcpy(path, p, sizeof(path));
+	pid = fork();
+	if (pid == 0) {
+		struct runfile_writer *w;
+		struct runfile_column cols[2] = { { "time_s", 2 }, { "x_n", 1 } };
+		struct timespec ts = { 0, 50000000 };
+		if (runfile_create(path, 1, &w, NULL) || runfile_meta(w, "rate_hz", "20") ||
+		    runfile_begin_data(w, 2, cols, NULL))
+			_exit(1);
+		for (int i = 0; i < 100; i++) {
+			double row[2] = { i * 0.05, i };
+			if (runfile_write_rows(w, row, 1, NULL))
+				_exit(1);
+			nanosleep(&ts, NULL);
+		}
+		_exit(0);
+	}
+	struct timespec wait = { 2, 200000000 };
+	nanosleep(&wait, NULL);
+	CHECK_INT(table_read(path, NULL, &t, &err), 0);
+	/* >= 1.1 s of rows (22) must be out; without the per-call clock check none would be */
+	CHECK_MSG(t && t->n_rows >= 22, "only %zu rows on disk after 2.2 s", t ? t->n_rows : 0);
+	table_free(t);
+	kill(pid, SIGKILL);
+	waitpid(pid, NULL, 0);
 }
