@@ -718,19 +718,19 @@ static int plot_figure2(const char *out, const struct predict_input *in,
 		rc = plot_cmd(p, "set title \"%s: altitude and velocity (Gearhart 1992, Figure 2)\"\n"
 			      "set xlabel \"time from launch (s)\"\n"
 			      "set ylabel \"altitude (m)\"\nset y2label \"velocity (m/s)\"\n"
-			      "set ytics nomirror\nset y2tics\nset grid\nset key top left\n"
+			      "set ytics nomirror\nset y2tics\nset grid\nset key bottom center\n"
 			      "set arrow from %g, graph 0 to %g, graph 1 nohead dashtype 2\n",
 			      title, in->burn_time_s, in->burn_time_s);
 	if (!rc) {
 		if (ndat)
-			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 title \"altitude, closed form\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines title \"velocity, closed form\", "
-				      "\"%s\" using 1:2 with lines dashtype 3 title \"altitude, numeric\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines dashtype 3 title \"velocity, numeric\"\n",
+			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude, closed form\", "
+				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity, closed form\", "
+				      "\"%s\" using 1:2 with lines lw 2 lc 1 dashtype 2 title \"altitude, numeric\", "
+				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 dashtype 2 title \"velocity, numeric\"\n",
 				      dat, dat, ndat, ndat);
 		else
-			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 title \"altitude\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines title \"velocity\"\n",
+			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude\", "
+				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity\"\n",
 				      dat, dat);
 	}
 	if (!rc)
