@@ -40,7 +40,8 @@ static void name_unit(const char *name, char *base, size_t bsize, char *unit,
 			if (ul < usize) {
 				memcpy(unit, open + 1, ul);
 				unit[ul] = '\0';
-				ad_strlcpy(unit, ad_strtrim(unit), usize);
+				char *tu = ad_strtrim(unit);
+				memmove(unit, tu, strlen(tu) + 1);
 			}
 			size_t bl = (size_t)(open - name);
 			if (bl < bsize) {

@@ -203,3 +203,31 @@ TEST(median_rate_with_gap)
 	CHECK_NEAR(s.rate_hz, 250.0, 1e-9);
 	series_free(&s);
 }
+
+/* Found by fuzz_table: a "[ ms]" unit with blanks made an overlapping copy. */
+TEST(fuzz_bracket_unit_with_blanks)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	int rc = load("corrupt/csv/fuzz-bracket-unit.csv", NULL, &s, &err);
+	if (rc == 0)
+		series_free(&s);
+	CHECK(rc != 0);
+	CHECK(strstr(err.msg, "fuzz-bracket-unit.csv") != NULL);
+}
+
+TEST(bracket_unit_with_blanks)
+{
+	struct series s;
+	struct ad_error err = { 0 };
+	char path[256];
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s/blank-unit.csv", test_tmpdir());
+	f = fopen(path, "w");
+	fputs("Time [ ms ],Thrust ( N )\n0,1\n5,2\n", f);
+	fclose(f);
+	CHECK_INT(series_load(path, NULL, &s, &err), 0);
+	CHECK_NEAR(s.t_s[1], 0.005, 1e-15);
+	series_free(&s);
+}
