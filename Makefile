@@ -10,6 +10,7 @@
 #   make thrustcurve-db  fetch ThrustCurve.org's motors with npm (optional data)
 #   make check-comedi    the comedi backend against the kernel's comedi_test, under qemu
 #   make fuzz            libFuzzer on every file parser (FUZZ_SECONDS each)
+#   make bench-comedi    its throughput under qemu vs a bare read loop (minutes)
 #   make install PREFIX=/usr/local DESTDIR=
 
 PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
@@ -62,7 +63,8 @@ UNIT_BINS := $(UNIT_SRCS:tests/unit/%.c=$(BUILD)/tests/%)
 CLI_TESTS := $(wildcard tests/cli/test_*.sh)
 BENCH_SRCS := $(wildcard tests/bench/bench_*.c)
 BENCH_BINS := $(BENCH_SRCS:tests/bench/%.c=$(BUILD)/bench/%)
-BENCH_SCRIPTS := $(wildcard tests/bench/bench_*.sh)
+# bench_comedi.sh boots a VM for minutes: only `make bench-comedi` runs it.
+BENCH_SCRIPTS := $(filter-out tests/bench/bench_comedi.sh,$(wildcard tests/bench/bench_*.sh))
 
 all: $(BUILD)/aerodaq
 
@@ -146,6 +148,8 @@ fuzz: $(FUZZ_BINS)
 		echo "== fuzz $$name ($(FUZZ_SECONDS) s)"; \
 		$$f -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 $$corpus 2>&1 | tail -3 || exit 1; \
 	done
+bench-comedi: $(BUILD)/aerodaq
+	@bash tests/bench/bench_comedi.sh
 
 install: $(BUILD)/aerodaq
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
