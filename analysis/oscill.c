@@ -406,7 +406,7 @@ int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill
 		  struct ad_error *err)
 {
 	size_t m = n_ext ? n_ext - 1 : 0;
-	double *t = NULL, *p = NULL, *idx = NULL, *tt = NULL, a, b, se;
+	double *t = NULL, *p = NULL, *idx = NULL, *tt = NULL, *wt = NULL, a, b, se;
 	int rc = 0;
 
 	memset(out, 0, sizeof(*out));
@@ -418,7 +418,8 @@ int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill
 	p = malloc(m * sizeof(*p));
 	idx = malloc(n_ext * sizeof(*idx));
 	tt = malloc(n_ext * sizeof(*tt));
-	if (!t || !p || !idx || !tt) {
+	wt = malloc(n_ext * sizeof(*wt));
+	if (!t || !p || !idx || !tt || !wt) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		goto out;
 	}
@@ -427,12 +428,16 @@ int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill
 		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: degenerate amplitudes");
 		goto out;
 	}
-	/* extrema are half a period apart: t_k = t_0 + k T/2 */
+	/*
+	 * extrema are half a period apart: t_k = t_0 + k T/2; weighted by
+	 * amplitude^2, as a noisy extremum's timing error goes as 1/amplitude
+	 */
 	for (size_t k = 0; k < n_ext; k++) {
 		idx[k] = (double)k;
 		tt[k] = ext[k].t_s;
+		wt[k] = ext[k].value * ext[k].value;
 	}
-	if (linfit(idx, tt, NULL, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
+	if (linfit(idx, tt, wt, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: extremum times degenerate");
 		goto out;
 	}
@@ -446,6 +451,7 @@ out:
 	free(p);
 	free(idx);
 	free(tt);
+	free(wt);
 	return rc;
 }
 
@@ -908,7 +914,18 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 				  res->cycles, o.min_cycles);
 		goto out;
 	}
+	/*
+	 * The decrements need successive extrema half a period apart: the
+	 * sequence ends at the first one lost in the noise (a gap).
+	 */
 	{
+		double half_s = 0.5 / res->fft.freq_hz;
+		size_t k = 1;
+		while (k < res->n_extrema && res->extrema[k].t_s - res->extrema[k - 1].t_s < 1.5 * half_s)
+			k++;
+		res->n_extrema = k;
+	}
+	if (res->n_extrema >= 4) {
 		struct oscill_method m0;
 		struct ad_error e2;
 		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
@@ -924,16 +941,19 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 			res->n_extrema = keep < 4 ? 4 : keep;
 		}
 	}
-	rc = oscill_logdec(res->extrema, res->n_extrema, &res->logdec, err);
-	if (rc < 0)
-		goto out;
-
+	{
+		struct ad_error e2;
+		if (oscill_logdec(res->extrema, res->n_extrema, &res->logdec, &e2) < 0)
+			snprintf(res->logdec.note, sizeof(res->logdec.note), "%.80s", e2.msg);
+	}
 	/* NLS started from the spectrum's frequency and the decrement's damping */
-	w0 = 2.0 * AD_PI * res->logdec.freq_hz;
-	d0 = res->logdec.damping_per_s;
+	w0 = 2.0 * AD_PI * res->fft.freq_hz;
+	d0 = res->logdec.valid && res->logdec.damping_per_s > 0 ? res->logdec.damping_per_s
+								 : 0.05 * w0;
 	rc = nls_fit(x, n, rate_hz, o.fit_drift, d0, w0, res, err);
 	if (rc < 0)
 		goto out;
+	/* NLS started from the spectrum's frequency and the decrement's damping */
 	/*
 	 * Residual whiteness (reference: turbulence is process noise filtered
 	 * into a narrow band at w_n). Correlated residuals mean the decay
