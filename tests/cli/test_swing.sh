@@ -29,7 +29,7 @@ test_live_display_when_not_quiet() {
 		-o "$TMP/live.csv"
 	status_is 0
 	error_contains "angle"
-	error_contains "airspeed  15."
+	echo "$err" | grep -Eq 'airspeed +1(4\.[6-9]|5\.[0-4])[0-9]* m/s' || fail "live airspeed not ~15 m/s"
 	error_contains "(release)"
 }
 
