@@ -5,12 +5,18 @@
  * fs = 200 Hz, 5 s records released from 10 deg at rest, white noise at
  * 20..60 dB (SNR0 = A^2 / (2 sigma^2)), 200 trials per level, fixed seed.
  * Prints a markdown table: bias and rms error of D and w over the bound.
+ *
+ * Then the speed of the analysis itself on a 1 M-sample record in memory
+ * (10 kHz, 10 releases; release detection and the three estimators per
+ * release), against a bare pass over the same array: the file reading is
+ * timed separately by bench_damping.sh.
  */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "analysis/oscill.h"
 
@@ -112,5 +118,47 @@ int main(void)
 			printf("(%d of %d NLS fits failed)\n", TRIALS - ok, TRIALS);
 	}
 	free(x);
+	{
+		size_t N = 1000000, nrel = 0;
+		double rate = 10000, *y = malloc(N * sizeof(*y)), t0, t1, t2, sum = 0;
+		struct oscill_release *rel = NULL;
+		struct timespec a, b, c;
+		int fails = 0;
+		for (size_t i = 0; i < N; i++) {
+			double tt = fmod((double)i / rate, 10.0), sgn = ((size_t)(i / rate / 10.0) & 1) ? -1 : 1;
+			double th = 10 * PI / 180;
+			if (tt < 0.5)
+				y[i] = sgn * th * tt / 0.5;
+			else if (tt < 2.0)
+				y[i] = sgn * th;
+			else {
+				double u = tt - 2.0;
+				y[i] = sgn * th * exp(-D * u) * (cos(wd * u) + D / wd * sin(wd * u));
+			}
+			y[i] += 1e-4 * grand();
+		}
+		clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &a);
+		for (size_t i = 0; i < N; i++)
+			sum += y[i];
+		clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &b);
+		oscill_find_releases(y, N, rate, NULL, &rel, &nrel, NULL);
+		for (size_t k = 0; k < nrel; k++) {
+			struct oscill_result r;
+			struct ad_error err;
+			if (oscill_analyse(y + rel[k].release, rel[k].end - rel[k].release, rate, NULL, &r,
+					   &err) < 0)
+				fails++;
+			oscill_result_free(&r);
+		}
+		clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c);
+		t0 = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+		t1 = (double)(c.tv_sec - b.tv_sec) + 1e-9 * (double)(c.tv_nsec - b.tv_nsec);
+		t2 = t1 / (t0 > 0 ? t0 : 1e-9);
+		printf("\nanalysis of 1 M samples in memory: %zu releases (%d failed) in %.4f s "
+		       "(CPU time; a bare pass over the array: %.4f s, ratio %.0f; checksum %.3g)\n",
+		       nrel, fails, t1, t0, t2, sum);
+		free(rel);
+		free(y);
+	}
 	return 0;
 }
