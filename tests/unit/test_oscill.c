@@ -690,3 +690,30 @@ TEST(mean_stderr)
 	oscill_mean_stderr(v, 1, &m, &s);
 	CHECK_NEAR(s, 0, 0);
 }
+
+TEST(coast_down_viscous_and_coulomb)
+{
+	/* dW/dt = -a W - b, closed form until it stops; white noise on the angle */
+	double fs = 200, a = 0.2, b = 1.0, w0 = 10, ts = log((w0 + b / a) / (b / a)) / a;
+	size_t n = 2000;
+	double *x = malloc(n * sizeof(*x));
+	struct oscill_coast c;
+	struct ad_error err;
+
+	rng_state = 17;
+	for (size_t i = 0; i < n; i++) {
+		double t = fmin((double)i / fs, ts);
+		x[i] = (w0 + b / a) / a * (1 - exp(-a * t)) - b / a * t + 1e-4 * grand();
+	}
+	CHECK_INT(oscill_coast_down(x, n, fs, &c, &err), 0);
+	CHECK_REL(c.viscous_per_s, a, 0.01);
+	CHECK_REL(c.coulomb_rad_per_s2, b, 0.01);
+	CHECK(fabs(c.viscous_per_s - a) < 4 * c.viscous_stderr_per_s + 1e-4);
+	/* the first window is centred 0.05 s in */
+	CHECK_REL(c.initial_rate_rad_s, (w0 + b / a) * exp(-a * 0.05) - b / a, 1e-3);
+	/* not spinning: refused */
+	for (size_t i = 0; i < n; i++)
+		x[i] = 1e-4 * grand();
+	CHECK_INT(oscill_coast_down(x, n, fs, &c, &err), AD_ERR_NUMERIC);
+	free(x);
+}
