@@ -768,6 +768,7 @@ static void print_json(const struct opts *o, const struct damping_report *rep)
 		}
 		jnum(r, "cycles", d->fit.cycles);
 		jnum(r, "snr_db", d->fit.snr_db);
+		jnum(r, "residual_lag1", d->fit.residual_lag1);
 		jcoeffs(r, &d->v);
 		cJSON_AddBoolToObject(r, "early_late_disagree", d->fit.inconsistent);
 		cJSON_AddBoolToObject(r, "coulomb_significant", coulomb_significant(&d->fit));
@@ -888,6 +889,11 @@ static void print_text(const struct opts *o, const struct damping_report *rep)
 		printf("  %-10s %12.6g %12.2g %12.6g %12.2g\n", "nls", d->v.nls.freq_hz,
 		       d->v.nls.freq_stderr_hz, d->v.nls.damping_per_s, d->v.nls.damping_stderr_per_s);
 		print_values(&d->v);
+		if (d->fit.residual_lag1 > 0.5)
+			printf("  note: the residuals are not white (lag-1 autocorrelation %.2f): tunnel "
+			       "turbulence or a model error; this release's standard errors are too "
+			       "small, the scatter of several releases is the honest one\n",
+			       d->fit.residual_lag1);
 		if (coulomb_significant(&d->fit))
 			printf("  warning: Coulomb friction Delta = %.3g +- %.2g deg is significant: the "
 			       "viscous D above is inflated; the Feeny-Liang D is %.5g +- %.2g 1/s\n",

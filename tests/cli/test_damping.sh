@@ -186,6 +186,18 @@ test_corrupt_and_degenerate_records() {
 	run_prog "$AERODAQ" damping; status_is 2
 }
 
+test_turbulence_shows_in_the_residuals() {
+	sim "$TMP/turb.csv" "turbulence_nm_rthz=5e-5&seed=31" || return
+	run_prog "$AERODAQ" damping --json "$TMP/turb.csv"
+	status_is 0
+	echo "$out" | jq -e '[.releases[].residual_lag1 > 0.5] | all' >/dev/null || fail "white residuals with turbulence?"
+	run_prog "$AERODAQ" damping "$TMP/turb.csv"
+	output_contains "the residuals are not white"
+	# white sensor noise only: no note
+	run_prog "$AERODAQ" damping --inertia $I "$FIX/balance/dtv1-deg.csv"
+	case "$out" in *"not white"*) fail "note on white noise";; esac
+}
+
 test_clipped_adc_in_a_run_file() {
 	# 1.5 V/deg: the 10 deg hold is 15 V, beyond the +-10 V converter
 	sim "$TMP/clip.csv" "angle_v_per_deg=1.5&seed=2" || return
