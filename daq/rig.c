@@ -10,6 +10,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -253,7 +254,20 @@ static int set_value(const struct rig_key *k, void *base, const char *value,
 	long l;
 
 	switch (k->type) {
-	case KT_STRING:
+	case KT_STRING: {
+		size_t n = strlen(value);
+		/* name = "My stand": the quotes are not part of the value */
+		if (n >= 2 && value[0] == '"' && value[n - 1] == '"') {
+			if (n - 2 >= k->size) {
+				snprintf(why, why_size, "value is too long (at most %zu characters)",
+					 k->size - 1);
+				return -1;
+			}
+			memcpy(field, value + 1, n - 2);
+			field[n - 2] = '\0';
+			return 0;
+		}
+	}
 		if (strlen(value) >= k->size) {
 			snprintf(why, why_size, "value is too long (at most %zu characters)",
 				 k->size - 1);
@@ -753,6 +767,15 @@ int rig_find_quantity(const struct rig *r, const char *quantity)
 	return -1;
 }
 
+void rig_channel_request(const struct rig_channel *ch, struct daq_channel_req *req)
+{
+	req->name = ch->name;
+	req->subdevice = ch->subdevice;
+	req->channel = ch->channel;
+	req->range = ch->range;
+	req->aref = ch->aref;
+}
+
 double rig_channel_to_physical(const struct rig_channel *ch, double v)
 {
 	double y = 0.0;
@@ -914,7 +937,7 @@ int rig_update_calibration(const char *path, const char *name,
 {
 	FILE *fp = NULL;
 	struct text_line *lines = NULL;
-	size_t n = 0, cap = 0, sec_start = 0, sec_last_key = 0;
+	size_t n = 0, cap = 0, sec_last_key = 0;
 	int found = 0, rc = 0, fd = -1;
 	char *line = NULL, tmp[600], want[64];
 	size_t lcap = 0;
@@ -924,6 +947,8 @@ int rig_update_calibration(const char *path, const char *name,
 	size_t n_wanted = 0;
 	int done[5] = { 0 };
 
+	if (strlen(path) > 500)
+		return ad_error_set(err, AD_ERR_ARG, "%s: path too long", path);
 	if (cal->cal_order < 1 || cal->cal_order >= RIG_MAX_POLY)
 		return ad_error_set(err, AD_ERR_ARG, "calibration order %u (expected 1..%d)",
 				    cal->cal_order, RIG_MAX_POLY - 1);
@@ -977,7 +1002,7 @@ int rig_update_calibration(const char *path, const char *name,
 				break;
 			if (strcmp(sec, want) == 0) {
 				found = 1;
-				sec_start = sec_last_key = i;
+				sec_last_key = i;
 			}
 			continue;
 		}
@@ -1014,7 +1039,6 @@ int rig_update_calibration(const char *path, const char *name,
 		rc = ad_error_set(err, AD_ERR_NOTFOUND, "%s: no section [channel %s]", path, name);
 		goto cleanup;
 	}
-	(void)sec_start;
 
 	/* Write: lines as they were, missing keys after the section's last key. */
 	snprintf(tmp, sizeof(tmp), "%s.tmpXXXXXX", path);
@@ -1079,6 +1103,20 @@ int rig_update_calibration(const char *path, const char *name,
 	if (rename(tmp, path) != 0) {
 		rc = ad_error_set(err, AD_ERR_IO, "%s: rename failed: %s", path, strerror(errno));
 		unlink(tmp);
+	} else {
+		/* make the rename itself durable */
+		char dir[600];
+		const char *slash = strrchr(path, '/');
+		int dfd;
+		snprintf(dir, sizeof(dir), "%.*s", slash ? (int)(slash - path) : 1,
+			 slash ? path : ".");
+		if (!dir[0])
+			ad_strlcpy(dir, "/", sizeof(dir));
+		dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+		if (dfd >= 0) {
+			fsync(dfd);
+			close(dfd);
+		}
 	}
 cleanup:
 	if (fp)

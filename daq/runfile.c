@@ -46,6 +46,7 @@ struct runfile_writer {
 	char *path;
 	char *buf;
 	size_t len;
+	uint64_t offset;	/* file offset of buf[0] */
 	size_t n_cols;
 	char **col_names;
 	int *decimals;
@@ -175,9 +176,20 @@ static int write_all(struct runfile_writer *w, const char *p, size_t n,
 	return 0;
 }
 
+/*
+ * Writes the buffer out and starts (without waiting for) its writeback, so
+ * that the once-a-second fsync finds little left to do and does not stall
+ * the acquisition loop for long (Linux sync_file_range; elsewhere a no-op).
+ */
 static int flush_buf(struct runfile_writer *w, struct ad_error *err)
 {
 	int rc = write_all(w, w->buf, w->len, err);
+#ifdef SYNC_FILE_RANGE_WRITE
+	if (rc == 0 && w->len)
+		sync_file_range(w->fd, (off64_t)w->offset, (off64_t)w->len,
+				SYNC_FILE_RANGE_WRITE);
+#endif
+	w->offset += w->len;
 	w->len = 0;
 	return rc;
 }
@@ -189,12 +201,33 @@ static int buf_append(struct runfile_writer *w, const char *s, size_t n,
 		int rc = flush_buf(w, err);
 		if (rc)
 			return rc;
-		if (n > RUNFILE_BUF_BYTES)
+		if (n > RUNFILE_BUF_BYTES) {
+			w->offset += n;
 			return write_all(w, s, n, err);
+		}
 	}
 	memcpy(w->buf + w->len, s, n);
 	w->len += n;
 	return 0;
+}
+
+static void sync_parent_dir(const char *path)
+{
+	char dir[4096];
+	const char *slash = strrchr(path, '/');
+	int fd;
+
+	if (!slash)
+		ad_strlcpy(dir, ".", sizeof(dir));
+	else if (slash == path)
+		ad_strlcpy(dir, "/", sizeof(dir));
+	else
+		snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
+	fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (fd >= 0) {
+		fsync(fd);	/* best effort: some file systems refuse it */
+		close(fd);
+	}
 }
 
 int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
@@ -276,6 +309,10 @@ int runfile_begin_data(struct runfile_writer *w, size_t n_cols,
 					    "%s: column '%s': %d decimals (expected -1..%d)",
 					    w->path, name, cols[c].decimals,
 					    RUNFILE_MAX_DECIMALS);
+		for (size_t d = 0; d < c; d++)
+			if (strcmp(w->col_names[d], name) == 0)
+				return ad_error_set(err, AD_ERR_ARG, "%s: column '%s' given twice",
+						    w->path, name);
 		if (!(w->col_names[c] = ad_strdup(name)))
 			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		w->decimals[c] = cols[c].decimals;
@@ -288,8 +325,12 @@ int runfile_begin_data(struct runfile_writer *w, size_t n_cols,
 		return rc;
 	w->row_bytes_max = n_cols * (RUNFILE_MAX_FIELD + 1) + 1;
 	w->data_begun = 1;
-	/* Metadata and header are on disk before the first row. */
-	return runfile_sync(w, err);
+	/* Metadata and header are on disk before the first row... */
+	if ((rc = runfile_sync(w, err)))
+		return rc;
+	/* ...and so is the file's directory entry (a power loss keeps the file). */
+	sync_parent_dir(w->path);
+	return 0;
 }
 
 int runfile_write_rows(struct runfile_writer *w, const double *values,
@@ -304,6 +345,16 @@ int runfile_write_rows(struct runfile_writer *w, const double *values,
 		return ad_error_set(err, AD_ERR_ARG, "%s: %s", w->path,
 				    w->failed ? "an earlier write failed"
 					      : "rows before the header");
+	/*
+	 * Refuse the whole call before writing any of it, so that a bad value
+	 * leaves the file and the writer as they were.
+	 */
+	for (size_t i = 0; i < n_rows * nc; i++)
+		if (!isfinite(values[i]))
+			return ad_error_set(err, AD_ERR_ARG,
+					    "%s: row %llu, column '%s': value %g is not finite",
+					    w->path, (unsigned long long)(w->rows + i / nc + 1),
+					    w->col_names[i % nc], values[i]);
 	for (size_t r = 0; r < n_rows; r++) {
 		const double *row = values + r * nc;
 		char *p;
@@ -313,14 +364,6 @@ int runfile_write_rows(struct runfile_writer *w, const double *values,
 			return rc;
 		p = w->buf + w->len;
 		for (size_t c = 0; c < nc; c++) {
-			if (!isfinite(row[c])) {
-				w->failed = 1;
-				return ad_error_set(err, AD_ERR_ARG,
-						    "%s: row %llu, column '%s': value %g is not finite",
-						    w->path,
-						    (unsigned long long)(w->rows + 1),
-						    w->col_names[c], row[c]);
-			}
 			p = format_fixed(p, row[c], dec[c], scale[c]);
 			*p++ = c + 1 < nc ? ',' : '\n';
 		}
