@@ -1396,6 +1396,8 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 			i++;
 		i = i > runs[k].end ? i - 1 : runs[k].end - 1;
 		end = k + 1 < nr ? runs[k + 1].start : n;
+		if (end <= i + 1)
+			continue;	/* no motion between this still stretch and the next */
 		/*
 		 * cut where a half cycle (between crossings of the rest angle,
 		 * with hysteresis tol) is clearly larger than the one before:
@@ -1422,6 +1424,8 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
 				end = last_cross;
 		}
+		if (end <= i + 1)
+			continue;
 		r = &rel[nrel++];
 		r->hold_start = runs[k].start;
 		r->release = i;
