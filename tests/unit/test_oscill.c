@@ -670,6 +670,21 @@ TEST(releases_found)
 		CHECK_NEAR(fabs(rel[k].hold_angle_rad), th, 0.05 * DEG);
 	}
 	free(rel);
+	/*
+	 * noise so large that everything is "still": any release found must
+	 * still have a decay after it (regression: once an index past the end)
+	 */
+	{
+		double *y = malloc(3000 * sizeof(double));
+		rng_state = 2;
+		for (size_t i = 0; i < 3000; i++)
+			y[i] = (i > 200 && i < 600 ? th : 0) + 5 * DEG * urand();
+		CHECK_INT(oscill_find_releases(y, 3000, fs, NULL, &rel, &nrel, &err), 0);
+		for (size_t k = 0; k < nrel; k++)
+			CHECK(rel[k].end > rel[k].release + 1 && rel[k].end <= 3000);
+		free(rel);
+		free(y);
+	}
 	/* no hold at all: pure decay from the start -> no release */
 	{
 		double *y = synth(&d, 1600, fs, 0.0);
