@@ -493,10 +493,12 @@ static int check_existing(struct store *st, int *fresh, struct ad_error *err)
 				    "%s: schema version %lld is newer than this aerodaq understands (%d); "
 				    "use a newer aerodaq. Refused, file left untouched",
 				    st->path, ver, STORE_SCHEMA_VERSION);
-	if (ver < 1)
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: aerodaq database without a schema version; refused, file left untouched",
-				    st->path);
+	if (ver < 1) {
+		/* Ours but not yet migrated: another process is creating it
+		 * right now (migrate() re-reads the version under the lock). */
+		*fresh = 1;
+		return 0;
+	}
 	/* A damaged file must be refused before we write into it. */
 	if (sqlite3_prepare_v2(st->db, "PRAGMA quick_check(1)", -1, &s, NULL) != SQLITE_OK)
 		goto corrupt_db;
@@ -517,6 +519,14 @@ corrupt:
 	return ad_error_set(err, AD_ERR_FORMAT,
 			    "%s: not an aerodaq database or corrupt (%s); refused, file left untouched",
 			    st->path, sqlite3_errmsg(st->db));
+}
+
+static int has_app_id(struct store *st)
+{
+	long long app = 0;
+
+	return pragma_int(st, "PRAGMA application_id", &app, NULL) == 0 &&
+	       app == STORE_APPLICATION_ID;
 }
 
 /* Opens the connection and sets the per-connection pragmas (no writes). */
@@ -593,7 +603,7 @@ int store_open(const char *path, struct store **out, struct ad_error *err)
 	if ((rc = check_existing(st, &fresh, err)) < 0)
 		goto fail;
 	/* From here on we know the file is ours (or new): writing is allowed. */
-	if (fresh) {
+	if (fresh && !has_app_id(st)) {
 		snprintf(sql, sizeof sql, "PRAGMA application_id = %d", STORE_APPLICATION_ID);
 		if ((rc = exec_sql(st, sql, err)) < 0)
 			goto fail;

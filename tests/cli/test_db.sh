@@ -224,6 +224,20 @@ test_two_imports_at_once_both_succeed() {
 	[ "$(echo "$out" | jqr .flights "d['flights']")" = 9 ] || fail "flights: $out"
 }
 
+test_first_use_by_two_processes_at_once() {
+	for i in 1 2 3; do
+		rm -f "$TMP/f$i.db"*
+		"$AERODAQ" db --db "$TMP/f$i.db" import "$EXCERPT" >"$TMP/o1" 2>&1 &
+		p1=$!
+		"$AERODAQ" db --db "$TMP/f$i.db" import "$SEED" >"$TMP/o2" 2>&1 &
+		p2=$!
+		wait $p1 || fail "first: $(cat "$TMP/o1")"
+		wait $p2 || fail "second: $(cat "$TMP/o2")"
+		run_prog "$AERODAQ" db --db "$TMP/f$i.db" summary --json
+		[ "$(echo "$out" | jqr .motors "d['motors']")" = 10 ] || fail "motors: $out"
+	done
+}
+
 test_keys_and_help() {
 	run_prog "$AERODAQ" db keys vehicle
 	status_is 0
