@@ -19,6 +19,7 @@
 
 #include "analysis/motor.h"
 #include "analysis/plot.h"
+#include "analysis/store.h"
 #include "analysis/thrust.h"
 #include "common/cli.h"
 #include "common/err.h"
@@ -38,7 +39,7 @@ enum opt_id {
 	OPT_LENGTH, OPT_DELAYS, OPT_PROP_MASS, OPT_TOTAL_MASS, OPT_MFR, OPT_TYPE,
 	OPT_DELAY, OPT_PLUGGED, OPT_TARE_WINDOW, OPT_DRIFT, OPT_POST_WINDOW,
 	OPT_MASS_LOSS, OPT_CAL_UNC, OPT_FILTER, OPT_PLOT, OPT_TIME_COL, OPT_FORCE_COL,
-	OPT_TIME_UNIT, OPT_FORCE_UNIT, OPT_VERBOSE,
+	OPT_TIME_UNIT, OPT_FORCE_UNIT, OPT_VERBOSE, OPT_STORE, OPT_MOTOR, OPT_DB,
 };
 
 static const struct {
@@ -71,6 +72,9 @@ static const struct {
 	{ { "time-unit", required_argument, NULL, OPT_TIME_UNIT }, "U", "time unit: s, ms, us" },
 	{ { "force-unit", required_argument, NULL, OPT_FORCE_UNIT }, "U", "force unit: N, kN, lbf, kgf, gf" },
 	{ { "verbose", no_argument, NULL, OPT_VERBOSE }, NULL, "also print informational messages" },
+	{ { "store", no_argument, NULL, OPT_STORE }, NULL, "store the test in the database (needs --motor)" },
+	{ { "motor", required_argument, NULL, OPT_MOTOR }, "NAME", "--store: the motor it is a test of (new name: a measured motor)" },
+	{ { "db", required_argument, NULL, OPT_DB }, "PATH", "--store: database (default $AERODAQ_DB, ~/.local/share/aerodaq/aerodaq.db)" },
 };
 
 struct thrust_cli {
@@ -83,6 +87,8 @@ struct thrust_cli {
 	long points;
 	struct motor_curve hdr;	/* export header values (no points) */
 	struct series_opts sopts;
+	int store;
+	const char *motor, *db;
 };
 
 void help_thrust(FILE *out);
@@ -241,6 +247,9 @@ static void parse_args(int argc, char **argv, struct thrust_cli *c)
 		}
 		case 'v':
 		case OPT_VERBOSE: c->verbose = 1; break;
+		case OPT_STORE: c->store = 1; break;
+		case OPT_MOTOR: c->motor = optarg; break;
+		case OPT_DB: c->db = optarg; break;
 		default: cli_usage_error("unknown option");
 		}
 	}
@@ -249,6 +258,10 @@ static void parse_args(int argc, char **argv, struct thrust_cli *c)
 	c->input = argv[optind++];
 	if (optind < argc)
 		cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (c->store != (c->motor != NULL))
+		cli_usage_error("--store and --motor NAME go together");
+	if (c->db && !c->store)
+		cli_usage_error("--db is the database of --store; give --store --motor NAME too");
 	if (c->an.mass_loss && !(c->an.prop_mass_kg > 0))
 		cli_usage_error("--mass-loss needs --prop-mass KG (the propellant mass)");
 	if (c->an.post_window_s > 0 && !c->an.drift_correction)
@@ -477,6 +490,42 @@ static int write_exports(const struct thrust_cli *c, const struct input *in,
 	return rc;
 }
 
+/*
+ * --store: the test (the exported curve, every number of r, the options,
+ * the run file and the command line) into the database, one transaction
+ * (analysis/store.h). *test_id receives the stored test's id.
+ */
+static int store_test(const struct thrust_cli *c, const struct input *in, const double *corr,
+		      const struct thrust_result *r, const char *cmdline, int64_t *test_id,
+		      char *db_path, size_t db_size, struct ad_error *err)
+{
+	struct store_provenance p = { 0 };
+	struct motor_curve m;
+	struct store *st;
+	int rc = export_curve(c, in, corr, r, &m, err);
+
+	if (rc)
+		return rc;
+	ad_strlcpy(m.name, c->hdr.name[0] ? c->hdr.name : c->motor, sizeof(m.name));
+	memcpy(m.manufacturer, c->hdr.manufacturer, sizeof(m.manufacturer));
+	memcpy(m.delays, c->hdr.delays, sizeof(m.delays));
+	m.diameter_mm = c->hdr.diameter_mm;
+	m.length_mm = c->hdr.length_mm;
+	m.prop_mass_kg = c->hdr.prop_mass_kg;
+	m.total_mass_kg = c->hdr.total_mass_kg;
+	p.run_path = c->input;
+	p.command = cmdline;
+	p.rig = !in->is_motor && in->s.table ? table_meta(in->s.table, "rig_name") : NULL;
+	rc = store_open(c->db, &st, err);
+	if (!rc) {
+		rc = store_add_static_test(st, c->motor, &m, r, &c->an, &p, test_id, err);
+		ad_strlcpy(db_path, store_path(st), db_size);
+		store_close(st);
+	}
+	motor_curve_free(&m);
+	return rc;
+}
+
 /* The plot: the curve, the burn window shaded, peak and average marked. */
 static int make_plot(const struct thrust_cli *c, const struct input *in, const double *corr,
 		     const struct thrust_result *r, struct ad_error *err)
@@ -688,7 +737,15 @@ int cmd_thrust(int argc, char **argv)
 	struct ad_error err = { 0 };
 	double *corr = NULL, rel;
 	int rc, status = 0;
+	int64_t test_id = 0;
+	char db_path[4096] = "", cmdline[2048] = "aerodaq";
 
+	/* the command line as typed (getopt permutes argv), for --store */
+	for (int i = 0; i < argc; i++) {
+		size_t l = strlen(cmdline);
+		snprintf(cmdline + l, sizeof(cmdline) - l, strpbrk(argv[i], " \t\"$") ? " '%s'" : " %s",
+			 argv[i]);
+	}
 	parse_args(argc, argv, &c);
 	cli_install_log(c.verbose);
 	rc = load_input(&c, &in, &err);
@@ -731,10 +788,22 @@ int cmd_thrust(int argc, char **argv)
 			cli_die_err(&err);
 		}
 	}
+	if (c.store) {
+		rc = store_test(&c, &in, corr, &r, cmdline, &test_id, db_path, sizeof(db_path),
+				&err);
+		if (rc) {
+			free(corr);
+			free_input(&in);
+			cli_die_err(&err);
+		}
+	}
 	if (c.json)
 		print_json(&c, &in, &r);
 	else
 		print_summary(&c, &in, &r);
+	if (c.store && !c.json)
+		printf("  stored          static test #%lld of %s in %s\n", (long long)test_id,
+		       c.motor, db_path);
 	if (!c.json) {
 		if (c.eng_out)
 			printf("  wrote           %s\n", c.eng_out);
