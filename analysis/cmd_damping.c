@@ -16,6 +16,7 @@
 #include "analysis/oscill.h"
 #include "analysis/plot.h"
 #include "analysis/spectrum.h"
+#include "analysis/store.h"
 #include "common/cli.h"
 #include "common/log.h"
 #include "common/util.h"
@@ -129,6 +130,8 @@ void help_damping(FILE *out)
 		"  --plot OUT           decay + fit, spectrum, residuals (.png .svg .pdf .txt)\n"
 		"  --plot-release N     which release to plot (1)\n"
 		"  --json               one JSON object on stdout\n"
+		"  --store --vehicle NAME [--db PATH]   store the run in the database and\n"
+		"                       write I_L, K1, K2 onto the vehicle\n"
 		"  -v, --verbose        more messages\n"
 		"\n"
 		"Exit status: 0 ok, 1 failure, 2 bad input (no release, clipped sensor,\n"
@@ -140,6 +143,8 @@ struct opts {
 	const char *angle_col, *time_col, *angle_unit, *time_unit;
 	double inertia, inertia_se, airspeed, rho, pressure, area, length, threshold_deg, min_hold;
 	int plot_release, json, drift, verbose;
+	int store;			/* --store --vehicle NAME [--db PATH] */
+	const char *vehicle, *db;
 };
 
 static void load_rig_for(const char *path, const struct ad_table *t, struct rig *rig, int *have)
@@ -747,10 +752,9 @@ static void jcoeffs(cJSON *o, const struct damping_values *v)
 	cJSON_AddItemToObject(o, "nls", jmethod(&v->nls));
 }
 
-static void print_json(const struct opts *o, const struct damping_report *rep)
+static cJSON *report_json(const struct opts *o, const struct damping_report *rep)
 {
 	cJSON *root = cJSON_CreateObject(), *arr = cJSON_CreateArray(), *sum;
-	char *txt;
 
 	cJSON_AddStringToObject(root, "file", o->run);
 	jnum(root, "rate_hz", rep->rate_hz);
@@ -821,7 +825,64 @@ static void print_json(const struct opts *o, const struct damping_report *rep)
 		jnum(t, "friction_moment_nm", rep->coast.m_f_nm);
 		cJSON_AddItemToObject(root, "coast_down", t);
 	}
-	txt = cJSON_Print(root);
+	return root;
+}
+
+/*
+ * --store: the summary's numbers, the whole --json object and the
+ * provenance into the database, and I_L, K1, K2 onto the vehicle, in one
+ * transaction (analysis/store.h). *id and db_path say where it went.
+ */
+static void store_run(const struct opts *o, const struct damping_report *rep,
+		      const char *rig_name, const char *cmdline, int64_t *id, char *db_path,
+		      size_t db_size)
+{
+	struct store_balance_run b;
+	struct store_provenance p = { 0 };
+	struct ad_error err = { 0 };
+	struct store *st;
+	cJSON *root = report_json(o, rep);
+	char *txt = cJSON_PrintUnformatted(root);
+	int rc;
+
+	cJSON_Delete(root);
+	if (!txt)
+		cli_die(1, "out of memory");
+	memset(&b, 0, sizeof(b));
+	b.airspeed_mps = rep->summary.airspeed_mps;
+	b.rho_kg_m3 = rep->summary.rho_kg_m3;
+	b.damped_frequency_hz = rep->summary.damped_freq_hz;
+	b.natural_frequency_hz = rep->summary.natural_freq_hz;
+	b.damping_rate_per_s = rep->summary.damping_per_s;
+	b.damping_ratio = rep->summary.zeta;
+	b.damping_ratio_stderr = rep->summary.zeta_stderr;
+	b.c1_nm_per_rad = rep->summary.c1;
+	b.c2_nms_per_rad = rep->summary.c2;
+	b.inertia_kgm2 = rep->summary.inertia_kgm2;
+	b.k1_m3 = rep->summary.k1;
+	b.k2_m4 = rep->summary.k2;
+	b.coulomb_friction_rad = rep->summary.coulomb_rad;
+	b.releases = (double)rep->n_ok;
+	b.result_json = txt;
+	p.run_path = o->run;
+	p.command = cmdline;
+	p.rig = rig_name;
+	rc = store_open(o->db, &st, &err);
+	if (!rc) {
+		rc = store_add_balance_run(st, o->vehicle, &b, &p, 1, id, &err);
+		ad_strlcpy(db_path, store_path(st), db_size);
+		store_close(st);
+	}
+	free(txt);
+	if (rc)
+		cli_die_err(&err);
+}
+
+static void print_json(const struct opts *o, const struct damping_report *rep)
+{
+	cJSON *root = report_json(o, rep);
+	char *txt = cJSON_Print(root);
+
 	if (!txt)
 		cli_die(1, "out of memory printing JSON");
 	puts(txt);
@@ -1014,7 +1075,7 @@ int cmd_damping(int argc, char **argv)
 	enum {
 		O_RIG = 256, O_INERTIA, O_INERTIA_SE, O_AIRSPEED, O_RHO, O_PRESSURE, O_AREA, O_LENGTH,
 		O_TARE, O_COAST, O_ACOL, O_TCOL, O_AUNIT, O_TUNIT, O_THR, O_HOLD, O_DRIFT, O_PLOT,
-		O_PLOTREL, O_JSON,
+		O_PLOTREL, O_JSON, O_STORE, O_VEHICLE, O_DB,
 	};
 	static const struct option lo[] = {
 		{ "rig", required_argument, NULL, O_RIG },
@@ -1037,6 +1098,9 @@ int cmd_damping(int argc, char **argv)
 		{ "plot", required_argument, NULL, O_PLOT },
 		{ "plot-release", required_argument, NULL, O_PLOTREL },
 		{ "json", no_argument, NULL, O_JSON },
+		{ "store", no_argument, NULL, O_STORE },
+		{ "vehicle", required_argument, NULL, O_VEHICLE },
+		{ "db", required_argument, NULL, O_DB },
 		{ "verbose", no_argument, NULL, 'v' },
 		{ NULL, 0, NULL, 0 },
 	};
@@ -1046,7 +1110,15 @@ int cmd_damping(int argc, char **argv)
 	struct damping_report rep;
 	int c, have_rig = 0;
 	double threshold_deg;
+	char cmdline[2048] = "aerodaq", db_path[4096] = "";
+	int64_t run_id = 0;
 
+	/* the command line as typed (getopt permutes argv), for --store */
+	for (int i = 0; i < argc; i++) {
+		size_t l = strlen(cmdline);
+		snprintf(cmdline + l, sizeof(cmdline) - l, strpbrk(argv[i], " \t\"$") ? " '%s'" : " %s",
+			 argv[i]);
+	}
 	o.inertia = -1;
 	o.airspeed = -1;
 	o.pressure = DAMPING_DEFAULT_PRESSURE_PA;
@@ -1077,12 +1149,19 @@ int cmd_damping(int argc, char **argv)
 		case O_PLOT: o.plot = optarg; break;
 		case O_PLOTREL: o.plot_release = (int)cli_long("--plot-release", optarg, 1, 100000); break;
 		case O_JSON: o.json = 1; break;
+		case O_STORE: o.store = 1; break;
+		case O_VEHICLE: o.vehicle = optarg; break;
+		case O_DB: o.db = optarg; break;
 		case 'v': o.verbose = 1; break;
 		default: cli_usage_error("unknown option");
 		}
 	}
 	if (optind != argc - 1)
 		cli_usage_error("expected one RUN file, got %d", argc - optind);
+	if (o.store != (o.vehicle != NULL))
+		cli_usage_error("--store and --vehicle NAME go together");
+	if (o.db && !o.store)
+		cli_usage_error("--db is the database of --store; give --store --vehicle NAME too");
 	if (o.tare && o.coast)
 		cli_usage_error("--tare and --coast-down both remove the mechanical damping: give one "
 				"(docs/balance.md, \"Tare\")");
@@ -1161,10 +1240,16 @@ int cmd_damping(int argc, char **argv)
 		}
 		table_free(aux);
 	}
+	if (o.store)
+		store_run(&o, &rep, have_rig ? rig.name : NULL, cmdline, &run_id, db_path,
+			  sizeof(db_path));
 	if (o.json)
 		print_json(&o, &rep);
 	else
 		print_text(&o, &rep);
+	if (o.store && !o.json)
+		printf("\nstored as balance run #%lld of %s in %s (I_L, K1, K2 written to the "
+		       "vehicle)\n", (long long)run_id, o.vehicle, db_path);
 	if (o.plot)
 		make_plot(&o, &r, &rep);
 	damping_report_free(&rep);
