@@ -2392,9 +2392,7 @@ static const char *import_kind(const char *path, struct ad_error *err)
 	while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\n' || c == '\r'))
 		;
 	fclose(f);
-	if (c == '[' && dot && strcasecmp(dot, ".json") == 0)
-		return "thrustcurve-db";
-	if (c == '[')
+	if (c == '[')	/* a JSON array, whatever the extension */
 		return "thrustcurve-db";
 	ad_error_set(err, AD_ERR_FORMAT,
 		     "%s:1: expected a RASP .eng, RockSim .rse, thrustcurve-db .json or aerodaq "
