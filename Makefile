@@ -143,6 +143,7 @@ fuzz: $(FUZZ_BINS)
 		rig) seeds="rigs fixtures/corrupt/rig" ;; \
 		eng) seeds="fixtures/motors fixtures/corrupt/eng" ;; \
 		rse) seeds="fixtures/rse fixtures/corrupt/rse" ;; \
+		db_json|db_ini) seeds="fixtures/db fixtures/corrupt/db" ;; \
 		*) seeds= ;; esac; \
 		for d in $$seeds; do [ -d $$d ] && find $$d -type f -size -64k -exec cp {} $$corpus/ \; ; done; \
 		echo "== fuzz $$name ($(FUZZ_SECONDS) s)"; \
