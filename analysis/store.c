@@ -162,6 +162,9 @@ static const char *const migrations[] = {
 	"ALTER TABLE flights ADD COLUMN length_m REAL;"
 	"ALTER TABLE thrust_points ADD COLUMN mass_g REAL;"
 	"ALTER TABLE thrust_points ADD COLUMN cg_mm REAL;",
+
+	/* 3: vehicles know the records file they came from, like the rest */
+	"ALTER TABLE vehicles ADD COLUMN import_file_id INTEGER REFERENCES import_files(id);",
 };
 
 _Static_assert(AD_ARRAY_SIZE(migrations) == STORE_SCHEMA_VERSION,
@@ -1613,7 +1616,7 @@ int store_list_static_tests(struct store *st, struct store_static_test **out,
 	"id, name, owner, diameter_m, length_m, empty_mass_kg, cg_m, cp_m, cd, "      \
 	"cd_source, inertia_kgm2, k1_m3, k2_m4, stability_source, nozzle_cg_m, "      \
 	"ref_area_m2, ref_length_m, mount_diameter_m, mount_length_m, guide_length_m, " \
-	"note, created_utc, updated_utc"
+	"note, created_utc, updated_utc, import_file_id"
 
 void store_vehicle_init(struct store_vehicle *v)
 {
@@ -1650,6 +1653,7 @@ static void read_vehicle(sqlite3_stmt *s, struct store_vehicle *v)
 	col_text(s, 20, v->note, sizeof v->note);
 	col_text(s, 21, v->created_utc, sizeof v->created_utc);
 	col_text(s, 22, v->updated_utc, sizeof v->updated_utc);
+	v->import_file_id = sqlite3_column_int64(s, 23);
 }
 
 int store_find_vehicle(struct store *st, const char *name, struct store_vehicle *out,
@@ -1992,7 +1996,7 @@ void store_flight_init(struct store_flight *f)
 	"f.id, f.vehicle_id, f.motor_id, v.name, f.motor_name, f.date, f.site, "         \
 	"f.site_altitude_m, f.site_temperature_c, f.delay_s, f.liftoff_mass_kg, "        \
 	"f.diameter_m, f.length_m, f.apogee_m, f.apogee_error_pct, f.apogee_method, "    \
-	"f.source, f.note, f.created_utc"
+	"f.source, f.note, f.created_utc, f.import_file_id"
 
 static void read_flight(sqlite3_stmt *s, struct store_flight *f)
 {
@@ -2016,6 +2020,7 @@ static void read_flight(sqlite3_stmt *s, struct store_flight *f)
 	col_text(s, 16, f->source, sizeof f->source);
 	col_text(s, 17, f->note, sizeof f->note);
 	col_text(s, 18, f->created_utc, sizeof f->created_utc);
+	f->import_file_id = sqlite3_column_int64(s, 19);
 }
 
 static int bind_flight(sqlite3_stmt *s, const struct store_flight *f, int64_t motor_id)
@@ -2175,6 +2180,22 @@ int store_flight_exists(struct store *st, const struct store_flight *f, int *exi
 	*exists = rc == SQLITE_ROW;
 	sqlite3_finalize(s);
 	return rc == SQLITE_ROW || rc == SQLITE_DONE ? 0 : db_fail(st, err, "flight lookup");
+}
+
+int store_set_import_file(struct store *st, const char *table, int64_t id, int64_t file_id,
+			  struct ad_error *err)
+{
+	char sql[96];
+	sqlite3_stmt *s;
+	int rc;
+
+	snprintf(sql, sizeof sql, "UPDATE %s SET import_file_id = ?1 WHERE id = ?2",
+		 strcmp(table, "vehicles") == 0 ? "vehicles" : "flights");
+	if ((rc = prep(st, sql, &s, err)) < 0)
+		return rc;
+	bind_id(s, 1, file_id);
+	sqlite3_bind_int64(s, 2, id);
+	return step_done(st, s, err, "import provenance");
 }
 
 int store_link_flights(struct store *st, size_t *linked, struct ad_error *err)

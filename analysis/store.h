@@ -36,7 +36,7 @@ struct thrust_options;
 struct thrust_result;
 
 /* Current schema version (PRAGMA user_version and meta.schema_version). */
-#define STORE_SCHEMA_VERSION 2
+#define STORE_SCHEMA_VERSION 3
 /* PRAGMA application_id of an aerodaq database: "ADAQ" in ASCII. */
 #define STORE_APPLICATION_ID 0x41444151
 
@@ -238,6 +238,7 @@ struct store_vehicle {
 	double guide_length_m;		/* launch rod / rail length */
 	char note[256];
 	char created_utc[32], updated_utc[32];
+	int64_t import_file_id;		/* records file it came from; 0: entered (read only) */
 };
 
 /* Sets every number to NAN and every string to "". */
@@ -339,6 +340,7 @@ struct store_flight {
 	char source[128];		/* "seed 000 (Aeronaut 4(2), 1992): FIREBALLS 001 table" */
 	char note[256];			/* original values in their units */
 	char created_utc[32];
+	int64_t import_file_id;		/* records file it came from; 0: entered (read only) */
 };
 
 void store_flight_init(struct store_flight *f);

@@ -392,7 +392,9 @@ static int rec_flush(struct rec_state *s, struct ad_error *err)
 		append_note(s->v.note, sizeof s->v.note, orig);
 		if (store_find_vehicle(s->st, s->v.name, &old, &e2) == 0)
 			return 0;	/* kept as stored: the file does not overwrite */
-		rc = store_add_vehicle(s->st, &s->v, NULL, err);
+		rc = store_add_vehicle(s->st, &s->v, &s->v.id, err);
+		if (rc == 0)
+			rc = store_set_import_file(s->st, "vehicles", s->v.id, s->file_id, err);
 		if (rc == 0)
 			s->res->vehicles_added++;
 		break;
@@ -436,7 +438,9 @@ static int rec_flush(struct rec_state *s, struct ad_error *err)
 		append_note(s->f.note, sizeof s->f.note, orig);
 		rc = store_flight_exists(s->st, &s->f, &exists, err);
 		if (rc == 0 && !exists) {
-			rc = store_add_flight(s->st, &s->f, NULL, err);
+			rc = store_add_flight(s->st, &s->f, &s->f.id, err);
+			if (rc == 0)
+				rc = store_set_import_file(s->st, "flights", s->f.id, s->file_id, err);
 			if (rc == 0)
 				s->res->flights_added++;
 		}

@@ -37,6 +37,10 @@ int store_put_motor(struct store *st, const struct store_motor *m,
 		    int64_t import_file_id, struct store_import_result *res,
 		    int64_t *motor_id, int64_t *curve_id, struct ad_error *err);
 
+/* Records the import file of a vehicle or flight ("vehicles" / "flights"). */
+int store_set_import_file(struct store *st, const char *table, int64_t id, int64_t file_id,
+			  struct ad_error *err);
+
 /* Links flights whose motor is known only by name, where it now resolves. */
 int store_link_flights(struct store *st, size_t *linked, struct ad_error *err);
 

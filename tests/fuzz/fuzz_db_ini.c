@@ -1,6 +1,6 @@
 /*
- * libFuzzer target: `aerodaq db import` of a aerodaq records file (INI)
- * (analysis/store_import.c) into a scratch database. A bad file must be
+ * libFuzzer target: `aerodaq db import` of an aerodaq records file (INI,
+ * fixtures/db/seed000.ini) into a scratch database. A bad file must be
  * refused with a message and add nothing; the database must stay sound.
  */
 #include "tests/fuzz/fuzz.h"

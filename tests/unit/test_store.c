@@ -254,7 +254,8 @@ TEST(refuses_corrupt_database_untouched)
 
 /* ---- migrations ------------------------------------------------------ */
 
-/* Rows as version 1 stored them: a motor with a curve, a vehicle, a flight. */
+/* Rows as version 1 stored them (valid at every later version too): a
+ * motor with a curve, a vehicle, a flight. */
 static const char v1_rows[] =
 	"INSERT INTO motors (id, manufacturer, designation, common_name, impulse_class,"
 	" diameter_mm, length_mm, delays, prop_mass_kg, total_mass_kg, type, source,"
@@ -263,7 +264,7 @@ static const char v1_rows[] =
 	" 65, 10.8, '1992-04-01T00:00:00Z');"
 	"INSERT INTO thrust_curves (id, motor_id, source, format, points_sha256, n_points,"
 	" total_impulse_ns, created_utc) VALUES (1, 1, 'mfr', 'RASP', 'x', 2, 702, '1992');"
-	"INSERT INTO thrust_points VALUES (1, 0, 0.1, 65), (1, 1, 10.8, 0);"
+	"INSERT INTO thrust_points (curve_id, idx, time_s, thrust_n) VALUES (1, 0, 0.1, 65), (1, 1, 10.8, 0);"
 	"INSERT INTO vehicles (id, name, diameter_m, empty_mass_kg, cd, cd_source, created_utc,"
 	" updated_utc) VALUES (1, 'Hypersonic 2300', 0.062, 0.68, 0.48, 'flight', '1992', '1992');"
 	"INSERT INTO flights (vehicle_id, motor_id, motor_name, apogee_m, apogee_error_pct,"
@@ -636,6 +637,7 @@ TEST(seed000_fixture)
 	CHECK_INT(r.flights_added, 9);
 	CHECK_INT(r.motors_added, 2);
 	CHECK(store_find_vehicle(st, "hypersonic 2300", &v, &err) == 0);
+	CHECK(v.import_file_id > 0);	/* provenance: the records file (schema v3) */
 	CHECK_NEAR(v.diameter_m, 0.0620, 0);
 	CHECK_NEAR(v.empty_mass_kg, 0.680, 0);
 	CHECK_NEAR(v.cd, 0.48, 0);
@@ -648,6 +650,7 @@ TEST(seed000_fixture)
 		/* 100 deg F back from the stored Celsius: exact to rounding */
 		CHECK_NEAR(fl[0].site_temperature_c * 9.0 / 5.0 + 32.0, 100.0, 1e-12);
 		CHECK_NEAR(fl[0].delay_s, 15, 0);
+		CHECK_INT(fl[0].import_file_id, v.import_file_id);
 		CHECK(fl[0].motor_id > 0);
 		CHECK(store_get_motor(st, fl[0].motor_id, &m, &err) == 0);
 		CHECK_STR(m.designation, "I65");
@@ -848,6 +851,7 @@ TEST(balance_run_updates_vehicle)
 	p.command = "aerodaq damping run.csv --store --vehicle Dart";
 	CHECK(store_add_balance_run(st, "Dart", &b, &p, 1, NULL, &err) == 0);
 	CHECK(store_find_vehicle(st, "Dart", &v, &err) == 0);
+	CHECK_INT(v.import_file_id, 0);
 	CHECK_NEAR(v.inertia_kgm2, 0.0027, 0);
 	CHECK_NEAR(v.k1_m3, 0.0050, 0);
 	CHECK_NEAR(v.k2_m4, 0.00108, 0);
