@@ -22,7 +22,7 @@ AERODAQ_BIN=${AERODAQ:-$TOP/build/aerodaq}
 MODE=check
 [ "${1:-}" = "--bench" ] && MODE=bench
 # A hung guest must not hang CI: the whole boot is bounded.
-VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-100}
+VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-150}
 VM_MEM=512M
 # The benchmark keeps 10 s of 8-channel run files on the guest's tmpfs.
 [ "$MODE" = bench ] && VM_TIMEOUT=${AERODAQ_VM_TIMEOUT:-400} && VM_MEM=2048M

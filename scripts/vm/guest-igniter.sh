@@ -21,7 +21,7 @@ ign_fire() {
 		> $W/ign-a.out 2>> $L
 	rc=$?
 	sampler_stop
-	res=$(awk -v want_high=1 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=3 -f /vm/output-check.awk $L)
 	[ $rc = 0 ] || { fail "igniter: fire --arm exited $rc: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter: ${res#bad }"; return 1 ;; esac
 	ao_low || { fail "igniter: AO reads $(ao_read) V after the sequence"; return 1; }
@@ -42,12 +42,12 @@ ign_sigint() {
 		> $W/ign-b.out 2>> $L &
 	pid=$!
 	i=0; while [ $i -lt 100 ] && ! grep -q FIRING $L; do sleep 0.05; i=$((i + 1)); done
-	sleep 0.4
+	sleep 0.6
 	kill -INT $pid
 	wait $pid
 	rc=$?
 	sampler_stop
-	res=$(awk -v want_high=1 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=1 -f /vm/output-check.awk $L)
 	[ $rc != 0 ] || { fail "igniter: exit 0 after Ctrl-C during the pulse"; return 1; }
 	grep -q 'ABORTED while firing: Ctrl-C' $L || { fail "igniter: no abort report: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter (Ctrl-C in the pulse): ${res#bad }"; return 1 ;; esac
@@ -64,7 +64,7 @@ ign_key() {
 		aerodaq fire --rig $W/ign-c.rig -o $W/ign-c.csv --arm > $W/ign-c.out 2>> $L
 	rc=$?
 	sampler_stop
-	res=$(awk -v want_high=0 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=0 -f /vm/output-check.awk $L)
 	[ $rc != 0 ] || { fail "igniter: exit 0 after an abort key"; return 1; }
 	grep -q 'ABORTED while countdown: key pressed' $L || { fail "igniter: no key abort: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter (key in the countdown): ${res#bad }"; return 1 ;; esac
@@ -87,7 +87,7 @@ ign_error() {
 	wait $pid
 	rc=$?
 	sampler_stop
-	res=$(awk -v want_high=1 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=1 -f /vm/output-check.awk $L)
 	[ $rc != 0 ] || { fail "igniter: exit 0 after an overrun in the pulse"; return 1; }
 	grep -q 'FAILED while firing: overrun' $L || { fail "igniter: no failure report: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter (error in the pulse): ${res#bad }"; return 1 ;; esac

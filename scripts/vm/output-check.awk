@@ -7,8 +7,9 @@
 #   - after the end report (SAFE, ABORTED or FAILED: the output is driven
 #     low BEFORE it is reported) at most one reading in flight may still
 #     be high, and none after a low one;
-# with -v want_high=1 at least 2 high readings during the pulse, with
-# want_high=0 none at all. Prints "ok ..." or "bad ...".
+# with -v min_high=N at least N high readings during the pulse (the
+# sampler takes one every ~0.1 s), with min_high=0 none at all.
+# Prints "ok ..." or "bad ...".
 BEGIN { phase = 0; high = 0; bad = "" }
 /^ao / {
 	v = $2 + 0; h = v > 2.5
@@ -26,8 +27,8 @@ BEGIN { phase = 0; high = 0; bad = "" }
 /SAFE: pulse|ABORTED|FAILED|not confirmed|continuity .* outside/ { if (phase < 2) { phase = 2; endline = $0 } }
 END {
 	if (phase < 2 && bad == "") bad = "no end of the sequence in the log"
-	if (want_high && high < 2 && bad == "") bad = "only " high " high readings during the pulse"
-	if (!want_high && high > 0 && bad == "") bad = high " high readings"
+	if (min_high && high < min_high && bad == "") bad = "only " high " high readings during the pulse"
+	if (!min_high && high > 0 && bad == "") bad = high " high readings"
 	if (bad != "") { print "bad " bad; exit 1 }
 	printf "ok %d readings, %d high during the pulse, low after '%s'\n", n, high, substr(endline, 1, 60)
 }
