@@ -77,3 +77,10 @@ else
 		fail "$c: not run (guest-acq.sh missing)"
 	done
 fi
+
+# A sanitizer build (AERODAQ=build-san/aerodaq scripts/check-comedi.sh)
+# reports into the stderr files above: any report is a failure.
+if grep -l 'ERROR: AddressSanitizer\|runtime error:\|ERROR: LeakSanitizer' $W/* 2>/dev/null; then
+	fail "sanitizer: reports in $(grep -l 'Sanitizer\|runtime error:' $W/* | tr '\n' ' ')"
+	grep -h -A5 'Sanitizer\|runtime error:' $W/* | head -20
+fi
