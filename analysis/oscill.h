@@ -86,6 +86,7 @@ struct oscill_result {
 	double offset_rad, offset_stderr_rad;			/* c */
 	double drift_rad_per_s, drift_stderr_rad_per_s;	/* 0 unless fit_drift */
 	double residual_rms_rad;	/* sqrt(RSS / (n - p)) */
+	double residual_lag1;		/* lag-1 autocorrelation: ~0 white, ~1 turbulence */
 	double snr_db;			/* 10 log10(A^2 / (2 sigma^2)) */
 	size_t nls_iterations;
 
@@ -267,6 +268,23 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
  */
 int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
 			  double record_min, double record_max, struct ad_error *err);
+
+/*
+ * Wind-off coast-down (reference, "Tare"): the model is spun and its rate
+ * decays as dW/dt = -a W - b with a = c_mech / I_L (viscous) and
+ * b = M_f / I_L (Coulomb). x is the unwrapped angle (rad); local quadratic
+ * fits over 0.1 s windows give W and dW/dt, and a regression of dW/dt on
+ * W gives a and b (windows until W falls below 5 % of its start).
+ */
+struct oscill_coast {
+	double viscous_per_s, viscous_stderr_per_s;		/* a */
+	double coulomb_rad_per_s2, coulomb_stderr_rad_per_s2;	/* b */
+	double initial_rate_rad_s;
+	size_t n_windows;
+};
+
+int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_coast *out,
+		      struct ad_error *err);
 
 /* Mean and standard error of v[0..n) (stderr 0 when n < 2). */
 void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_out);

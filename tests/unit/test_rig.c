@@ -66,6 +66,13 @@ TEST(full_rig_every_section)
 	CHECK_NEAR(t->cal_uncertainty, 0.05, 0);
 	CHECK_INT(t->line, 14);
 	CHECK_NEAR(rig_channel_to_physical(t, 1.0), 98.0665 - 0.25, 1e-12);
+	struct daq_channel_req req;
+	rig_channel_request(t, &req);
+	CHECK_STR(req.name, "thrust");
+	CHECK_INT(req.subdevice, 0);
+	CHECK_INT(req.channel, 0);
+	CHECK_INT(req.range, 1);
+	CHECK_INT(req.aref, DAQ_AREF_DIFF);
 
 	const struct rig_channel *c = &r.channels[1];
 	CHECK_INT(c->subdevice, -1);	/* defaults */
@@ -107,9 +114,10 @@ TEST(defaults_of_a_minimal_rig)
 	char path[256];
 
 	snprintf(path, sizeof(path), "%s/min.rig", test_tmpdir());
-	write_text(path, "[rig]\nname = m\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
+	write_text(path, "[rig]\nname = \"m; n\"\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
 			 "quantity = force\nunit = lbf\n");
 	CHECK_INT(rig_load(path, &r, &err), 0);
+	CHECK_STR(r.name, "m; n");	/* the surrounding quotes are stripped */
 	CHECK_NEAR(r.pretrigger_s, 1, 0);
 	CHECK_INT(r.trigger, RIG_TRIGGER_COMMAND);
 	CHECK_NEAR(r.tail_s, 1, 0);
@@ -351,4 +359,31 @@ TEST(fuzz_mutations_never_crash)
 	}
 	free(buf);
 	free(good);
+}
+
+/* inih's line buffer: a line that would be cut is an error, never cut silently. */
+TEST(long_lines_refused_not_cut)
+{
+	static struct rig r;
+	struct ad_error err = { 0 };
+	char path[256], text[1024], dev[300];
+
+	snprintf(path, sizeof(path), "%s/long.rig", test_tmpdir());
+	for (int len = 198; len <= 199; len++) {
+		/* "device = " is 9 characters; the URI fills the line to len */
+		memset(dev, 'a', sizeof(dev));
+		memcpy(dev, "sim:stand?x=", 12);
+		dev[len - 9] = '\0';
+		snprintf(text, sizeof(text), "[rig]\nname = n\ndevice = %s\nrate_hz = 10\n"
+			 "[channel c]\n", dev);
+		write_text(path, text);
+		int rc = rig_load(path, &r, &err);
+		if (len == 198) {
+			CHECK_MSG(rc == 0, "198-character line: %s", err.msg);
+			CHECK_INT(strlen(r.device), 198 - 9);
+		} else {
+			CHECK_INT(rc, AD_ERR_FORMAT);
+			CHECK(strstr(err.msg, "long.rig:3: line is longer than 198 characters") != NULL);
+		}
+	}
 }
