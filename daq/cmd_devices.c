@@ -7,13 +7,15 @@
  *
  * Two more modes, documented in the man page:
  *   --read SUB/CHAN[/RANGE]  one software-timed reading in range units
- *                            (checking wiring; the VM test reads the
- *                            igniter's AO value back with it)
+ *   [--watch SECONDS]        (checking wiring; repeated with --watch; the
+ *                            VM test reads the igniter's AO value back)
  *   --read-bench CH,RATE,S   the benchmark ceiling: a bare comedi read
  *                            loop of CH channels at RATE Hz for S s
  */
 #include <dirent.h>
 #include <getopt.h>
+#include <signal.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,6 +47,7 @@ void help_devices(FILE *out)
 		"  --json         one JSON object on stdout\n"
 		"  --read S/C[/R] one reading of subdevice S channel C (range R, default 0)\n"
 		"                 in range units (V)\n"
+		"  --watch SECS   with --read: a reading every SECS until Ctrl-C\n"
 		"  --read-bench CH,RATE,SECONDS\n"
 		"                 benchmark: bare comedi read loop (no conversion, no file)\n"
 		"\n"
@@ -249,7 +252,49 @@ static void print_nodes(const cJSON *d)
 
 /* ---- --read and --read-bench ---------------------------------------- */
 
-static int do_read(const char *uri, const char *spec, int json)
+static volatile sig_atomic_t watch_stop;
+
+static void on_watch_signal(int sig)
+{
+	(void)sig;
+	watch_stop = 1;
+}
+
+/*
+ * --watch: a reading every interval_s until Ctrl-C or SIGTERM (or the
+ * reader of stdout goes away), one line each, flushed at once: watch a
+ * wire while you work on it. The VM test samples the igniter output so.
+ */
+static int watch_loop(struct daq_device *dev, const struct daq_channel_req *req,
+		      double interval_s)
+{
+	struct sigaction sa;
+	struct ad_error err = { 0 };
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_watch_signal;
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	signal(SIGPIPE, SIG_IGN);
+	int rc = 0;
+	while (!watch_stop) {
+		double val;
+		rc = daq_read_single(dev, req, &val, &err);
+		if (rc < 0)
+			break;
+		if (printf("%.6f\n", val) < 0 || fflush(stdout) != 0)
+			break;
+		struct timespec ts = { (time_t)interval_s,
+				       (long)((interval_s - (double)(time_t)interval_s) * 1e9) };
+		nanosleep(&ts, NULL);
+	}
+	daq_close(dev);
+	if (rc < 0)
+		cli_die_err(&err);
+	return 0;
+}
+
+static int do_read(const char *uri, const char *spec, int json, double watch_s)
 {
 	long v[3] = { 0, 0, 0 };
 	int n = 0;
@@ -270,6 +315,8 @@ static int do_read(const char *uri, const char *spec, int json)
 		cli_die_err(&err);
 	struct daq_channel_req req = { NULL, (int)v[0], (int)v[1], (int)v[2], DAQ_AREF_GROUND };
 	double val;
+	if (watch_s > 0)
+		return watch_loop(dev, &req, watch_s);
 	int rc = daq_read_single(dev, &req, &val, &err);
 	daq_close(dev);
 	if (rc < 0)
@@ -332,10 +379,12 @@ int cmd_devices(int argc, char **argv)
 		{ "json", no_argument, NULL, 'j' },
 		{ "read", required_argument, NULL, 'r' },
 		{ "read-bench", required_argument, NULL, 'B' },
+		{ "watch", required_argument, NULL, 'w' },
 		{ "verbose", no_argument, NULL, 'v' },
 		{ NULL, 0, NULL, 0 },
 	};
 	int json = 0, verbose = 0, c;
+	double watch_s = 0;
 	const char *read_spec = NULL, *bench_spec = NULL;
 	cli_set_command("devices");
 	while ((c = getopt_long(argc, argv, "jr:v", opts, NULL)) != -1) {
@@ -344,6 +393,7 @@ int cmd_devices(int argc, char **argv)
 		case 'r': read_spec = optarg; break;
 		case 'B': bench_spec = optarg; break;
 		case 'v': verbose = 1; break;
+		case 'w': watch_s = cli_double("--watch", optarg, 0.001, 3600); break;
 		default: cli_usage_error("unknown option");
 		}
 	}
@@ -353,8 +403,10 @@ int cmd_devices(int argc, char **argv)
 	const char *uri = optind < argc ? argv[optind] : NULL;
 	if ((read_spec || bench_spec) && !uri)
 		cli_usage_error("--read and --read-bench need a URI");
+	if (watch_s > 0 && !read_spec)
+		cli_usage_error("--watch goes with --read");
 	if (read_spec)
-		return do_read(uri, read_spec, json);
+		return do_read(uri, read_spec, json, watch_s);
 	if (bench_spec)
 		return do_bench(uri, bench_spec, json);
 

@@ -612,8 +612,9 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	c->rate_hz = rate;
 	*actual_rate_hz = rate;
 	if (rate != cfg->rate_hz)
-		ad_info("%s: rate adjusted by the driver from %g Hz to %.9g Hz", c->path,
-			cfg->rate_hz, rate);
+		ad_warn("%s: the driver adjusted the scan rate from %g Hz to %.10g Hz "
+			"(%.0f ns per scan); the run uses and records the adjusted rate",
+			c->path, cfg->rate_hz, rate, 1e9 / rate);
 
 	size_buffer(c, cfg->buffer_bytes);
 

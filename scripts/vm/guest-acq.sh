@@ -21,8 +21,18 @@ check_counted() {
 	done
 	res=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=2000 \
 		-f /vm/wave-check.awk $W/waves.csv)
+	# A rate the driver adjusts (its timer has 1 us steps: 3000 Hz is
+	# 333333 ns -> 333000 ns = 3003.003 Hz) is reported and recorded.
+	sed -e 's/^rate_hz = 1000$/rate_hz = 3000/' -e 's/^max_duration_s = 2$/max_duration_s = 1.5/' \
+		/vm/waves.rig > $W/adj.rig
+	aerodaq fire --rig $W/adj.rig -o $W/adj.csv -q > $W/adj.out 2> $W/adj.err ||
+		{ fail "counted: 3000 Hz run exited $?: $(head -2 $W/adj.err)"; return; }
+	grep -q 'adjusted the scan rate from 3000 Hz to 3003.003003 Hz' $W/adj.err ||
+		{ fail "counted: adjusted rate not reported: $(cat $W/adj.err)"; return; }
+	grep -q '^# rate_hz: 3003.003003' $W/adj.csv && grep -q '^# requested_rate_hz: 3000$' $W/adj.csv ||
+		{ fail "counted: adjusted rate not recorded: $(grep 'rate_hz' $W/adj.csv)"; return; }
 	case $res in
-	ok*) pass "counted: 3 channels, 2 s at 1 kHz (TRIG_COUNT): ${res#ok }" ;;
+	ok*) pass "counted: 3 channels, 2 s at 1 kHz (TRIG_COUNT): ${res#ok }; 3000 Hz adjusted to 3003.003 Hz, reported and recorded" ;;
 	*) fail "counted: ${res#bad }" ;;
 	esac
 }

@@ -1,16 +1,18 @@
 # guest-igniter.sh - sourced by guest-acq.sh: check (5), the igniter
 # sequence on comedi_test's AO subdevice, observed by reading the AO value
 # back (`aerodaq devices --read 1/0`: comedi_test returns the value last
-# written to the channel) from a second process while `aerodaq fire --arm`
-# runs.
+# written to the channel) from a second process (`--watch`) while
+# `aerodaq fire --arm` runs.
 NAME="comedi igniter test"
 
+# One process reading the AO back every 20 ms, each line appended and
+# flushed right after its reading (the order of the merged log is the
+# order of events).
 sampler_start() {	# $1: log
-	rm -f $W/stop
-	( while [ ! -f $W/stop ]; do echo "ao $(ao_read)" >> "$1"; done ) &
+	aerodaq devices $URI --read 1/0 --watch 0.02 >> "$1" 2>> $W/sampler.err &
 	SAMPLER=$!
 }
-sampler_stop() { touch $W/stop; wait $SAMPLER; }
+sampler_stop() { kill $SAMPLER; wait $SAMPLER; }
 ao_low() { awk -v v="$(ao_read)" 'BEGIN { exit !(v > -0.01 && v < 0.01) }'; }
 
 # (a) the whole sequence: high only during the pulse, low after
@@ -21,7 +23,7 @@ ign_fire() {
 		> $W/ign-a.out 2>> $L
 	rc=$?
 	sampler_stop
-	res=$(awk -v min_high=3 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=10 -f /vm/output-check.awk $L)
 	[ $rc = 0 ] || { fail "igniter: fire --arm exited $rc: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter: ${res#bad }"; return 1 ;; esac
 	ao_low || { fail "igniter: AO reads $(ao_read) V after the sequence"; return 1; }
@@ -47,7 +49,7 @@ ign_sigint() {
 	wait $pid
 	rc=$?
 	sampler_stop
-	res=$(awk -v min_high=1 -f /vm/output-check.awk $L)
+	res=$(awk -v min_high=3 -f /vm/output-check.awk $L)
 	[ $rc != 0 ] || { fail "igniter: exit 0 after Ctrl-C during the pulse"; return 1; }
 	grep -q 'ABORTED while firing: Ctrl-C' $L || { fail "igniter: no abort report: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter (Ctrl-C in the pulse): ${res#bad }"; return 1 ;; esac
@@ -87,7 +89,9 @@ ign_error() {
 	wait $pid
 	rc=$?
 	sampler_stop
-	res=$(awk -v min_high=1 -f /vm/output-check.awk $L)
+	# (the output stays high while the process is stopped: the interlock
+	# and the relay's own limit are the answer to that, docs/hardware.md)
+	res=$(awk -v min_high=3 -f /vm/output-check.awk $L)
 	[ $rc != 0 ] || { fail "igniter: exit 0 after an overrun in the pulse"; return 1; }
 	grep -q 'FAILED while firing: overrun' $L || { fail "igniter: no failure report: $(grep -v '^ao' $L | tail -2)"; return 1; }
 	case $res in ok*) ;; *) fail "igniter (error in the pulse): ${res#bad }"; return 1 ;; esac

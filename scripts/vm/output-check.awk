@@ -1,6 +1,7 @@
 # output-check.awk - reads the merged log of an armed `aerodaq fire`
 # (its stderr) and of a sampler reading the igniter's AO value back
-# ("ao VOLTS" lines, comedi_test's loopback), appended in time order, and
+# (lines of just a number, volts: comedi_test's loopback), appended in
+# time order, and
 # checks that the output was high only during the firing pulse:
 #   - no high reading before the "FIRING" report (the igniter reports
 #     FIRING before it raises the output);
@@ -8,11 +9,12 @@
 #     low BEFORE it is reported) at most one reading in flight may still
 #     be high, and none after a low one;
 # with -v min_high=N at least N high readings during the pulse (the
-# sampler takes one every ~0.1 s), with min_high=0 none at all.
+# sampler takes one every ~0.1 s), with min_high=0 none at all, with
+# min_high=-1 any number.
 # Prints "ok ..." or "bad ...".
 BEGIN { phase = 0; high = 0; bad = "" }
-/^ao / {
-	v = $2 + 0; h = v > 2.5
+/^-?[0-9]+\.[0-9]+$/ {
+	v = $1 + 0; h = v > 2.5
 	if (phase == 0 && h && bad == "") bad = "output high (" v " V) before FIRING was reported"
 	if (phase == 1 && h) high++
 	if (phase == 2) {
@@ -27,7 +29,7 @@ BEGIN { phase = 0; high = 0; bad = "" }
 /SAFE: pulse|ABORTED|FAILED|not confirmed|continuity .* outside/ { if (phase < 2) { phase = 2; endline = $0 } }
 END {
 	if (phase < 2 && bad == "") bad = "no end of the sequence in the log"
-	if (min_high && high < min_high && bad == "") bad = "only " high " high readings during the pulse"
+	if (min_high > 0 && high < min_high && bad == "") bad = "only " high " high readings during the pulse"
 	if (!min_high && high > 0 && bad == "") bad = high " high readings"
 	if (bad != "") { print "bad " bad; exit 1 }
 	printf "ok %d readings, %d high during the pulse, low after '%s'\n", n, high, substr(endline, 1, 60)

@@ -114,6 +114,16 @@ test_read_single_on_the_sim_continuity_circuit() {
 	error_contains "channel 9"
 }
 
+test_watch_repeats_until_sigterm() {
+	timeout -s TERM 1 "$AERODAQ" devices "sim:stand?igniter=short" --read 0/2 --watch 0.05 >"$TMP/w.out" 2>"$TMP/w.err"
+	local n; n=$(grep -c '^0.000000$' "$TMP/w.out")
+	[ "$n" -ge 5 ] || fail "$n readings in 1 s at 0.05 s: $(head -3 "$TMP/w.out")"
+	[ "$(grep -vc '^0.000000$' "$TMP/w.out")" = 0 ] || fail "other lines: $(cat "$TMP/w.out")"
+	run_prog "$AERODAQ" devices sim:stand --watch 0.1
+	status_is 2
+	error_contains "--watch goes with --read"
+}
+
 test_help() {
 	run_prog "$AERODAQ" devices --help
 	status_is 0
