@@ -116,9 +116,10 @@ test_read_single_on_the_sim_continuity_circuit() {
 
 test_watch_repeats_until_sigterm() {
 	timeout -s TERM 1 "$AERODAQ" devices "sim:stand?igniter=short" --read 0/2 --watch 0.05 >"$TMP/w.out" 2>"$TMP/w.err"
-	local n; n=$(grep -c '^0.000000$' "$TMP/w.out")
+	# a shorted line reads 0 V: within one LSB (20 V / 65535) of it
+	local n; n=$(awk '$1 + 0 > -0.00031 && $1 + 0 < 0.00031 && /^-?[0-9]+\.[0-9]+$/' "$TMP/w.out" | wc -l)
 	[ "$n" -ge 5 ] || fail "$n readings in 1 s at 0.05 s: $(head -3 "$TMP/w.out")"
-	[ "$(grep -vc '^0.000000$' "$TMP/w.out")" = 0 ] || fail "other lines: $(cat "$TMP/w.out")"
+	[ "$n" = "$(wc -l < "$TMP/w.out")" ] || fail "other lines: $(head -5 "$TMP/w.out")"
 	run_prog "$AERODAQ" devices sim:stand --watch 0.1
 	status_is 2
 	error_contains "--watch goes with --read"
