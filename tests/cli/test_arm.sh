@@ -147,6 +147,19 @@ test_sigint_during_the_pulse_drives_low_first() {
 	grep -q '^# status: incomplete' "$TMP/n.csv" || fail "run file not kept"
 }
 
+test_device_error_in_the_pulse_drives_low_then_reports() {
+	# sim overrun_at_s: the stream fails at t = 1.4 s, inside the pulse
+	# (armed at 0.2 s, 1 s countdown, 0.5 s pulse, 0.2 s chunks at speed=max)
+	run_prog "$AERODAQ" fire --rig "$RIG" -o "$TMP/p.csv" --arm --yes \
+		--device "sim:stand?motor=$MOTOR&speed=max&seed=3&overrun_at_s=1.4"
+	status_is 1
+	error_contains "FIRING: output on for 0.5 s"
+	error_contains "FAILED while firing: overrun at t="
+	error_contains "; output low"
+	case "$err" in *"SAFE: pulse"*) fail "the pulse ended normally: no error in it";; esac
+	grep -q '^# status: incomplete' "$TMP/p.csv" || fail "run file not kept as incomplete"
+}
+
 test_without_arm_the_igniter_never_fires() {
 	# A good igniter and a live motor: any output_set(1) would light it
 	# (sim: rising edge -> ignition after igniter_delay_s). Without --arm
