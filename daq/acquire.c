@@ -651,8 +651,11 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 			rc_run = (int)n;
 			double t = a.triggered ? ((double)a.scan - (double)a.trig_scan) * a.dt
 					       : (double)a.scan * a.dt;
-			if (n == AD_ERR_OVERRUN)
+			if (n == AD_ERR_OVERRUN) {
+				/* the backend's plain account of the loss, then the short reason */
+				ad_warn("%s", rerr.msg);
 				snprintf(detail_buf, sizeof(detail_buf), "overrun at t=%.3f s", t);
+			}
 			else
 				snprintf(detail_buf, sizeof(detail_buf), "device error at t=%.3f s: %.200s",
 					 t, rerr.msg);
