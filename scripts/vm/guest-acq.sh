@@ -65,7 +65,7 @@ check_overrun() {
 	aerodaq fire --rig /vm/fast.rig -o $W/over.csv -q > $W/o.out 2> $W/o.err &
 	pid=$!
 	sleep 1.5
-	kill -STOP $pid; sleep 1; kill -CONT $pid
+	kill -STOP $pid; sleep 2; kill -CONT $pid
 	wait $pid
 	rc=$?
 	n=$(rows_of $W/over.csv)
