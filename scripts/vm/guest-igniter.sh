@@ -81,11 +81,11 @@ ign_error() {
 	L=$W/ign-d.log; : > $L
 	sampler_start $L
 	( printf '%s\n' "$NAME"; sleep 8 ) | aerodaq fire --rig $W/ign-d.rig -o $W/ign-d.csv --arm \
-		--device "comedi:$DEV?buffer_kb=8" > $W/ign-d.out 2>> $L &
+		--device "comedi:$DEV?buffer_kb=16" > $W/ign-d.out 2>> $L &
 	pid=$!
 	i=0; while [ $i -lt 100 ] && ! grep -q FIRING $L; do sleep 0.05; i=$((i + 1)); done
 	sleep 0.2
-	kill -STOP $pid; sleep 0.6; kill -CONT $pid
+	kill -STOP $pid; sleep 1.2; kill -CONT $pid
 	wait $pid
 	rc=$?
 	sampler_stop
