@@ -20,6 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_statistics_double.h>
+
 #include "analysis/spectrum.h"
 #include "common/log.h"
 #include "common/util.h"
@@ -74,52 +76,11 @@ void thrust_options_default(struct thrust_options *o)
 /* ---- small numeric helpers ------------------------------------------- */
 
 /* k-th smallest of a[0..n) (a is reordered), Hoare's quickselect. */
-static double select_kth(double *a, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
 
-	while (lo < hi) {
-		double pivot = a[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (a[i] < pivot)
-				i++;
-			while (a[j] > pivot)
-				j--;
-			if (i <= j) {
-				double t = a[i];
-				a[i] = a[j];
-				a[j] = t;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return a[k];
-}
-
-/* Median of a[0..n) (reorders a). */
+/* Median of a[0..n) (reorders a): GSL's quickselect. */
 static double median_inplace(double *a, size_t n)
 {
-	double hi = select_kth(a, n, n / 2);
-	double lo;
-
-	if (n % 2)
-		return hi;
-	/* the lower middle is the largest of the lower half */
-	lo = a[0];
-	for (size_t i = 1; i < n / 2; i++)
-		if (a[i] > lo)
-			lo = a[i];
-	return 0.5 * (lo + hi);
+	return gsl_stats_median(a, 1, n);
 }
 
 struct level {

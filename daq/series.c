@@ -13,6 +13,8 @@
 #include <string.h>
 #include <strings.h>
 
+#include <gsl/gsl_statistics_double.h>
+
 #include "common/util.h"
 
 struct pick {
@@ -292,37 +294,6 @@ static int choose(const struct ad_table *t, unsigned char *want, void *user,
 }
 
 /* k-th smallest of a[0..n) (Hoare's quickselect, O(n) expected); reorders a. */
-static double select_kth(double *a, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		double pivot = a[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (a[i] < pivot)
-				i++;
-			while (a[j] > pivot)
-				j--;
-			if (i <= j) {
-				double tmp = a[i];
-				a[i] = a[j];
-				a[j] = tmp;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return a[k];
-}
 
 int series_load(const char *path, const struct series_opts *o, struct series *out,
 		struct ad_error *err)
@@ -381,7 +352,7 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 		}
 		for (size_t i = 0; i < n; i++)
 			dt[i] = out->t_s[i + 1] - out->t_s[i];
-		double med = select_kth(dt, n, n / 2);
+		double med = gsl_stats_select(dt, 1, n, n / 2);
 		if (n % 2 == 0) {
 			/* the lower middle is the largest of dt[0 .. n/2) after the select */
 			double lower = dt[0];
