@@ -95,11 +95,12 @@ $(BUILD)/bench/%: $(BUILD)/tests/bench/%.o $(BUILD)/libaerodaq.a
 
 export AERODAQ_SRCDIR := $(CURDIR)
 export AERODAQ := $(CURDIR)/$(BUILD)/aerodaq
+export AERODAQ_SANITIZE := $(SANITIZE)
 
 # Runtime packages (gnuplot) are installed, like the build ones, by the
 # project's own script; it does nothing when they are present.
 deps-runtime:
-	@scripts/deps.sh runtime
+	@scripts/deps.sh runtime test
 
 check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)

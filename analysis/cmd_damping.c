@@ -110,7 +110,7 @@ void help_damping(FILE *out)
 		"decrement, and the headline numbers by nonlinear least squares.\n"
 		"\n"
 		"Options:\n"
-		"  --rig FILE           rig with a [balance] section (default: the run's rig_path)\n"
+		"  --rig FILE           rig with a [balance] section (default: the run's rig_file)\n"
 		"  --inertia KGM2       I_L of model plus balance (else the rig's inertia_kgm2)\n"
 		"  --inertia-stderr KGM2  its standard uncertainty (propagated)\n"
 		"  --airspeed MPS       tunnel airspeed (else from the pitot channel)\n"
@@ -150,7 +150,7 @@ struct opts {
 static void load_rig_for(const char *path, const struct ad_table *t, struct rig *rig, int *have)
 {
 	struct ad_error err = { 0 };
-	const char *rp = path ? path : table_meta(t, "rig_path");
+	const char *rp = path ? path : table_meta(t, "rig_file");
 	struct stat st;
 
 	*have = 0;
@@ -772,6 +772,7 @@ static cJSON *report_json(const struct opts *o, const struct damping_report *rep
 		}
 		jnum(r, "cycles", d->fit.cycles);
 		jnum(r, "snr_db", d->fit.snr_db);
+		jnum(r, "residual_lag1", d->fit.residual_lag1);
 		jcoeffs(r, &d->v);
 		cJSON_AddBoolToObject(r, "early_late_disagree", d->fit.inconsistent);
 		cJSON_AddBoolToObject(r, "coulomb_significant", coulomb_significant(&d->fit));
@@ -949,6 +950,11 @@ static void print_text(const struct opts *o, const struct damping_report *rep)
 		printf("  %-10s %12.6g %12.2g %12.6g %12.2g\n", "nls", d->v.nls.freq_hz,
 		       d->v.nls.freq_stderr_hz, d->v.nls.damping_per_s, d->v.nls.damping_stderr_per_s);
 		print_values(&d->v);
+		if (d->fit.residual_lag1 > 0.5)
+			printf("  note: the residuals are not white (lag-1 autocorrelation %.2f): tunnel "
+			       "turbulence or a model error; this release's standard errors are too "
+			       "small, the scatter of several releases is the honest one\n",
+			       d->fit.residual_lag1);
 		if (coulomb_significant(&d->fit))
 			printf("  warning: Coulomb friction Delta = %.3g +- %.2g deg is significant: the "
 			       "viscous D above is inflated; the Feeny-Liang D is %.5g +- %.2g 1/s\n",
@@ -1168,7 +1174,7 @@ int cmd_damping(int argc, char **argv)
 	o.run = argv[optind];
 	cli_install_log(o.verbose);
 
-	/* the record first (its rig_path), then the rig for the [balance] values */
+	/* the record first (its rig_file), then the rig for the [balance] values */
 	record_read(&o, o.run, &r);
 	load_rig_for(o.rig, r.s.table, &rig, &have_rig);
 	if (have_rig && rig.balance.present) {
