@@ -293,8 +293,6 @@ static int choose(const struct ad_table *t, unsigned char *want, void *user,
 	return 0;
 }
 
-/* k-th smallest of a[0..n) (Hoare's quickselect, O(n) expected); reorders a. */
-
 int series_load(const char *path, const struct series_opts *o, struct series *out,
 		struct ad_error *err)
 {
@@ -352,16 +350,7 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 		}
 		for (size_t i = 0; i < n; i++)
 			dt[i] = out->t_s[i + 1] - out->t_s[i];
-		double med = gsl_stats_select(dt, 1, n, n / 2);
-		if (n % 2 == 0) {
-			/* the lower middle is the largest of dt[0 .. n/2) after the select */
-			double lower = dt[0];
-			for (size_t i = 1; i < n / 2; i++)
-				if (dt[i] > lower)
-					lower = dt[i];
-			med = 0.5 * (med + lower);
-		}
-		out->rate_hz = 1.0 / med;
+		out->rate_hz = 1.0 / gsl_stats_median(dt, 1, n);
 		free(dt);
 	}
 	ad_strlcpy(out->value_column, t->col_names[pk.vcol], sizeof(out->value_column));
