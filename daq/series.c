@@ -13,6 +13,8 @@
 #include <string.h>
 #include <strings.h>
 
+#include <gsl/gsl_statistics_double.h>
+
 #include "common/util.h"
 
 struct pick {
@@ -291,39 +293,6 @@ static int choose(const struct ad_table *t, unsigned char *want, void *user,
 	return 0;
 }
 
-/* k-th smallest of a[0..n) (Hoare's quickselect, O(n) expected); reorders a. */
-static double select_kth(double *a, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		double pivot = a[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (a[i] < pivot)
-				i++;
-			while (a[j] > pivot)
-				j--;
-			if (i <= j) {
-				double tmp = a[i];
-				a[i] = a[j];
-				a[j] = tmp;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return a[k];
-}
-
 int series_load(const char *path, const struct series_opts *o, struct series *out,
 		struct ad_error *err)
 {
@@ -381,16 +350,7 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 		}
 		for (size_t i = 0; i < n; i++)
 			dt[i] = out->t_s[i + 1] - out->t_s[i];
-		double med = select_kth(dt, n, n / 2);
-		if (n % 2 == 0) {
-			/* the lower middle is the largest of dt[0 .. n/2) after the select */
-			double lower = dt[0];
-			for (size_t i = 1; i < n / 2; i++)
-				if (dt[i] > lower)
-					lower = dt[i];
-			med = 0.5 * (med + lower);
-		}
-		out->rate_hz = 1.0 / med;
+		out->rate_hz = 1.0 / gsl_stats_median(dt, 1, n);
 		free(dt);
 	}
 	ad_strlcpy(out->value_column, t->col_names[pk.vcol], sizeof(out->value_column));
