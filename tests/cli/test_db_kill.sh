@@ -36,8 +36,10 @@ snapshot() {
 }
 
 # kill_during DB FILE: import FILE into copies of DB, SIGKILL at several
-# fractions of the measured import time; every killed import must leave
-# the database as it was. At least two kills must land mid-import.
+# fractions of the measured import time. A killed import must leave the
+# database exactly as it was before, or (killed after its COMMIT, while
+# exiting) exactly as a complete import leaves it: never anything in
+# between. At least two kills must land before the commit.
 kill_during() {
 	local base=$1 file=$2 t0 t1 ms killed=0 frac pid st
 	cp "$base" "$TMP/timing.db"
@@ -46,6 +48,8 @@ kill_during() {
 	t1=$(date +%s%N)
 	ms=$(( (t1 - t0) / 1000000 ))
 	snapshot "$base" >"$TMP/before" || { fail "snapshot"; return; }
+	snapshot "$TMP/timing.db" >"$TMP/complete" || { fail "snapshot"; return; }
+	cmp -s "$TMP/before" "$TMP/complete" && { fail "the import changed nothing"; return; }
 	for frac in 10 35 65 90; do
 		rm -f "$TMP/k.db"*
 		cp "$base" "$TMP/k.db"
@@ -59,13 +63,18 @@ kill_during() {
 		[ "$status" -eq 0 ] || fail "after kill at $frac %: check: $err"
 		snapshot "$TMP/k.db" >"$TMP/after"
 		if [ $st -eq 137 ]; then
-			killed=$((killed + 1))
-			cmp -s "$TMP/before" "$TMP/after" || fail "kill at $frac % of ${ms} ms changed the database"
+			if cmp -s "$TMP/before" "$TMP/after"; then
+				killed=$((killed + 1))
+			elif ! cmp -s "$TMP/complete" "$TMP/after"; then
+				fail "kill at $frac % of ${ms} ms left a half-written database"
+			fi
 		elif [ $st -ne 0 ]; then
 			fail "import exited $st"
+		elif ! cmp -s "$TMP/complete" "$TMP/after"; then
+			fail "a complete import differs from the timing run's"
 		fi
 	done
-	[ $killed -ge 2 ] || fail "only $killed of 4 kills landed during the ${ms} ms import"
+	[ $killed -ge 2 ] || fail "only $killed of 4 kills landed before the commit of the ${ms} ms import"
 }
 
 test_sigkill_during_generated_import_leaves_db_unchanged() {
