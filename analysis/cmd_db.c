@@ -876,8 +876,17 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 		copy_to_stdout(tmp);
 	if (path == tmp)
 		unlink(tmp);
-	if (rc < 0)
+	if (rc < 0) {
+		/* name the motor, and stdout rather than the temporary file */
+		char *at = strstr(err.msg, tmp);
+		if (at) {
+			char rest[sizeof err.msg];
+			ad_strlcpy(rest, at + strlen(tmp), sizeof rest);
+			snprintf(at, sizeof err.msg - (size_t)(at - err.msg), "stdout%s", rest);
+		}
+		ad_error_prefix(&err, "%s %s", m.manufacturer, m.designation);
 		cli_die_err(&err);
+	}
 	if (path != tmp)
 		fprintf(stderr, "aerodaq db: %s %s written to %s\n", m.manufacturer, m.designation,
 			path);

@@ -129,6 +129,26 @@ test_export_eng_and_rse_pass_the_reader() {
 	error_contains "no thrust curve"
 }
 
+# ThrustCurve has curves with a repeated time (20 of 1070): stored as they
+# are, but never exported as a file that breaks the format.
+test_export_refuses_a_curve_that_breaks_the_format() {
+	rm -f "$TMP/t.db"*
+	cat >"$TMP/dup.json" <<'JSON'
+[ { "manufacturer": "Cesaroni Technology", "designation": "129G79-13A", "commonName": "G79",
+    "diameter": 29, "length": 152, "delays": "13", "propWeightG": 60, "totalWeightG": 130,
+    "samples": [[0.1, 80], [1.0, 90], [1.631, 40], [1.631, 0]] } ]
+JSON
+	db import "$TMP/dup.json"
+	status_is 0
+	db export "G79" --eng
+	status_is 2
+	error_contains "Cesaroni Technology 129G79-13A: stdout: point"
+	[ -z "$out" ] || fail "wrote something to stdout"
+	db export "G79" --rse -o "$TMP/dup.rse"
+	status_is 2
+	[ ! -e "$TMP/dup.rse" ] || fail "left a file behind"
+}
+
 test_add_edit_remove_vehicle_and_flight() {
 	rm -f "$TMP/t.db"*
 	db import "$EXCERPT" "$SEED"
