@@ -414,6 +414,12 @@ static int migrate(struct store *st, int target, struct ad_error *err)
 	if (rc == 0 && v > target)
 		rc = ad_error_set(err, AD_ERR_DB, "%s: schema version %lld is newer than %d",
 				  st->path, v, target);
+	/* A new file gets its application_id in the same transaction as its
+	 * tables: no other process can ever see one without the other. */
+	if (rc == 0 && v == 0) {
+		snprintf(sql, sizeof sql, "PRAGMA application_id = %d", STORE_APPLICATION_ID);
+		rc = exec_sql(st, sql, err);
+	}
 	for (long long i = v; rc == 0 && i < target; i++)
 		rc = exec_sql(st, migrations[i], err);
 	if (rc == 0 && v < target) {
@@ -467,25 +473,22 @@ static int check_magic(const char *path, off_t size, struct ad_error *err)
 /*
  * Everything that decides whether we may write, by reading only:
  * application_id, tables of a foreign database, schema version, quick
- * check. *fresh is set for an empty database.
+ * check. An empty database passes (migrate() creates it).
  */
-static int check_existing(struct store *st, int *fresh, struct ad_error *err)
+static int check_existing(struct store *st, struct ad_error *err)
 {
 	long long app, ver, tables;
 	sqlite3_stmt *s;
 	int rc;
 
-	*fresh = 0;
 	if ((rc = pragma_int(st, "PRAGMA application_id", &app, err)) < 0)
 		goto corrupt;
 	if ((rc = pragma_int(st, "PRAGMA user_version", &ver, err)) < 0)
 		goto corrupt;
 	if ((rc = pragma_int(st, "SELECT count(*) FROM sqlite_schema", &tables, err)) < 0)
 		goto corrupt;
-	if (app == 0 && tables == 0 && ver == 0) {
-		*fresh = 1;
-		return 0;
-	}
+	if (app == 0 && tables == 0 && ver == 0)
+		return 0;	/* new */
 	if (app != STORE_APPLICATION_ID)
 		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: not an aerodaq database (an SQLite file of another application, "
@@ -496,12 +499,10 @@ static int check_existing(struct store *st, int *fresh, struct ad_error *err)
 				    "%s: schema version %lld is newer than this aerodaq understands (%d); "
 				    "use a newer aerodaq. Refused, file left untouched",
 				    st->path, ver, STORE_SCHEMA_VERSION);
-	if (ver < 1) {
-		/* Ours but not yet migrated: another process is creating it
-		 * right now (migrate() re-reads the version under the lock). */
-		*fresh = 1;
-		return 0;
-	}
+	if (ver < 1)
+		return ad_error_set(err, AD_ERR_FORMAT,
+				    "%s: aerodaq database without a schema version; refused, file left untouched",
+				    st->path);
 	/* A damaged file must be refused before we write into it. */
 	if (sqlite3_prepare_v2(st->db, "PRAGMA quick_check(1)", -1, &s, NULL) != SQLITE_OK)
 		goto corrupt_db;
@@ -522,14 +523,6 @@ corrupt:
 	return ad_error_set(err, AD_ERR_FORMAT,
 			    "%s: not an aerodaq database or corrupt (%s); refused, file left untouched",
 			    st->path, sqlite3_errmsg(st->db));
-}
-
-static int has_app_id(struct store *st)
-{
-	long long app = 0;
-
-	return pragma_int(st, "PRAGMA application_id", &app, NULL) == 0 &&
-	       app == STORE_APPLICATION_ID;
 }
 
 /* Opens the connection and sets the per-connection pragmas (no writes). */
@@ -581,8 +574,7 @@ int store_open(const char *path, struct store **out, struct ad_error *err)
 	char defpath[PATH_MAX];
 	struct stat sb;
 	struct store *st = NULL;
-	int fresh = 1, rc;
-	char sql[64];
+	int rc;
 
 	*out = NULL;
 	if (!path || !*path) {
@@ -603,14 +595,9 @@ int store_open(const char *path, struct store **out, struct ad_error *err)
 	}
 	if ((rc = open_conn(path, &st, err)) < 0)
 		return rc;
-	if ((rc = check_existing(st, &fresh, err)) < 0)
+	if ((rc = check_existing(st, err)) < 0)
 		goto fail;
 	/* From here on we know the file is ours (or new): writing is allowed. */
-	if (fresh && !has_app_id(st)) {
-		snprintf(sql, sizeof sql, "PRAGMA application_id = %d", STORE_APPLICATION_ID);
-		if ((rc = exec_sql(st, sql, err)) < 0)
-			goto fail;
-	}
 	if ((rc = set_wal(st, err)) < 0)
 		goto fail;
 	if ((rc = migrate(st, STORE_SCHEMA_VERSION, err)) < 0)
@@ -672,17 +659,13 @@ int store_create_at_version(const char *path, int version, const char *sql,
 			    struct ad_error *err)
 {
 	struct store *st;
-	char buf[64];
 	int rc;
 
 	if (version < 1 || version > STORE_SCHEMA_VERSION)
 		return ad_error_set(err, AD_ERR_ARG, "no schema version %d", version);
 	if ((rc = open_conn(path, &st, err)) < 0)
 		return rc;
-	snprintf(buf, sizeof buf, "PRAGMA application_id = %d", STORE_APPLICATION_ID);
-	rc = exec_sql(st, buf, err);
-	if (rc == 0)
-		rc = set_wal(st, err);
+	rc = set_wal(st, err);
 	if (rc == 0)
 		rc = migrate(st, version, err);
 	if (rc == 0 && sql)
@@ -1372,9 +1355,19 @@ int store_load_curve(struct store *st, int64_t motor_id, int64_t curve_id,
 					    m.manufacturer, m.designation);
 	}
 	ad_strlcpy(out->name, m.designation, sizeof out->name);
-	ad_strlcpy(out->manufacturer,
-		   m.manufacturer_abbrev[0] ? m.manufacturer_abbrev : m.manufacturer,
-		   sizeof out->manufacturer);
+	/* .eng wants one word: the abbreviation, a known one, or the name without blanks */
+	if (m.manufacturer_abbrev[0] && !strchr(m.manufacturer_abbrev, ' ')) {
+		ad_strlcpy(out->manufacturer, m.manufacturer_abbrev, sizeof out->manufacturer);
+	} else if (store_manufacturer_abbrev(m.manufacturer)) {
+		ad_strlcpy(out->manufacturer, store_manufacturer_abbrev(m.manufacturer),
+			   sizeof out->manufacturer);
+	} else {
+		size_t k = 0;
+		for (const char *p = m.manufacturer; *p && k + 1 < sizeof out->manufacturer; p++)
+			if (*p != ' ')
+				out->manufacturer[k++] = *p;
+		out->manufacturer[k] = '\0';
+	}
 	out->diameter_mm = isfinite(m.diameter_mm) ? m.diameter_mm : 0;
 	out->length_mm = isfinite(m.length_mm) ? m.length_mm : 0;
 	ad_strlcpy(out->delays, m.delays, sizeof out->delays);

@@ -63,6 +63,8 @@ const char *store_import_source(const struct store *st);
 
 /* Canonical full name of a manufacturer abbreviation used in .eng files ("AT"). */
 const char *store_manufacturer_alias(const char *abbrev);
+/* The .eng abbreviation of a full name ("AeroTech" -> "AT"), or NULL. */
+const char *store_manufacturer_abbrev(const char *full);
 /* Common name ("I65") from a designation ("HP-I65W"); "" if none. */
 void store_common_name(const char *designation, char *out, size_t size);
 

@@ -334,6 +334,14 @@ const char *store_manufacturer_alias(const char *abbrev)
 	return NULL;
 }
 
+const char *store_manufacturer_abbrev(const char *full)
+{
+	for (size_t i = 0; i < AD_ARRAY_SIZE(manufacturers); i++)
+		if (strcasecmp(full, manufacturers[i].full) == 0)
+			return manufacturers[i].abbrev;
+	return NULL;
+}
+
 /*
  * Common name from a designation: the impulse class (with an optional
  * 1/2, 1/4, 1/8 prefix) followed by the average thrust digits, found
