@@ -1131,9 +1131,18 @@ int store_update_motor(struct store *st, const struct store_motor *m,
 	if ((rc = prep(st, sql, &s, err)) == 0) {
 		i = bind_motor(s, m);
 		sqlite3_bind_int64(s, i, m->id);
-		rc = step_done(st, s, err, "update motor");
-		if (rc == 0 && sqlite3_changes(st->db) != 1)
-			rc = ad_error_set(err, AD_ERR_NOTFOUND, "no motor #%lld", (long long)m->id);
+		rc = sqlite3_step(s);
+		if (rc == SQLITE_CONSTRAINT_UNIQUE)
+			rc = ad_error_set(err, AD_ERR_ARG, "motor %s %s already exists", m->manufacturer,
+					  m->designation);
+		else if (rc != SQLITE_DONE)
+			rc = db_fail(st, err, "update motor");
+		else
+			rc = sqlite3_changes(st->db) == 1
+				     ? 0
+				     : ad_error_set(err, AD_ERR_NOTFOUND, "no motor #%lld",
+						    (long long)m->id);
+		sqlite3_finalize(s);
 	}
 	return store_tx_end(st, rc, err);
 }

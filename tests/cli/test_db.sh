@@ -171,6 +171,15 @@ test_add_edit_remove_vehicle_and_flight() {
 		fail "flight motor not linked"
 	db edit vehicle Dart cd=0.5 "cd_source=flight fit"
 	status_is 0
+	db edit motor "AeroTech K250W" designation=K550W
+	status_is 2
+	error_contains "already exists"
+	db edit vehicle Dart name=Swift
+	status_is 2
+	error_contains "already exists"
+	db edit motor "AeroTech K250W" type=rocket
+	status_is 2
+	error_contains "SU, reload or hybrid"
 	db show Dart --json
 	[ "$(echo "$out" | jqr .cd "d['cd']")" = 0.5 ] || fail "edit cd"
 	db remove vehicle Dart
