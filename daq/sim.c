@@ -360,17 +360,17 @@ static int sim_check_channel(const struct sim_dev *d, const struct daq_channel_r
 	char list[256];
 
 	if (r->subdevice != -1 && r->subdevice != 0)
-		return ad_error_set(err, AD_ERR_DEVICE,
+		return ad_error_set(err, AD_ERR_RANGE,
 				    "channel '%s': sim:%s has one analog-input subdevice (0), got subdevice %d",
 				    name, d->model->name, r->subdevice);
 	if (r->channel < 0 || (size_t)r->channel >= d->model->n_channels) {
 		sim_channel_list(d->model, list, sizeof(list));
-		return ad_error_set(err, AD_ERR_DEVICE,
+		return ad_error_set(err, AD_ERR_RANGE,
 				    "channel '%s': sim:%s has channels %s; got channel %d",
 				    name, d->model->name, list, r->channel);
 	}
 	if (r->range != 0)
-		return ad_error_set(err, AD_ERR_DEVICE,
+		return ad_error_set(err, AD_ERR_RANGE,
 				    "channel '%s': sim:%s has one range (0: +-%g V), got range %d",
 				    name, d->model->name, d->ctx.adc.range_v, r->range);
 	return 0;

@@ -583,6 +583,7 @@ TEST(corrupt_eng_names_file_and_line)
 	CHECK(strstr(err.msg, "time_backwards.eng:5:") != NULL);
 }
 
+/* A channel or range the device lacks is bad input in the rig (exit 2), as on comedi. */
 TEST(bad_channel_and_range_refused)
 {
 	struct ad_error err = { 0 };
@@ -593,11 +594,11 @@ TEST(bad_channel_and_range_refused)
 	struct daq_stream_config cfg = { 1000, 1, &req, 0, 0 };
 
 	CHECK_INT(daq_sim_ops.open("stand?speed=max", &priv, &err), 0);
-	CHECK_INT(daq_sim_ops.configure(priv, &cfg, &rate, info, &err), AD_ERR_DEVICE);
+	CHECK_INT(daq_sim_ops.configure(priv, &cfg, &rate, info, &err), AD_ERR_RANGE);
 	CHECK(strstr(err.msg, "thrust") && strstr(err.msg, "channel 7"));
 	req.channel = 0;
 	req.range = 2;
-	CHECK_INT(daq_sim_ops.configure(priv, &cfg, &rate, info, &err), AD_ERR_DEVICE);
+	CHECK_INT(daq_sim_ops.configure(priv, &cfg, &rate, info, &err), AD_ERR_RANGE);
 	CHECK(strstr(err.msg, "range 2") != NULL);
 	daq_sim_ops.close(priv);
 }
