@@ -102,7 +102,7 @@ export AERODAQ_SANITIZE := $(SANITIZE)
 deps-runtime:
 	@scripts/deps.sh runtime test
 
-check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime
+check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime thrustcurve-db
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
 bench: $(BUILD)/aerodaq $(BENCH_BINS)
@@ -155,11 +155,13 @@ bench-comedi: $(BUILD)/aerodaq
 
 install: $(BUILD)/aerodaq
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 \
-		$(DESTDIR)$(PREFIX)/share/aerodaq/rigs $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors
+		$(DESTDIR)$(PREFIX)/share/aerodaq/rigs $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors \
+		$(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/db
 	install -m 755 $(BUILD)/aerodaq $(DESTDIR)$(PREFIX)/bin/aerodaq
 	install -m 644 $(wildcard docs/man/*.1) $(DESTDIR)$(PREFIX)/share/man/man1/
 	install -m 644 $(wildcard rigs/*.rig) $(DESTDIR)$(PREFIX)/share/aerodaq/rigs/
 	install -m 644 $(wildcard fixtures/motors/*.eng) $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/motors/
+	install -m 644 fixtures/db/seed000.ini $(DESTDIR)$(PREFIX)/share/aerodaq/fixtures/db/
 
 uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/bin/aerodaq
