@@ -15,6 +15,7 @@
 #include "common/cli.h"
 #include "common/log.h"
 #include "common/util.h"
+#include "daq/acq_cli.h"
 #include "daq/acquire.h"
 #include "daq/fire_arm.h"
 #include "daq/rig.h"
@@ -48,12 +49,6 @@ void help_fire(FILE *out)
 		"and dropped scans; otherwise a log line is printed every second.\n"
 		"Exit status: 0 recorded (also after one Ctrl-C), 1 cancelled, overrun or\n"
 		"device failure (the data up to it is kept), 2 bad rig, device or options.\n");
-}
-
-static void on_signal(int sig)
-{
-	(void)sig;
-	acq_request_stop();
 }
 
 struct live {
@@ -118,7 +113,6 @@ int cmd_fire(int argc, char **argv)
 	struct rig *rig = NULL;
 	struct live lv = { 0 };
 	const char *rig_path = NULL;
-	struct sigaction sa;
 	int c, rc;
 	int arm = 0, yes = 0;
 	struct fire_arm *fa = NULL;
@@ -168,13 +162,7 @@ int cmd_fire(int argc, char **argv)
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal;
-	sigemptyset(&sa.sa_mask);
-	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-	acq_reset_stop();
+	acq_cli_signals_install();
 	if (fa)
 		fire_arm_install_signals();
 
@@ -190,38 +178,12 @@ int cmd_fire(int argc, char **argv)
 	}
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
-	signal(SIGINT, SIG_DFL);
-	signal(SIGTERM, SIG_DFL);
-	if (!res.finished) {
-		/* nothing recorded: a setup error names the rig key to fix */
-		free(rig);
-		cli_die(rc == AD_ERR_NOMEM ? 1 : 2, "%s", err.msg);
-	}
-
-	printf("run file: %s\n", o.out_path);
-	printf("status: %s (%s)\n", res.complete ? "complete" : "incomplete", res.reason);
-	printf("rows: %llu at %.6g Hz, t = %.4f .. %.4f s\n",
-	       (unsigned long long)res.rows_written, res.rate_hz, res.first_time_s,
-	       res.last_time_s);
-	if (res.triggered && isfinite(res.peak))
-		printf("peak: %.2f %s at t = %.4f s\n", res.peak, res.trigger_unit, res.peak_time_s);
-	else if (!res.triggered)
-		printf("trigger: never came (times are from the start of the acquisition)\n");
-	if (res.clipped)
-		printf("clipped: %llu samples at the ends of the ADC range\n",
-		       (unsigned long long)res.clipped);
-	fflush(stdout);
+	acq_cli_signals_restore();
 	free(rig);
-	if (rc) {
-		fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
-		return 1;
-	}
-	if (res.stop == ACQ_STOP_CANCEL) {
-		fprintf(stderr, "%s: cancelled; the data so far is in %s (marked incomplete)\n",
-			cli_command(), o.out_path);
-		return 1;
-	}
-	return 0;
+	/* nothing recorded: a setup error names the rig key to fix */
+	acq_cli_die_if_unfinished(rc, &res, &err);
+	acq_cli_print_result(o.out_path, &res, 1);
+	return acq_cli_exit_status(rc, &res, &err, o.out_path);
 }
 
 AD_COMMAND(fire, "record a static fire from the rig's device into a run file")

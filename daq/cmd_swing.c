@@ -17,6 +17,7 @@
 #include "common/cli.h"
 #include "common/log.h"
 #include "common/util.h"
+#include "daq/acq_cli.h"
 #include "daq/acquire.h"
 #include "daq/rig.h"
 #include "daq/runfile.h"
@@ -60,12 +61,6 @@ void help_swing(FILE *out)
 		"      --from FILE        convert a foreign file instead of acquiring\n"
 		"      --angle-unit U     deg or rad (foreign file)\n"
 		"      --angle-column C, --time-column C, --time-unit s|ms|us\n");
-}
-
-static void on_signal(int sig)
-{
-	(void)sig;
-	acq_request_stop();
 }
 
 struct live {
@@ -291,8 +286,8 @@ int cmd_swing(int argc, char **argv)
 	struct live lv = { 0 };
 	const char *rig_path = NULL, *from = NULL, *aunit = NULL, *acol = NULL, *tcol = NULL,
 		   *tunit = NULL;
-	struct sigaction sa;
 	int c, rc, ch_angle;
+	double threshold_deg;
 
 	o.status_interval_s = 0.1;
 	while ((c = getopt_long(argc, argv, "r:o:fd:D:n:q", longopts, NULL)) != -1) {
@@ -365,44 +360,19 @@ int cmd_swing(int argc, char **argv)
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal;
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-	acq_reset_stop();
+	acq_cli_signals_install();
 
 	rc = acq_run(&o, &res, &err);
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
-	signal(SIGINT, SIG_DFL);
-	signal(SIGTERM, SIG_DFL);
-	if (!res.finished) {
-		free(rig);
-		cli_die(rc == AD_ERR_NOMEM || rc == AD_ERR_IO ? 1 : 2, "%s", err.msg);
-	}
-	printf("run file: %s\n", o.out_path);
-	printf("status: %s (%s)\n", res.complete ? "complete" : "incomplete", res.reason);
-	printf("rows: %llu at %.6g Hz, t = %.4f .. %.4f s\n", (unsigned long long)res.rows_written,
-	       res.rate_hz, res.first_time_s, res.last_time_s);
-	if (res.clipped)
-		printf("clipped: %llu samples at the ends of the ADC range\n",
-		       (unsigned long long)res.clipped);
-	report_releases(o.out_path,
-			rig->balance.release_threshold_deg > 0 ? rig->balance.release_threshold_deg : 3.0,
-			NULL, NULL, NULL, NULL);
-	fflush(stdout);
+	acq_cli_signals_restore();
+	threshold_deg = rig->balance.release_threshold_deg > 0 ? rig->balance.release_threshold_deg
+							      : 3.0;
 	free(rig);
-	if (rc) {
-		fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
-		return 1;
-	}
-	if (res.stop == ACQ_STOP_CANCEL) {
-		fprintf(stderr, "%s: cancelled; the data so far is in %s (marked incomplete)\n",
-			cli_command(), o.out_path);
-		return 1;
-	}
-	return 0;
+	acq_cli_die_if_unfinished(rc, &res, &err);
+	acq_cli_print_result(o.out_path, &res, 0);
+	report_releases(o.out_path, threshold_deg, NULL, NULL, NULL, NULL);
+	return acq_cli_exit_status(rc, &res, &err, o.out_path);
 }
 
 AD_COMMAND(swing, "record balance releases (angle, pitot, temperature) into a run file")
