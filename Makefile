@@ -105,7 +105,7 @@ deps-runtime:
 check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime thrustcurve-db
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
-bench: $(BUILD)/aerodaq $(BENCH_BINS)
+bench: $(BUILD)/aerodaq $(BENCH_BINS) | deps-runtime thrustcurve-db
 	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
 		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
 

@@ -2,7 +2,7 @@
 # deps.sh - installs what aerodaq needs, by group:
 #   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), pkg-config
 #   runtime  gnuplot (plots; the numbers come out without it)
-#   test     tools the command-line tests use: jq, the sqlite3 shell, bc, jq (the CLI tests read --json)
+#   test     tools the tests and benchmarks use: jq, the sqlite3 shell, bc, time, jq (the CLI tests read --json)
 #   vm       qemu, busybox and cpio for `make check-comedi`, and the kernel:
 #            the current Debian cloud kernel (resolved through the
 #            linux-image-cloud-amd64 metapackage) is downloaded into
@@ -18,7 +18,7 @@ set -u
 
 pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libcjson-dev libinih-dev nettle-dev"
 pkgs_runtime="gnuplot-nox"
-pkgs_test="jq sqlite3 bc"
+pkgs_test="jq sqlite3 bc time"
 pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"
 
 check_only=0
