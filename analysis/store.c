@@ -551,14 +551,26 @@ static int open_conn(const char *path, struct store **out, struct ad_error *err)
 	return 0;
 }
 
+/*
+ * Switching to WAL needs an exclusive lock. When two processes open a new
+ * file at once, SQLite may answer SQLITE_BUSY at once instead of waiting
+ * in the busy handler (it refuses a lock upgrade that could deadlock), so
+ * the switch is retried here for as long as the busy timeout.
+ */
 static int set_wal(struct store *st, struct ad_error *err)
 {
 	sqlite3_stmt *s;
-	int rc = prep(st, "PRAGMA journal_mode = WAL", &s, err);
+	int rc = prep(st, "PRAGMA journal_mode = WAL", &s, err), step;
+	double deadline = ad_now_s() + STORE_BUSY_TIMEOUT_MS / 1000.0;
 
 	if (rc < 0)
 		return rc;
-	if (sqlite3_step(s) != SQLITE_ROW) {
+	while ((step = sqlite3_step(s)) != SQLITE_ROW && (step & 0xff) == SQLITE_BUSY &&
+	       ad_now_s() < deadline) {
+		sqlite3_reset(s);
+		usleep(5000);
+	}
+	if (step != SQLITE_ROW) {
 		rc = db_fail(st, err, "cannot switch to WAL");
 	} else if (strcasecmp((const char *)sqlite3_column_text(s, 0), "wal") != 0) {
 		/* e.g. a network filesystem without shared memory: say so, go on. */
