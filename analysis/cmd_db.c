@@ -465,11 +465,51 @@ static int do_import(struct db_opts *o, int argc, char **argv)
 	return 0;
 }
 
+/*
+ * A JSON array printed an element at a time into one reused buffer, so a
+ * listing of 10 000 motors never holds one tree of all of them (nor its
+ * 8 MB text) in memory.
+ */
+struct json_stream {
+	size_t n;
+	char buf[16384];
+};
+
+static struct json_stream *json_stream_begin(struct json_stream *js)
+{
+	js->n = 0;
+	fputc('[', stdout);
+	return js;
+}
+
+/* Prints o as the next element and frees it. */
+static void json_stream_item(struct json_stream *js, cJSON *o)
+{
+	if (!o)
+		cli_die(1, "out of memory");
+	fputs(js->n++ ? ",\n" : "\n", stdout);
+	if (cJSON_PrintPreallocated(o, js->buf, (int)sizeof(js->buf), 1)) {
+		fputs(js->buf, stdout);
+	} else {
+		char *t = cJSON_Print(o);	/* larger than the buffer */
+		if (!t)
+			cli_die(1, "out of memory");
+		fputs(t, stdout);
+		free(t);
+	}
+	cJSON_Delete(o);
+}
+
+static void json_stream_end(struct json_stream *js)
+{
+	fputs(js->n ? "\n]\n" : "]\n", stdout);
+}
+
 static int do_list(struct db_opts *o, int argc, char **argv)
 {
 	struct ad_error err;
 	struct store *st;
-	cJSON *arr = NULL;
+	struct json_stream js = { 0 }, *arr = NULL;
 	const char *what;
 
 	if (argc != 1)
@@ -478,7 +518,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 	st = open_store(o);
 	ad_error_clear(&err);
 	if (o->json)
-		arr = cJSON_CreateArray();
+		arr = json_stream_begin(&js);
 	if (strcmp(what, "motors") == 0) {
 		struct store_motor_filter f = { o->klass, o->manufacturer, o->source, 0 };
 		struct store_motor *m;
@@ -491,7 +531,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 			       "F_avg_N", "I_tot_Ns", "t_b_s", "c", "source");
 		for (size_t i = 0; i < n; i++) {
 			if (arr)
-				cJSON_AddItemToArray(arr, motor_json(&m[i]));
+				json_stream_item(arr, motor_json(&m[i]));
 			else
 				print_motor_line(&m[i]);
 		}
@@ -506,7 +546,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 			       "empty_kg", "cd", "I_L");
 		for (size_t i = 0; i < n; i++) {
 			if (arr)
-				cJSON_AddItemToArray(arr, vehicle_json(&v[i]));
+				json_stream_item(arr, vehicle_json(&v[i]));
 			else
 				printf("%4lld  %-26.26s %8s %7s %9s %6s %9s\n", (long long)v[i].id,
 				       v[i].name, num(v[i].diameter_m, 4), num(v[i].length_m, 3),
@@ -524,7 +564,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 			       "motor", "linked", "apogee_m", "err_%", "method");
 		for (size_t i = 0; i < n; i++) {
 			if (arr)
-				cJSON_AddItemToArray(arr, flight_json(&fl[i]));
+				json_stream_item(arr, flight_json(&fl[i]));
 			else
 				printf("%4lld  %-10.10s %-24.24s %-16.16s %6s %9s %6s  %s\n",
 				       (long long)fl[i].id, fl[i].date, fl[i].vehicle_name,
@@ -543,7 +583,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 			       "I_tot_Ns", "F_avg_N", "t_b_s", "cls", "run file");
 		for (size_t i = 0; i < n; i++) {
 			if (arr)
-				cJSON_AddItemToArray(arr, test_json(&t[i]));
+				json_stream_item(arr, test_json(&t[i]));
 			else
 				printf("%4lld  %-24.24s %-10.10s %9s %8s %7s %-4s  %s\n",
 				       (long long)t[i].id, t[i].motor_name, t[i].designation,
@@ -561,7 +601,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 			       "K1_m3", "K2_m4");
 		for (size_t i = 0; i < n; i++) {
 			if (arr)
-				cJSON_AddItemToArray(arr, balance_json(&b[i]));
+				json_stream_item(arr, balance_json(&b[i]));
 			else
 				printf("%4lld %4lld %8s %8s %8s %10s %10s\n", (long long)b[i].id,
 				       (long long)b[i].vehicle_id, num(b[i].airspeed_mps, 2),
@@ -574,7 +614,7 @@ static int do_list(struct db_opts *o, int argc, char **argv)
 				what);
 	}
 	if (arr)
-		print_json(arr);
+		json_stream_end(arr);
 	store_close(st);
 	return 0;
 }
