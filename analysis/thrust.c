@@ -35,19 +35,40 @@
 /* Gap left between a level window and the burn (rise, ring-down). */
 #define WINDOW_GUARD_S 0.05
 #define WINDOW_GUARD_SAMPLES 10
-/* Ringing search: residual of a 0.07 s moving median (one period of the
- * lowest frequency searched), 15 Hz .. 0.45 fs, on 0.5 s centred on the
- * ignition (0.5 s centred on it); the peak must stand 20 dB over the band's median and be at
- * least 0.02 % of the peak thrust (a noise-free curve has no ringing). */
+/* Ringing search (find_ringing() explains the method): residual of a
+ * 0.07 s moving median (one period of the lowest frequency searched),
+ * 15 Hz .. 0.45 fs, on 0.5 s centred on the ignition. */
 #define RING_SMOOTH_S 0.07
-#define RING_MIN_REL_AMPLITUDE 2e-4
 #define RING_FMIN_HZ 15.0
 #define RING_SEGMENT_S 0.5
-#define RING_MIN_SNR_DB 20.0
 #define RING_MIN_SAMPLES 64
+/* Spectral smoothing: +-1 % of the frequency (the half-power half-width
+ * of a zeta = 0.01 resonance), at least one unpadded bin. */
+#define RING_SMOOTH_REL 0.01
+/* Local floor: the flanks out to +-50 % of the candidate's frequency. */
+#define RING_FLANK_REL 0.5
+/* A resonance stands over its local floor by at least this (power dB);
+ * the curve shape's ripple and noise maxima stay below (measured: see
+ * docs/analysis.md). */
+#define RING_MIN_PROMINENCE_DB 10.0
+/* ... over the band's median (the noise), power dB, and at least 0.002 %
+ * of the peak thrust (a noise-free curve has no ringing). */
+#define RING_MIN_SNR_DB 10.0
+#define RING_MIN_REL_AMPLITUDE 2e-5
+#define RING_MAX_CANDIDATES 64
+/* A peak narrower (half-power width) than 10 % of its frequency plus
+ * three unpadded bins (the Hann main lobe and the smoothing) is refined
+ * on the raw spectrum. */
+#define RING_NARROW_REL 0.1
+#define RING_NARROW_BINS 3
 /* A tone as strong before ignition as after it is hum, not ringing. */
 #define RING_HUM_RATIO 0.5
-#define RING_MAX_EXCLUSIONS 4
+/* ... and a candidate within 5 % of the hum's frequency of its 2nd or
+ * 3rd harmonic is that harmonic or the moving median's intermodulation
+ * of the hum with the thrust's ramps (seen at 102 Hz on the K550W with
+ * 50 Hz hum, no stand). */
+#define RING_HUM_HARMONIC_REL 0.05
+#define RING_HUM_MAX_HARMONIC 3
 /* The segment is centred on the ignition, so that the Hann window's
  * largest weights fall where the ring is largest (a segment starting at
  * the ignition would weight the ring by ~0; a rectangular window leaks
@@ -371,24 +392,110 @@ static int moving_median_residual(const double *x, size_t n, size_t i0, size_t i
 }
 
 /*
- * The stand's ringing: the largest spectral peak of the corrected force
- * minus its moving median, on 0.5 s centred on the ignition (where the
- * ignition transient excites the structure). A peak that is
- * as strong in the pre-ignition window is a persistent tone (mains hum)
- * and is excluded; up to RING_MAX_EXCLUSIONS such tones are skipped.
- * Returns NAN when no peak stands RING_MIN_SNR_DB above the band's
- * median.
+ * The stand's ringing. A structural resonance is the stand's transfer
+ * function H(f) = 1 / (1 - (f/fn)^2 + 2 i zeta f/fn) multiplying the
+ * spectrum of the thrust: in the record it is a hump of height up to
+ * 1 / (2 zeta) over the continuum that the thrust's own shape leaves
+ * (the corners of the curve: a smooth power law falling as ~1/f^2), with
+ * a half-power width of 2 zeta fn. What the moving median leaves of the
+ * curve's shape is that continuum, broadband: its largest values lie at
+ * the band's low edge, not in a peak. So the detector
+ *
+ *   1. takes the power spectrum of the residual (corrected force minus
+ *      its 0.07 s moving median) on 0.5 s centred on the ignition, and
+ *      smooths it over +-RING_SMOOTH_REL of each frequency (at least one
+ *      unpadded bin): a window adapted to the band, narrow enough for a
+ *      zeta = 0.01 peak (half-width zeta f), wide enough to average out
+ *      the random ripple of noise and of the curve's interfering corners;
+ *   2. takes each local maximum of the smoothed spectrum that has a
+ *      half-power point on both sides inside the band (a peak, not a
+ *      slope) and compares it with the local floor: the medians of the
+ *      flanks from RING_FLANK_REL of the frequency to beyond twice the
+ *      peak's half-power half-width on each side, combined geometrically
+ *      (the floor of a power-law continuum at the peak). The prominence
+ *      (peak / floor) must reach RING_MIN_PROMINENCE_DB, the peak must
+ *      stand RING_MIN_SNR_DB over the band's median (the noise) and be at
+ *      least RING_MIN_REL_AMPLITUDE of the peak thrust;
+ *   3. the most prominent such peak that is not persistent wins: a tone
+ *      as strong before the ignition as after it is mains hum;
+ *   4. the frequency is the maximum of the smoothed spectrum divided by
+ *      the power-law floor through the two flanks (removes the
+ *      continuum's slope, which would pull a broad zeta = 0.1 peak down
+ *      by ~3 %), refined by a parabola through the log of three bins.
+ *
+ * Returns NAN when nothing qualifies; -v (ad_info) says why.
  */
+struct ring_cand {
+	size_t k, kl, kr;	/* bin, half-power bins */
+	double prom, snr, floor_lo, floor_hi, f_lo_c, f_hi_c;
+	double f_est;		/* refined frequency */
+	int hum;		/* persistent: as strong before ignition */
+};
+
+/*
+ * Step 4: the frequency, the maximum inside the half-power band of the
+ * power spectrum p (smoothed, or raw for a narrow peak) over the
+ * power-law floor through the two flanks' medians, refined by a parabola
+ * through the logs of three bins (Gaussian interpolation).
+ */
+static double ring_refine(const struct ring_cand *cd, const double *sf, const double *p,
+			  double bin_hz)
+{
+	double alpha = log(cd->floor_hi / cd->floor_lo) / log(cd->f_hi_c / cd->f_lo_c);
+	double best = -INFINITY;
+	size_t kb = cd->k;
+
+	for (size_t j = cd->kl; j <= cd->kr; j++) {
+		double v = log(p[j]) - alpha * log(sf[j]);
+		if (v > best) {
+			best = v;
+			kb = j;
+		}
+	}
+	if (kb > cd->kl && kb < cd->kr) {
+		double la = log(p[kb - 1]) - alpha * log(sf[kb - 1]);
+		double lc = log(p[kb + 1]) - alpha * log(sf[kb + 1]);
+		double den = la - 2 * best + lc, d = den < 0 ? 0.5 * (la - lc) / den : 0;
+		if (d > 0.5)
+			d = 0.5;
+		if (d < -0.5)
+			d = -0.5;
+		return ((double)kb + d) * bin_hz;
+	}
+	return sf[kb];
+}
+
+static int cand_cmp(const void *a, const void *b)
+{
+	const struct ring_cand *x = a, *y = b;
+	return (x->prom < y->prom) - (x->prom > y->prom);
+}
+
+/* Median of s[a..b] (inclusive) using tmp. */
+static double range_median(const double *s, size_t a, size_t b, double *tmp)
+{
+	memcpy(tmp, s + a, (b - a + 1) * sizeof(double));
+	return median_inplace(tmp, b - a + 1);
+}
+
+/* Smoothing half-width in bins at bin k of a transform padded pad times. */
+static size_t ring_smooth_bins(size_t k, unsigned pad)
+{
+	size_t m = (size_t)(RING_SMOOTH_REL * (double)k);
+	return m > pad ? m : pad;
+}
+
 static double find_ringing(const double *c, size_t n, double rate, double peak_n,
 			   size_t i_ign, size_t pre_end, double *snr_db, double *amp)
 {
-	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n;
+	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n, nb = 0;
 	size_t half = (size_t)(0.5 * RING_SEGMENT_S * rate);
 	size_t i0 = i_ign > half ? i_ign - half : 0, i1 = i_ign + half;
 	double *seg = NULL, *pre = NULL, f_hi = 0.45 * rate, result = NAN;
-	double *sf = NULL, *sa = NULL, *band = NULL, noise_med = 0, f_lo = RING_FMIN_HZ;
-	double excl_lo[RING_MAX_EXCLUSIONS], excl_hi[RING_MAX_EXCLUSIONS];
-	size_t n_excl = 0;
+	double *sf = NULL, *sa = NULL, *cum = NULL, *pw = NULL, *sm = NULL, *tmp = NULL;
+	struct ring_cand *cand = NULL;
+	size_t n_cand = 0, k_lo, k_hi;
+	double noise_med, bin_hz;
 	unsigned pad;
 
 	if (i1 > n)
@@ -412,116 +519,169 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		pre_n = 0;
 	}
 	pad = seg_n < 65536 ? 4 : 1;
-	/*
-	 * The amplitude spectrum once: its median over the band is the noise
-	 * level for the SNR, and the search starts past the spectrum's
-	 * initial descent from fmin (what the moving median leaves of the
-	 * thrust's own corners lies at about 1 / window, the band's low edge;
-	 * it is a slope there, not a resonance).
-	 */
-	{
-		size_t nb, cnt = 0, k0 = 0;
-		if (spectrum_amplitude(seg, seg_n, rate, RING_WINDOW, pad, &sf, &sa, &nb,
-				       NULL) != 0)
-			goto cleanup;
-		band = malloc(nb * sizeof(double));
-		if (!band)
-			goto cleanup;
-		for (size_t k = 0; k < nb; k++)
-			if (sf[k] >= RING_FMIN_HZ && sf[k] <= f_hi) {
-				if (!cnt)
-					k0 = k;
-				band[cnt++] = sa[k];
-			}
-		if (cnt < 8)
-			goto cleanup;
-		noise_med = median_inplace(band, cnt);
-		/* smoothed over 2 pad widths, walk down the initial slope */
-		for (size_t k = k0; k + 2 * pad + 1 < nb && sf[k] < f_hi; k++) {
-			double here = 0, next = 0;
-			for (size_t q = 0; q < 2 * pad; q++) {
-				here += sa[k + q];
-				next += sa[k + 1 + q];
-			}
-			if (next >= here) {
-				f_lo = sf[k];
-				break;
-			}
-		}
+	if (spectrum_amplitude(seg, seg_n, rate, RING_WINDOW, pad, &sf, &sa, &nb, NULL) != 0)
+		goto cleanup;
+	bin_hz = sf[1] - sf[0];
+	k_lo = (size_t)ceil(RING_FMIN_HZ / bin_hz);
+	k_hi = (size_t)floor(f_hi / bin_hz);
+	if (k_hi >= nb)
+		k_hi = nb - 1;
+	if (k_hi < k_lo + 8 * pad)
+		goto cleanup;
+	cum = malloc((nb + 1) * sizeof(double));
+	pw = malloc(nb * sizeof(double));
+	sm = malloc(nb * sizeof(double));
+	tmp = malloc(nb * sizeof(double));
+	cand = malloc(RING_MAX_CANDIDATES * sizeof(*cand));
+	if (!cum || !pw || !sm || !tmp || !cand)
+		goto cleanup;
+	/* 1. power, smoothed over +-max(pad, RING_SMOOTH_REL k) bins (prefix sums) */
+	cum[0] = 0;
+	for (size_t k = 0; k < nb; k++) {
+		pw[k] = sa[k] * sa[k];
+		cum[k + 1] = cum[k] + pw[k];
 	}
-	for (;;) {
-		/* the band minus the excluded intervals: search each piece */
-		double lo = f_lo, best_mag = -1, snr;
-		struct spectrum_peak best = { 0 };
-		for (size_t e = 0; e <= n_excl; e++) {
-			double hi = e < n_excl ? excl_lo[e] : f_hi;
-			struct spectrum_peak pk;
-			if (hi - lo > 3 * rate / (double)(seg_n * pad) &&
-			    spectrum_find_peak(seg, seg_n, rate, lo, hi, RING_WINDOW, pad,
-					       -INFINITY, &pk, NULL) == 0 &&
-			    pk.magnitude > best_mag) {
-				best_mag = pk.magnitude;
-				best = pk;
-			}
-			if (e < n_excl && excl_hi[e] > lo)
-				lo = excl_hi[e];
+	for (size_t k = 0; k < nb; k++) {
+		size_t m = ring_smooth_bins(k, pad);
+		size_t a = k > m ? k - m : 0, b = k + m + 1 < nb ? k + m + 1 : nb;
+		sm[k] = (cum[b] - cum[a]) / (double)(b - a);
+	}
+	noise_med = range_median(sm, k_lo, k_hi, tmp);
+	/* 2. local maxima over their own smoothing half-width */
+	for (size_t k = k_lo + 1; k < k_hi; k++) {
+		size_t m = ring_smooth_bins(k, pad), a = k > m ? k - m : 0;
+		size_t b = k + m < nb ? k + m : nb - 1, kl, kr, g, fl;
+		int is_max = sm[k] > sm[k - 1];
+		struct ring_cand cd;
+		for (size_t j = a; is_max && j <= b; j++)
+			if (sm[j] > sm[k])
+				is_max = 0;
+		if (!is_max)
+			continue;
+		if (sm[k] < pow(10, RING_MIN_SNR_DB / 10) * noise_med)
+			continue;	/* noise: not even a candidate */
+		for (kl = k; kl > k_lo && sm[kl] > 0.5 * sm[k]; kl--)
+			;
+		for (kr = k; kr < k_hi && sm[kr] > 0.5 * sm[k]; kr++)
+			;
+		if (sm[kl] > 0.5 * sm[k] || sm[kr] > 0.5 * sm[k]) {
+			ad_info("ringing: %.4g Hz has no half-power point inside the band "
+				"(a slope, not a peak)", sf[k]);
+			continue;
 		}
-		if (best_mag < RING_MIN_REL_AMPLITUDE * peak_n) {
-			if (best_mag >= 0)
-				ad_info("ringing: largest peak %.4g Hz (%.3g N) is below %.2g %% of "
-					"the peak thrust", best.freq_hz, best_mag,
-					100 * RING_MIN_REL_AMPLITUDE);
-			break;
+		/* flanks: beyond twice the half-power half-width, out to
+		 * RING_FLANK_REL of the frequency */
+		g = 2 * ((k - kl) > (kr - k) ? (k - kl) : (kr - k)) + m;
+		fl = (size_t)(RING_FLANK_REL * (double)k);
+		if (fl < g + 4 * pad)
+			fl = g + 4 * pad;
+		if (k < k_lo + g + 2 * pad || k + g + 2 * pad > k_hi) {
+			ad_info("ringing: %.4g Hz is too close to the band's edge to see "
+				"its floor", sf[k]);
+			continue;
 		}
-		/* SNR against the whole band */
-		snr = noise_med > 0 ? 20 * log10(best.magnitude / noise_med) : INFINITY;
-		if (snr < RING_MIN_SNR_DB) {
-			ad_info("ringing: largest peak %.4g Hz is %.1f dB over the noise, below "
-				"%.0f dB", best.freq_hz, snr, RING_MIN_SNR_DB);
-			break;
+		{
+			size_t la = k > fl && k - fl > k_lo ? k - fl : k_lo, lb = k - g;
+			size_t ha = k + g, hb = k + fl < k_hi ? k + fl : k_hi;
+			cd.k = k;
+			cd.kl = kl;
+			cd.kr = kr;
+			cd.floor_lo = range_median(sm, la, lb, tmp);
+			cd.floor_hi = range_median(sm, ha, hb, tmp);
+			cd.f_lo_c = 0.5 * (sf[la] + sf[lb]);
+			cd.f_hi_c = 0.5 * (sf[ha] + sf[hb]);
 		}
-		if (snr_db)
-			*snr_db = snr;
+		cd.prom = 10 * log10(sm[k] / sqrt(cd.floor_lo * cd.floor_hi));
+		cd.snr = 10 * log10(sm[k] / noise_med);
+		if (cd.prom < RING_MIN_PROMINENCE_DB) {
+			ad_info("ringing: %.4g Hz stands %.1f dB over its local floor, "
+				"below %.0f dB (a ripple of the curve's shape or noise)",
+				sf[k], cd.prom, RING_MIN_PROMINENCE_DB);
+			continue;
+		}
+		if (n_cand < RING_MAX_CANDIDATES)
+			cand[n_cand++] = cd;
+	}
+	qsort(cand, n_cand, sizeof(*cand), cand_cmp);
+	/* 3. first pass: each candidate's frequency and whether it is hum */
+	for (size_t q = 0; q < n_cand; q++) {
+		struct ring_cand *cd = &cand[q];
+		cd->f_est = ring_refine(cd, sf, sm, bin_hz);
+		/* a narrow peak (zeta below ~0.05): the unsmoothed spectrum
+		 * (the same floor removed) is more exact; the smoothing would
+		 * widen it and shift it down the floor's slope */
+		if ((double)(cd->kr - cd->kl) * bin_hz <=
+		    RING_NARROW_REL * sf[cd->k] + RING_NARROW_BINS * pad * bin_hz)
+			cd->f_est = ring_refine(cd, sf, pw, bin_hz);
+		cd->hum = 0;
 		if (pre_n > 0) {
 			/* the tone's amplitude after the ignition (the segment's
 			 * second half) against the same length before it, with a
 			 * rectangular window, which weights the ring's start fully */
 			size_t post0 = i_ign - i0, post_n = seg_n - post0;
 			size_t pn = pre_n < post_n ? pre_n : post_n;
-			double ap = spectrum_tone_amplitude(pre + pre_n - pn, pn, rate,
-							    best.freq_hz, SPECTRUM_RECT);
-			double as = spectrum_tone_amplitude(seg + post0, post_n, rate,
-							    best.freq_hz, SPECTRUM_RECT);
+			double ap = spectrum_tone_amplitude(pre + pre_n - pn, pn, rate, cd->f_est,
+							    SPECTRUM_RECT);
+			double as = spectrum_tone_amplitude(seg + post0, post_n, rate, cd->f_est,
+							    SPECTRUM_RECT);
 			if (ap >= RING_HUM_RATIO * as) {
 				ad_info("ringing: %.4g Hz is as strong before ignition (%.3g N) "
-					"as after (%.3g N): hum, excluded", best.freq_hz, ap, as);
-				if (n_excl == RING_MAX_EXCLUSIONS)
-					break;
-				/* insert sorted; 2 Hz or 4 padded bins either side */
-				double hw = fmax(2.0, 4 * best.bin_hz);
-				size_t k = n_excl;
-				while (k > 0 && excl_lo[k - 1] > best.freq_hz - hw) {
-					excl_lo[k] = excl_lo[k - 1];
-					excl_hi[k] = excl_hi[k - 1];
-					k--;
-				}
-				excl_lo[k] = best.freq_hz - hw;
-				excl_hi[k] = best.freq_hz + hw;
-				n_excl++;
-				continue;
+					"as after (%.3g N): hum, excluded", cd->f_est, ap, as);
+				cd->hum = 1;
 			}
 		}
-		result = best.freq_hz;
+	}
+	/* second pass: the most prominent candidate that is neither hum nor
+	 * near a harmonic of a hum (the mains' harmonics, and what the
+	 * moving median makes of the hum riding on the thrust's ramps, which
+	 * exists only after ignition) */
+	for (size_t q = 0; q < n_cand; q++) {
+		struct ring_cand *cd = &cand[q];
+		double a_est = sqrt(sm[cd->k]);
+		int near_harm = 0;
+		if (cd->hum)
+			continue;
+		for (size_t j = 0; j < n_cand && !near_harm; j++) {
+			double r;
+			if (!cand[j].hum || cand[j].f_est >= cd->f_est)
+				continue;
+			r = cd->f_est / cand[j].f_est;
+			if (r > 1.5 && round(r) <= RING_HUM_MAX_HARMONIC &&
+			    fabs(cd->f_est - round(r) * cand[j].f_est) <=
+				    RING_HUM_HARMONIC_REL * cand[j].f_est) {
+				ad_info("ringing: %.4g Hz is near harmonic %.0f of the hum at "
+					"%.4g Hz, excluded", cd->f_est, round(r), cand[j].f_est);
+				near_harm = 1;
+			}
+		}
+		if (near_harm)
+			continue;
+		if (a_est < RING_MIN_REL_AMPLITUDE * peak_n) {
+			ad_info("ringing: %.4g Hz (%.3g N) is below %.2g %% of the peak thrust",
+				cd->f_est, a_est, 100 * RING_MIN_REL_AMPLITUDE);
+			continue;
+		}
+		ad_info("ringing: %.4g Hz, %.1f dB over its local floor, %.1f dB over the "
+			"noise", cd->f_est, cd->prom, cd->snr);
+		result = cd->f_est;
+		if (snr_db)
+			*snr_db = cd->snr;
 		if (amp)
-			*amp = best.magnitude;
+			*amp = a_est;
 		break;
 	}
+	if (isnan(result) && n_cand == 0)
+		ad_info("ringing: no peak stands out of its neighbourhood");
 cleanup:
 	free(seg);
 	free(pre);
 	free(sf);
 	free(sa);
-	free(band);
+	free(cum);
+	free(pw);
+	free(sm);
+	free(tmp);
+	free(cand);
 	return result;
 }
 

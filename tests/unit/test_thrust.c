@@ -545,3 +545,166 @@ TEST(integrate_partial_segments)
 	CHECK_NEAR(thrust_integrate(t, f, 3, -1, 5), 15, 1e-12);
 	CHECK_NEAR(thrust_integrate(t, f, 3, 1.5, 0.5), 0, 0);
 }
+
+/* ---- the ringing detector on real curves through an exact stand ------ */
+
+/* The .eng curve (with its implied (0, 0)) at time x, 0 outside. */
+static double eng_at(const struct motor_curve *m, double x)
+{
+	double tp = 0, fp = 0;
+	if (x <= 0)
+		return 0;
+	for (size_t k = 0; k < m->n; k++) {
+		if (x <= m->t_s[k])
+			return fp + (m->f_n[k] - fp) * (x - tp) / (m->t_s[k] - tp);
+		tp = m->t_s[k];
+		fp = m->f_n[k];
+	}
+	return 0;
+}
+
+/*
+ * Record of a stand x'' + 2 zeta wn x' + wn^2 x = wn^2 u (fn_hz = 0: no
+ * stand, x = u) driven by the motor curve u ignited at t = 1 s, sampled
+ * at rate, plus Gaussian noise of rms noise_n and hum of amplitude hum_n
+ * at 50 Hz. The response is exact for u linear between samples: in
+ * e = x - u, v = x' the particular solution for a constant slope s is
+ * e = -2 zeta s / wn, v = s, and the deviation from it is the free
+ * damped oscillation, e(h) = exp(-a h) (e0 cos wd h + (v0 + a e0) / wd
+ * sin wd h), v(h) = exp(-a h) (v0 cos wd h - (wn^2 e0 + a v0) / wd
+ * sin wd h), a = zeta wn, wd = wn sqrt(1 - zeta^2) (Meirovitch,
+ * Fundamentals of Vibrations, sec. 2.4). Returns the number of samples.
+ */
+static size_t stand_record(const struct motor_curve *m, double rate, double fn_hz,
+			   double zeta, double noise_n, double hum_n, double **tp,
+			   double **fp)
+{
+	double burn = m->t_s[m->n - 1];
+	size_t n = (size_t)((burn + 2.5) * rate);
+	double *t = malloc(n * sizeof(double)), *f = malloc(n * sizeof(double));
+	double wn = 2 * AD_PI * fn_hz, a = zeta * wn, wd = wn * sqrt(1 - zeta * zeta);
+	double h = 1 / rate, e = 0, v = 0, ca = cos(wd * h), sa = sin(wd * h), ea = exp(-a * h);
+
+	for (size_t i = 0; i < n; i++) {
+		double u = eng_at(m, (double)i * h - 1.0);
+		t[i] = (double)i * h;
+		f[i] = fn_hz > 0 ? u + e : u;
+		if (fn_hz > 0 && i + 1 < n) {
+			double s = (eng_at(m, (double)(i + 1) * h - 1.0) - u) / h;
+			double ep = -2 * zeta * s / wn, d0 = e - ep, d1 = v - s;
+			double ne = ea * (d0 * ca + (d1 + a * d0) / wd * sa);
+			double nv = ea * (d1 * ca - (wn * wn * d0 + a * d1) / wd * sa);
+			e = ne + ep;
+			v = nv + s;
+		}
+	}
+	for (size_t i = 0; i < n; i++)
+		f[i] += noise_n * gauss() + hum_n * sin(2 * AD_PI * 50 * t[i] + 0.7);
+	*tp = t;
+	*fp = f;
+	return n;
+}
+
+static double ring_of(const struct motor_curve *m, double rate, double fn_hz, double zeta,
+		      double noise_rel, double hum_rel)
+{
+	double *t, *f, pk = 0;
+	for (size_t k = 0; k < m->n; k++)
+		pk = fmax(pk, m->f_n[k]);
+	size_t n = stand_record(m, rate, fn_hz, zeta, noise_rel * pk, hum_rel * pk, &t, &f);
+	struct thrust_options o;
+	thrust_options_default(&o);
+	struct thrust_result r = analyse(t, f, n, &o);
+	free(t);
+	free(f);
+	return r.stand_frequency_hz;
+}
+
+/*
+ * Four real curves through stands of 30 .. 1500 Hz, zeta 0.01 .. 0.05, at
+ * 5 and 10 kHz, with noise of 0.1 % and hum of 0.2 % of the peak thrust
+ * (the 50 kgf rig's 0.1 N and 0.2 N on a G80T). The detector must never
+ * report a wrong frequency: every result is null or the damped frequency
+ * fn sqrt(1 - zeta^2) within 1 %. Where the curve excites the stand well
+ * (marked 1 in want[]: measured, see docs/analysis.md) it must find it.
+ * The stiff stands (400 .. 1000 Hz) are where the old largest-peak search
+ * reported the 17-18 Hz that the moving median leaves of the curve.
+ * Known misses (want 0, reported null): too little excitation above the
+ * noise (the F32T's and K550W's softer ignitions at 400 .. 1500 Hz, the
+ * M1297W's 100 ms ramp). Known errors: F32T 120 Hz zeta 0.05 reads
+ * 113.4 Hz (-5.4 %) and K550W 30 Hz zeta 0.01 reads 30.34 Hz (+1.1 %): a
+ * peak sitting on the curve's own ripple; they are checked to 6 % / 2 %
+ * and stated in docs/analysis.md.
+ */
+TEST(ringing_real_curves_through_stand)
+{
+	static const char *const motors[] = {
+		"AeroTech_G80T.eng", "AeroTech_F32T.eng", "AeroTech_K550W.eng",
+		"AeroTech_M1297W.eng",
+	};
+	static const struct { double fn, zeta, rate; } cases[] = {
+		{ 30, 0.01, 5000 }, { 60, 0.03, 5000 }, { 120, 0.05, 5000 },
+		{ 250, 0.02, 10000 }, { 400, 0.02, 5000 }, { 700, 0.01, 10000 },
+		{ 1000, 0.02, 5000 }, { 1000, 0.01, 10000 }, { 1500, 0.01, 10000 },
+	};
+	static const int want[4][9] = {
+		{ 1, 1, 1, 1, 1, 1, 1, 1, 1 },	/* G80T */
+		{ 1, 1, 1, 1, 0, 0, 0, 1, 0 },	/* F32T */
+		{ 1, 1, 1, 1, 1, 1, 0, 1, 0 },	/* K550W */
+		{ 0, 0, 0, 0, 0, 0, 0, 0, 0 },	/* M1297W */
+	};
+	int found = 0;
+	rng = 11;
+	for (size_t i = 0; i < AD_ARRAY_SIZE(motors); i++) {
+		char rel[128];
+		struct motor_curve m;
+		snprintf(rel, sizeof(rel), "motors/%s", motors[i]);
+		CHECK_INT(motor_read_eng(test_fixture(rel), 0, &m, NULL, NULL), 0);
+		for (size_t c = 0; c < AD_ARRAY_SIZE(cases); c++) {
+			double fd = cases[c].fn * sqrt(1 - cases[c].zeta * cases[c].zeta);
+			double got = ring_of(&m, cases[c].rate, cases[c].fn, cases[c].zeta, 1e-3, 2e-3);
+			double tol = 0.01;
+			if (i == 1 && c == 2)
+				tol = 0.06;	/* known error, see above */
+			if (i == 2 && c == 0)
+				tol = 0.02;	/* known error, see above */
+			printf("  # %s fn %g zeta %g rate %g: %g Hz (damped %g)\n", motors[i],
+			       cases[c].fn, cases[c].zeta, cases[c].rate, got, fd);
+			CHECK_MSG(isnan(got) || fabs(got - fd) <= tol * fd,
+				  "%s: fn %g Hz zeta %g at %g Hz: got %g Hz, want %g Hz or none",
+				  motors[i], cases[c].fn, cases[c].zeta, cases[c].rate, got, fd);
+			if (want[i][c])
+				CHECK_MSG(isfinite(got), "%s: fn %g Hz zeta %g at %g Hz not found",
+					  motors[i], cases[c].fn, cases[c].zeta, cases[c].rate);
+			found += isfinite(got);
+		}
+		motor_curve_free(&m);
+	}
+	CHECK_INT(found, 21);
+}
+
+/* Without a stand resonance nothing is reported: the curve alone
+ * (noise-free), with hum only, with noise only, and with both, at 5 and
+ * 10 kHz. What the median leaves of the curve's shape is broadband. */
+TEST(ringing_null_without_resonance)
+{
+	static const char *const motors[] = {
+		"AeroTech_G80T.eng", "AeroTech_F32T.eng", "AeroTech_K550W.eng",
+		"AeroTech_M1297W.eng",
+	};
+	static const double mix[][2] = { { 0, 0 }, { 0, 2e-3 }, { 1e-3, 0 }, { 1e-3, 2e-3 } };
+	rng = 17;
+	for (size_t i = 0; i < AD_ARRAY_SIZE(motors); i++) {
+		char rel[128];
+		struct motor_curve m;
+		snprintf(rel, sizeof(rel), "motors/%s", motors[i]);
+		CHECK_INT(motor_read_eng(test_fixture(rel), 0, &m, NULL, NULL), 0);
+		for (size_t k = 0; k < AD_ARRAY_SIZE(mix); k++)
+			for (double rate = 5000; rate <= 10000; rate += 5000) {
+				double got = ring_of(&m, rate, 0, 0, mix[k][0], mix[k][1]);
+				CHECK_MSG(isnan(got), "%s at %g Hz, noise %g hum %g: reported %g Hz",
+					  motors[i], rate, mix[k][0], mix[k][1], got);
+			}
+		motor_curve_free(&m);
+	}
+}
