@@ -321,4 +321,32 @@ test_hx711_foreign_file() {
 	error_contains "unit"
 }
 
+# Stiff stands (the defect: a 400 or 1000 Hz stand read 17.7 / 17.8 Hz,
+# what the 70 ms moving median leaves of the G80T curve's own shape):
+# sim -> fire -> thrust finds the damped frequency fn sqrt(1 - zeta^2)
+# within 1 %; and the same curve at 5 kHz with noise and hum but a stand so
+# stiff (fn = 20 kHz, above the band) that nothing rings reports null.
+stiff_stand() {
+	local fn=$1
+	local uri="sim:stand?motor=$TOP/fixtures/motors/AeroTech_G80T.eng&fn_hz=$fn&zeta=0.02&noise_v=0.001&hum_v=0.002&seed=1&speed=max"
+	run_prog "$AERODAQ" fire --rig "$TOP/rigs/stand-50kgf.rig" -o "$TMP/s$fn.csv" -d "$uri" -q
+	status_is 0
+	run_prog "$AERODAQ" thrust --json "$TMP/s$fn.csv"
+	status_is 0
+}
+test_sim_stiff_stand_400hz() {
+	stiff_stand 400
+	# 400 sqrt(1 - 0.02^2) = 399.92 Hz
+	near "$(jnum stand_frequency_hz)" 399.92 4.0 || fail "ringing $(jnum stand_frequency_hz)"
+}
+test_sim_stiff_stand_1000hz() {
+	stiff_stand 1000
+	# 1000 sqrt(1 - 0.02^2) = 999.80 Hz
+	near "$(jnum stand_frequency_hz)" 999.80 10.0 || fail "ringing $(jnum stand_frequency_hz)"
+}
+test_sim_no_resonance_in_band_is_null() {
+	stiff_stand 20000
+	output_contains '"stand_frequency_hz":null'
+}
+
 run_tests
