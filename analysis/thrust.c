@@ -61,6 +61,8 @@
  * on the raw spectrum. */
 #define RING_NARROW_REL 0.1
 #define RING_NARROW_BINS 3
+/* A broad peak's model fit uses at most this many spectrum points. */
+#define RING_FIT_POINTS 120
 /* A tone as strong before ignition as after it is hum, not ringing. */
 #define RING_HUM_RATIO 0.5
 /* ... and a candidate within 5 % of the hum's frequency of its 2nd or
@@ -417,11 +419,14 @@ static int moving_median_residual(const double *x, size_t n, size_t i0, size_t i
  *      stand RING_MIN_SNR_DB over the band's median (the noise) and be at
  *      least RING_MIN_REL_AMPLITUDE of the peak thrust;
  *   3. the most prominent such peak that is not persistent wins: a tone
- *      as strong before the ignition as after it is mains hum;
- *   4. the frequency is the maximum of the smoothed spectrum divided by
- *      the power-law floor through the two flanks (removes the
- *      continuum's slope, which would pull a broad zeta = 0.1 peak down
- *      by ~3 %), refined by a parabola through the log of three bins.
+ *      as strong before the ignition as after it is mains hum, and a
+ *      peak at its 2nd or 3rd harmonic is excluded with it;
+ *   4. the frequency: for a narrow peak the maximum of the raw spectrum
+ *      divided by the power-law floor through the two flanks (removes
+ *      the continuum's slope, which pulls a peak down: -1.6 % at 30 Hz),
+ *      refined by a parabola through the log of three bins; for a broad
+ *      one the stand's |H|^2 over a power-law floor fitted to the
+ *      smoothed spectrum (ring_fit_broad).
  *
  * Returns NAN when nothing qualifies; -v (ad_info) says why.
  */
@@ -438,6 +443,63 @@ struct ring_cand {
  * power-law floor through the two flanks' medians, refined by a parabola
  * through the logs of three bins (Gaussian interpolation).
  */
+/*
+ * Step 4 for a broad peak: the smoothed spectrum around it fitted, in
+ * logs, by the stand's own shape over a power-law floor,
+ *   log S(f) = c + alpha log f - log((1 - r^2)^2 + (2 zeta r)^2),  r = f / fn,
+ * (c, alpha) by linear least squares for each (fn, zeta) of a grid: fn
+ * across the half-power band in steps of 0.05 % of f, zeta from 0.01 to
+ * 0.25 in 24 geometric steps. The data: twice the half-power band, at
+ * most RING_FIT_POINTS points. Returns the damped frequency
+ * fn sqrt(1 - zeta^2) of the best fit. On the sim's G80T behind zeta =
+ * 0.1 stands it is within 0.3-0.9 % where the floor-divided maximum
+ * (ring_refine) was 0.3-2 % off (one case 2.4 %; docs/analysis.md).
+ */
+static double ring_fit_broad(const struct ring_cand *cd, const double *sf, const double *sm,
+			     size_t k_lo, size_t k_hi)
+{
+	size_t a = cd->kl > k_lo + (cd->k - cd->kl) ? cd->kl - (cd->k - cd->kl) : k_lo;
+	size_t b = cd->kr + (cd->kr - cd->k) < k_hi ? cd->kr + (cd->kr - cd->k) : k_hi;
+	size_t stride = (b - a) / RING_FIT_POINTS + 1, np = 0;
+	double x[RING_FIT_POINTS + 2], y[RING_FIT_POINTS + 2], f[RING_FIT_POINTS + 2];
+	double best = INFINITY, best_fd = sf[cd->k];
+
+	for (size_t j = a; j <= b && np < RING_FIT_POINTS + 2; j += stride) {
+		f[np] = sf[j];
+		x[np] = log(sf[j]);
+		y[np] = log(sm[j]);
+		np++;
+	}
+	if (np < 5)
+		return best_fd;
+	for (int iz = 0; iz < 24; iz++) {
+		double zeta = 0.01 * pow(25.0, iz / 23.0);
+		for (double fn = sf[cd->kl]; fn <= sf[cd->kr]; fn += 5e-4 * sf[cd->k]) {
+			double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, n = (double)np, den, al, c0, ss;
+			for (size_t q = 0; q < np; q++) {
+				double r = f[q] / fn, m = (1 - r * r) * (1 - r * r) + 4 * zeta * zeta * r * r;
+				double v = y[q] + log(m);	/* = c + alpha x */
+				sx += x[q];
+				sy += v;
+				sxx += x[q] * x[q];
+				sxy += x[q] * v;
+				syy += v * v;
+			}
+			den = n * sxx - sx * sx;
+			if (!(den > 0))
+				continue;
+			al = (n * sxy - sx * sy) / den;
+			c0 = (sy - al * sx) / n;
+			ss = syy - c0 * sy - al * sxy;	/* residual sum of squares */
+			if (ss < best) {
+				best = ss;
+				best_fd = fn * sqrt(1 - zeta * zeta);
+			}
+		}
+	}
+	return best_fd;
+}
+
 static double ring_refine(const struct ring_cand *cd, const double *sf, const double *p,
 			  double bin_hz)
 {
@@ -606,7 +668,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 	/* 3. first pass: each candidate's frequency and whether it is hum */
 	for (size_t q = 0; q < n_cand; q++) {
 		struct ring_cand *cd = &cand[q];
-		cd->f_est = ring_refine(cd, sf, sm, bin_hz);
+		cd->f_est = ring_fit_broad(cd, sf, sm, k_lo, k_hi);
 		/* a narrow peak (zeta below ~0.05): the unsmoothed spectrum
 		 * (the same floor removed) is more exact; the smoothing would
 		 * widen it and shift it down the floor's slope */

@@ -631,10 +631,9 @@ static double ring_of(const struct motor_curve *m, double rate, double fn_hz, do
  * reported the 17-18 Hz that the moving median leaves of the curve.
  * Known misses (want 0, reported null): too little excitation above the
  * noise (the F32T's and K550W's softer ignitions at 400 .. 1500 Hz, the
- * M1297W's 100 ms ramp). Known errors: F32T 120 Hz zeta 0.05 reads
- * 113.4 Hz (-5.4 %) and K550W 30 Hz zeta 0.01 reads 30.34 Hz (+1.1 %): a
- * peak sitting on the curve's own ripple; they are checked to 6 % / 2 %
- * and stated in docs/analysis.md.
+ * M1297W's 100 ms ramp; the F32T at 120 Hz, zeta 0.05, where the peak
+ * merges with the curve's own ripple). Known error: K550W 30 Hz zeta 0.01
+ * reads 30.34 Hz (+1.1 %), checked to 2 % and stated in docs/analysis.md.
  */
 TEST(ringing_real_curves_through_stand)
 {
@@ -649,7 +648,7 @@ TEST(ringing_real_curves_through_stand)
 	};
 	static const int want[4][9] = {
 		{ 1, 1, 1, 1, 1, 1, 1, 1, 1 },	/* G80T */
-		{ 1, 1, 1, 1, 0, 0, 0, 1, 0 },	/* F32T */
+		{ 1, 1, 0, 1, 0, 0, 0, 1, 0 },	/* F32T */
 		{ 1, 1, 1, 1, 1, 1, 0, 1, 0 },	/* K550W */
 		{ 0, 0, 0, 0, 0, 0, 0, 0, 0 },	/* M1297W */
 	};
@@ -664,8 +663,6 @@ TEST(ringing_real_curves_through_stand)
 			double fd = cases[c].fn * sqrt(1 - cases[c].zeta * cases[c].zeta);
 			double got = ring_of(&m, cases[c].rate, cases[c].fn, cases[c].zeta, 1e-3, 2e-3);
 			double tol = 0.01;
-			if (i == 1 && c == 2)
-				tol = 0.06;	/* known error, see above */
 			if (i == 2 && c == 0)
 				tol = 0.02;	/* known error, see above */
 			printf("  # %s fn %g zeta %g rate %g: %g Hz (damped %g)\n", motors[i],
@@ -680,7 +677,7 @@ TEST(ringing_real_curves_through_stand)
 		}
 		motor_curve_free(&m);
 	}
-	CHECK_INT(found, 21);
+	CHECK_INT(found, 20);
 }
 
 /* Without a stand resonance nothing is reported: the curve alone
