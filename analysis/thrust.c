@@ -668,13 +668,15 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 	/* 3. first pass: each candidate's frequency and whether it is hum */
 	for (size_t q = 0; q < n_cand; q++) {
 		struct ring_cand *cd = &cand[q];
-		cd->f_est = ring_fit_broad(cd, sf, sm, k_lo, k_hi);
 		/* a narrow peak (zeta below ~0.05): the unsmoothed spectrum
 		 * (the same floor removed) is more exact; the smoothing would
-		 * widen it and shift it down the floor's slope */
+		 * widen it and shift it down the floor's slope. A broad one: the
+		 * model fit (the only costly step, so only for broad peaks) */
 		if ((double)(cd->kr - cd->kl) * bin_hz <=
 		    RING_NARROW_REL * sf[cd->k] + RING_NARROW_BINS * pad * bin_hz)
 			cd->f_est = ring_refine(cd, sf, pw, bin_hz);
+		else
+			cd->f_est = ring_fit_broad(cd, sf, sm, k_lo, k_hi);
 		cd->hum = 0;
 		if (pre_n > 0) {
 			/* the tone's amplitude after the ignition (the segment's
