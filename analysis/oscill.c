@@ -1248,7 +1248,7 @@ const char *oscill_band_advice(enum oscill_band b)
 	case OSCILL_MARGINAL:
 		return "0.02 <= zeta < 0.05: marginal damping";
 	case OSCILL_UNDERDAMPED:
-		return "0.05 <= zeta < 0.7071: no OpenRocket warning; underdamped (below Mandell's optimum 0.7071), oscillates but settles";
+		return "underdamped (0.05 <= zeta < 0.7071: no OpenRocket warning; below Mandell's optimum 0.7071): oscillates but settles";
 	case OSCILL_OVERDAMPED:
 		return "at or above the optimum 0.7071: sluggish return, overdamped side";
 	}
