@@ -15,7 +15,7 @@
 #include "common/cli.h"
 #include "common/log.h"
 #include "common/util.h"
-#include "daq/acq_cli.h"
+#include "daq/cmd_acq.h"
 #include "daq/acquire.h"
 #include "daq/fire_arm.h"
 #include "daq/rig.h"

@@ -1,11 +1,11 @@
 /*
- * acq_cli.h - what the two acquisition commands (`aerodaq fire`,
+ * cmd_acq.h - what the two acquisition commands (`aerodaq fire`,
  * `aerodaq swing`) share around acq_run(): the Ctrl-C handling, the
  * summary they end with and their exit status (STYLE.md §8: shared
  * command code in one small file).
  */
-#ifndef DAQ_ACQ_CLI_H
-#define DAQ_ACQ_CLI_H
+#ifndef DAQ_CMD_ACQ_H
+#define DAQ_CMD_ACQ_H
 
 #include "common/err.h"
 #include "daq/acquire.h"

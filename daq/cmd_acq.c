@@ -1,4 +1,4 @@
-#include "daq/acq_cli.h"
+#include "daq/cmd_acq.h"
 
 #include <math.h>
 #include <signal.h>
