@@ -30,6 +30,12 @@ int test_failed(void);
 const char *test_tmpdir(void);
 /* Path of a file under the source tree's fixtures/ ("motors/x.eng"). */
 const char *test_fixture(const char *rel);
+/* test_tmpdir()/name; eight rotating buffers, so a few may be live at once. */
+const char *test_tmp_path(const char *name);
+/* Writes text to path (fails the test if it cannot). */
+void test_write_file(const char *path, const char *text);
+/* The whole file, malloc'd and NUL-terminated (caller frees); *len (may be NULL) its size; NULL if unreadable. */
+char *test_read_file(const char *path, size_t *len);
 
 #define TEST(tname)                                                        \
 	static void test_##tname(void);                                    \

@@ -60,6 +60,49 @@ const char *test_fixture(const char *rel)
 	return fixture_path;
 }
 
+const char *test_tmp_path(const char *name)
+{
+	static char buf[8][4096];
+	static unsigned k;
+
+	k = (k + 1) % 8;
+	snprintf(buf[k], sizeof(buf[k]), "%s/%s", test_tmpdir(), name);
+	return buf[k];
+}
+
+void test_write_file(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	size_t n = strlen(text);
+
+	if (!f || fwrite(text, 1, n, f) != n)
+		test_fail(__FILE__, __LINE__, "cannot write %s", path);
+	if (f)
+		fclose(f);
+}
+
+char *test_read_file(const char *path, size_t *len)
+{
+	FILE *f = fopen(path, "rb");
+	long n;
+	char *s;
+
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	s = n >= 0 ? calloc(1, (size_t)n + 1) : NULL;
+	if (!s || fread(s, 1, (size_t)n, f) != (size_t)n) {
+		free(s);
+		s = NULL;
+	} else if (len) {
+		*len = (size_t)n;
+	}
+	fclose(f);
+	return s;
+}
+
 static void remove_tmpdir(void)
 {
 	char cmd[128];

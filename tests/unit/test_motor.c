@@ -13,21 +13,7 @@
 #include "common/log.h"
 #include "common/util.h"
 
-static const char *tmp_path(const char *name)
-{
-	static char buf[8][512];
-	static int k;
-	k = (k + 1) % 8;
-	snprintf(buf[k], sizeof(buf[k]), "%s/%s", test_tmpdir(), name);
-	return buf[k];
-}
 
-static void write_file(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "wb");
-	fputs(text, f);
-	fclose(f);
-}
 
 /* Certified total impulse from the fixture's comment ("total impulse 56.9 N s"). */
 static double certified_impulse(const char *comment)
@@ -95,12 +81,12 @@ TEST(f32_header_fields)
  * first point (warned). */
 TEST(tolerant_reader)
 {
-	const char *p = tmp_path("tolerant.eng");
+	const char *p = test_tmp_path("tolerant.eng");
 	struct motor_curve m;
 	size_t count = 0;
 	unsigned w0;
 	struct ad_error err = { 0 };
-	write_file(p,
+	test_write_file(p,
 		   "; first motor, Latin-1 comment: 20 \xb0" "C, \xe9t\xe9\r\n"
 		   "A8\t18 70 3-5 .0033 .0162 E\r\n"
 		   "0 0\r\n"
@@ -131,8 +117,8 @@ TEST(tolerant_reader)
 	CHECK_INT(m.n, 2);
 	motor_curve_free(&m);
 	CHECK_INT(motor_read_eng(p, 2, &m, &count, &err), AD_ERR_NOTFOUND);
-	CHECK_INT(motor_read(tmp_path("x.txt"), 0, &m, NULL, &err), AD_ERR_ARG);
-	CHECK_INT(motor_read_eng(tmp_path("does-not-exist.eng"), 0, &m, NULL, &err),
+	CHECK_INT(motor_read(test_tmp_path("x.txt"), 0, &m, NULL, &err), AD_ERR_ARG);
+	CHECK_INT(motor_read_eng(test_tmp_path("does-not-exist.eng"), 0, &m, NULL, &err),
 		  AD_ERR_NOTFOUND);
 }
 
@@ -374,7 +360,7 @@ TEST(reduce_write_reread_real_curves)
 		struct ad_error err = { 0 };
 		double *t, *f, dense_imp, dense_peak = 0;
 		size_t n, np = 0;
-		const char *why, *out = tmp_path("reduced.eng");
+		const char *why, *out = test_tmp_path("reduced.eng");
 		snprintf(rel, sizeof(rel), "motors/%s", real_motors[i]);
 		CHECK_INT(motor_read_eng(test_fixture(rel), 0, &m, NULL, NULL), 0);
 		n = dense_curve(&m, 1000, &t, &f);
@@ -465,9 +451,9 @@ TEST(writer_refuses_missing_fields)
 		case 5: m.total_mass_kg = 0; break;
 		case 6: m.manufacturer[0] = '\0'; break;
 		}
-		CHECK_INT(motor_write_eng(tmp_path("missing.eng"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(motor_write_eng(test_tmp_path("missing.eng"), &m, &err), AD_ERR_ARG);
 		CHECK_MSG(strstr(err.msg, opts[i].opt) != NULL, "'%s' lacks %s", err.msg, opts[i].opt);
-		CHECK_INT(motor_write_rse(tmp_path("missing.rse"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(motor_write_rse(test_tmp_path("missing.rse"), &m, &err), AD_ERR_ARG);
 		CHECK_MSG(strstr(err.msg, opts[i].opt) != NULL, "'%s' lacks %s", err.msg, opts[i].opt);
 	}
 	{
@@ -479,19 +465,19 @@ TEST(writer_refuses_missing_fields)
 		m.t_s = t;
 		m.f_n = f;
 		ad_strlcpy(m.delays, "5,10", sizeof(m.delays));
-		CHECK_INT(motor_write_eng(tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(motor_write_eng(test_tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
 		fill_header(&m);
 		ad_strlcpy(m.name, "K 550", sizeof(m.name));
-		CHECK_INT(motor_write_eng(tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(motor_write_eng(test_tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
 		fill_header(&m);
 		m.prop_mass_kg = 2;
-		CHECK_INT(motor_write_eng(tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(motor_write_eng(test_tmp_path("bad.eng"), &m, &err), AD_ERR_ARG);
 		fill_header(&m);
 		f[2] = 1;	/* last point not zero */
-		CHECK_INT(motor_write_eng(tmp_path("bad.eng"), &m, &err), AD_ERR_RANGE);
+		CHECK_INT(motor_write_eng(test_tmp_path("bad.eng"), &m, &err), AD_ERR_RANGE);
 		f[2] = 0;
 		f[1] = 0;	/* zero before the end */
-		CHECK_INT(motor_write_eng(tmp_path("bad.eng"), &m, &err), AD_ERR_RANGE);
+		CHECK_INT(motor_write_eng(test_tmp_path("bad.eng"), &m, &err), AD_ERR_RANGE);
 		f[1] = 20;
 	}
 }
@@ -502,7 +488,7 @@ TEST(writer_fixed_notation)
 {
 	double t[] = { 0.0001, 0.0002, 0.0003, 12.5 }, f[] = { 15000.25, 123456.5, 0.00001, 0 };
 	struct motor_curve m, back;
-	const char *p = tmp_path("fine.eng"), *why;
+	const char *p = test_tmp_path("fine.eng"), *why;
 	motor_curve_init(&m);
 	fill_header(&m);
 	m.n = 4;
@@ -583,7 +569,7 @@ TEST(rse_write_reread)
 	struct ad_error err = { 0 };
 	double *t, *f;
 	size_t n;
-	const char *p = tmp_path("out.rse");
+	const char *p = test_tmp_path("out.rse");
 	char buf[256];
 	CHECK_INT(motor_read_eng(test_fixture("motors/AeroTech_K550W.eng"), 0, &m, NULL, NULL), 0);
 	n = dense_curve(&m, 1000, &t, &f);
@@ -659,7 +645,7 @@ static void fuzz_reader(const char *good, const char *name, int rse)
 	char src[16384], buf[20000];
 	size_t n = fread(src, 1, sizeof(src), f);
 	fclose(f);
-	const char *p = tmp_path(name);
+	const char *p = test_tmp_path(name);
 	size_t accepted = 0, rejected = 0;
 	for (int it = 0; it < 1000; it++) {
 		size_t m = n;

@@ -6,31 +6,7 @@
 #include "common/util.h"
 #include "daq/rig.h"
 
-static char *slurp(const char *path)
-{
-	FILE *f = fopen(path, "rb");
-	long n;
-	char *s;
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	s = calloc(1, (size_t)n + 1);
-	if (fread(s, 1, (size_t)n, f) != (size_t)n) {
-		free(s);
-		s = NULL;
-	}
-	fclose(f);
-	return s;
-}
 
-static void write_text(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "wb");
-	fputs(text, f);
-	fclose(f);
-}
 
 TEST(full_rig_every_section)
 {
@@ -114,7 +90,7 @@ TEST(defaults_of_a_minimal_rig)
 	char path[256];
 
 	snprintf(path, sizeof(path), "%s/min.rig", test_tmpdir());
-	write_text(path, "[rig]\nname = \"m; n\"\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
+	test_write_file(path, "[rig]\nname = \"m; n\"\ndevice = sim:stand\nrate_hz = 100\n[channel f]\n"
 			 "quantity = force\nunit = lbf\n");
 	CHECK_INT(rig_load(path, &r, &err), 0);
 	CHECK_STR(r.name, "m; n");	/* the surrounding quotes are stripped */
@@ -186,7 +162,7 @@ TEST(channel_limit_and_missing_file)
 	len = (size_t)snprintf(text, sizeof(text), "[rig]\nname = m\ndevice = sim:stand\nrate_hz = 100\n");
 	for (int i = 0; i <= RIG_MAX_CHANNELS; i++)
 		len += (size_t)snprintf(text + len, sizeof(text) - len, "[channel c%d]\nchannel = %d\n", i, i);
-	write_text(path, text);
+	test_write_file(path, text);
 	CHECK_INT(rig_load(path, &r, &err), AD_ERR_FORMAT);
 	/* the 17th section header is on line 4 + 2 * 16 + 1 */
 	CHECK(strstr(err.msg, ":37: too many channels (at most 16)") != NULL);
@@ -228,10 +204,10 @@ TEST(update_calibration_in_place)
 				   .cal_date = "2026-12-12", .cal_uncertainty = 0.02 };
 
 	snprintf(path, sizeof(path), "%s/cal.rig", test_tmpdir());
-	before = slurp(test_fixture("rigs/full.rig"));
-	write_text(path, before);
+	before = test_read_file(test_fixture("rigs/full.rig"), NULL);
+	test_write_file(path, before);
 	CHECK_INT(rig_update_calibration(path, "thrust", &cal, &err), 0);
-	after = slurp(path);
+	after = test_read_file(path, NULL);
 	CHECK_INT(count_lines(after), count_lines(before));
 	/* only the four cal lines (21..24, 1-based) changed; the comment stays */
 	for (int i = 0; i < count_lines(before); i++) {
@@ -256,7 +232,7 @@ TEST(update_calibration_in_place)
 	CHECK_INT(rig_load(path, &r, &err), 0);
 	CHECK_INT(r.channels[1].cal_order, 1);
 	CHECK_NEAR(r.channels[1].cal_poly[0], 0.125, 0);
-	after = slurp(path);
+	after = test_read_file(path, NULL);
 	CHECK(strstr(after, "cal_poly") == NULL);
 	CHECK(strstr(after, "channel = 1\ncal_slope = 101.5\ncal_offset = 0.125\n"
 			    "cal_date = 2026-12-12\ncal_uncertainty = 0.02\n\n[channel yaw]") != NULL);
@@ -269,7 +245,7 @@ TEST(update_calibration_in_place)
 	CHECK_INT(rig_load(path, &r, &err), 0);
 	CHECK_INT(r.channels[2].cal_order, 2);
 	CHECK_NEAR(r.channels[2].cal_poly[2], -0.01, 0);
-	after = slurp(path);
+	after = test_read_file(path, NULL);
 	CHECK(strstr(after, "channel = 2\ncal_poly = 0 1.5 -0.01\ncal_uncertainty = 0.001\n\n[igniter]") != NULL);
 	free(after);
 
@@ -286,10 +262,10 @@ TEST(update_calibration_keeps_crlf)
 	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0, 2 } };
 
 	snprintf(path, sizeof(path), "%s/crlf.rig", test_tmpdir());
-	write_text(path, "[rig]\r\nname = m\r\ndevice = sim:stand\r\nrate_hz = 100\r\n"
+	test_write_file(path, "[rig]\r\nname = m\r\ndevice = sim:stand\r\nrate_hz = 100\r\n"
 			 "[channel f]\r\nquantity = force\r\nunit = N\r\n");
 	CHECK_INT(rig_update_calibration(path, "f", &cal, &err), 0);
-	after = slurp(path);
+	after = test_read_file(path, NULL);
 	CHECK_STR(after, "[rig]\r\nname = m\r\ndevice = sim:stand\r\nrate_hz = 100\r\n"
 			 "[channel f]\r\nquantity = force\r\nunit = N\r\ncal_slope = 2\r\n"
 			 "cal_offset = 0\r\ncal_uncertainty = 0\r\n");
@@ -307,7 +283,7 @@ TEST(docs_list_every_key)
 	rig_print_keys(mem, 1);
 	fclose(mem);
 	snprintf(path, sizeof(path), "%s/../docs/rigfile.md", test_fixture(""));
-	docs = slurp(path);
+	docs = test_read_file(path, NULL);
 	CHECK_MSG(docs != NULL, "cannot read %s", path);
 	for (char *p = buf; docs && (p = strstr(p, "\n| `")); p++) {
 		char key[64], want[80];
@@ -328,7 +304,7 @@ TEST(docs_list_every_key)
 /* Random damage to a good rig file: never a crash, always FILE:LINE or FILE: reason. */
 TEST(fuzz_mutations_never_crash)
 {
-	char *good = slurp(test_fixture("rigs/full.rig"));
+	char *good = test_read_file(test_fixture("rigs/full.rig"), NULL);
 	size_t n = strlen(good);
 	char *buf = malloc(n + 1), path[256];
 	unsigned long long s = 77;
@@ -376,7 +352,7 @@ TEST(long_lines_refused_not_cut)
 		dev[len - 9] = '\0';
 		snprintf(text, sizeof(text), "[rig]\nname = n\ndevice = %s\nrate_hz = 10\n"
 			 "[channel c]\n", dev);
-		write_text(path, text);
+		test_write_file(path, text);
 		int rc = rig_load(path, &r, &err);
 		if (len == 198) {
 			CHECK_MSG(rc == 0, "198-character line: %s", err.msg);

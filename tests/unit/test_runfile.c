@@ -15,39 +15,8 @@
 #include "daq/rig.h"
 #include "daq/runfile.h"
 
-static char path_buf[4096];
 
-static const char *tmp_path(const char *name)
-{
-	snprintf(path_buf, sizeof(path_buf), "%s/%s", test_tmpdir(), name);
-	return path_buf;
-}
 
-static void write_text(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "wb");
-	fwrite(text, 1, strlen(text), f);
-	fclose(f);
-}
-
-static char *slurp(const char *path)
-{
-	FILE *f = fopen(path, "rb");
-	long n;
-	char *s;
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	s = calloc(1, (size_t)n + 1);
-	if (fread(s, 1, (size_t)n, f) != (size_t)n) {
-		free(s);
-		s = NULL;
-	}
-	fclose(f);
-	return s;
-}
 
 /* Writes one row of one column and returns the text of that cell. */
 static const char *format_one(double x, int dec)
@@ -56,14 +25,14 @@ static const char *format_one(double x, int dec)
 	struct runfile_writer *w;
 	struct ad_error err = { 0 };
 	struct runfile_column col = { "x", dec };
-	const char *p = tmp_path("fmt.csv");
+	const char *p = test_tmp_path("fmt.csv");
 	char *text, *line;
 
 	CHECK_INT(runfile_create(p, 1, &w, &err), 0);
 	CHECK_INT(runfile_begin_data(w, 1, &col, &err), 0);
 	CHECK_INT(runfile_write_rows(w, &x, 1, &err), 0);
 	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
-	text = slurp(p);
+	text = test_read_file(p, NULL);
 	line = strstr(text, "\nx\n");
 	cell[0] = '\0';
 	if (line) {
@@ -100,7 +69,7 @@ TEST(formatter_matches_printf)
 	struct runfile_writer *w;
 	struct ad_error err = { 0 };
 	struct runfile_column cols[4] = { { "a", 0 }, { "b", 3 }, { "c", 6 }, { "d", 9 } };
-	const char *p = tmp_path("fmt2.csv");
+	const char *p = test_tmp_path("fmt2.csv");
 	enum { N = 20000 };
 	double *v = malloc(N * 4 * sizeof(double));
 	unsigned long long s = 12345;
@@ -116,7 +85,7 @@ TEST(formatter_matches_printf)
 	CHECK_INT(runfile_begin_data(w, 4, cols, &err), 0);
 	CHECK_INT(runfile_write_rows(w, v, N, &err), 0);
 	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
-	char *text = slurp(p), *q = strstr(text, "a,b,c,d\n") + 8;
+	char *text = test_read_file(p, NULL), *q = strstr(text, "a,b,c,d\n") + 8;
 	for (int r = 0; r < N && !bad; r++)
 		for (int c = 0; c < 4; c++) {
 			char want[64];
@@ -163,7 +132,7 @@ TEST(writer_format_exact)
 	struct ad_error err = { 0 };
 	struct runfile_column cols[3] = { { "time_s", 4 }, { "thrust_n", 3 }, { "thrust_raw", -1 } };
 	double rows[6] = { -0.5, 1.25, 32768, 0.0001, -12.0625, 100 };
-	const char *p = tmp_path("exact.csv");
+	const char *p = test_tmp_path("exact.csv");
 	char *text;
 
 	CHECK_INT(runfile_create(p, 0, &w, &err), 0);
@@ -175,7 +144,7 @@ TEST(writer_format_exact)
 	CHECK(runfile_meta(w, "late", "x") != 0);
 	CHECK_INT(runfile_write_rows(w, rows, 2, &err), 0);
 	CHECK_INT(runfile_finish(w, 0, "overrun at t=1.5 s", &err), 0);
-	text = slurp(p);
+	text = test_read_file(p, NULL);
 	CHECK_STR(text, "# aerodaq-run: 1\n# rig_name: test stand\n# rate_hz: 10000\n"
 			"time_s,thrust_n,thrust_raw\n-0.5000,1.250,32768\n0.0001,-12.063,100\n"
 			"# status: incomplete\n# reason: overrun at t=1.5 s\n# scans: 2\n");
@@ -192,7 +161,7 @@ TEST(writer_rejects_non_finite)
 	struct runfile_column col = { "x_n", 2 };
 	double v[2] = { 1.0, NAN };
 
-	CHECK_INT(runfile_create(tmp_path("nan.csv"), 1, &w, &err), 0);
+	CHECK_INT(runfile_create(test_tmp_path("nan.csv"), 1, &w, &err), 0);
 	CHECK_INT(runfile_begin_data(w, 1, &col, &err), 0);
 	CHECK_INT(runfile_write_rows(w, v, 2, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "row 2, column 'x_n'") && strstr(err.msg, "not finite"));
@@ -200,12 +169,12 @@ TEST(writer_rejects_non_finite)
 	CHECK_INT(runfile_write_rows(w, v, 1, &err), 0);
 	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
 	struct ad_table *t;
-	CHECK_INT(table_read(tmp_path("nan.csv"), NULL, &t, &err), 0);
+	CHECK_INT(table_read(test_tmp_path("nan.csv"), NULL, &t, &err), 0);
 	CHECK_INT(t ? t->n_rows : 0, 1);
 	CHECK(t && t->complete);
 	table_free(t);
 	struct runfile_column dup[2] = { { "a", 1 }, { "a", 1 } };
-	CHECK_INT(runfile_create(tmp_path("dup.csv"), 1, &w, &err), 0);
+	CHECK_INT(runfile_create(test_tmp_path("dup.csv"), 1, &w, &err), 0);
 	CHECK_INT(runfile_begin_data(w, 2, dup, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "'a' given twice") != NULL);
 	runfile_abort(w);
@@ -219,7 +188,7 @@ TEST(roundtrip_runfile)
 	enum { N = 5000 };
 	double *v = malloc(N * 3 * sizeof(double));
 	struct ad_table *t;
-	const char *p = tmp_path("rt.csv");
+	const char *p = test_tmp_path("rt.csv");
 
 	for (int i = 0; i < N; i++) {
 		v[3 * i] = i / 10000.0 - 0.1;
@@ -277,7 +246,7 @@ TEST(sixteen_bit_counts_recoverable)
 					  { "thrust_raw", -1 } };
 	double *v = malloc((maxdata + 1) * 2 * sizeof(double));
 	struct ad_table *t;
-	const char *p = tmp_path("q16.csv");
+	const char *p = test_tmp_path("q16.csv");
 	int bad = 0;
 
 	for (uint32_t raw = 0; raw <= maxdata; raw++) {
@@ -304,7 +273,7 @@ TEST(sixteen_bit_counts_recoverable)
 /* The exact fast path and the strtod fallback give strtod's answer. */
 TEST(number_parser_correctly_rounded)
 {
-	const char *p = tmp_path("nums.csv");
+	const char *p = test_tmp_path("nums.csv");
 	FILE *f = fopen(p, "w");
 	enum { N = 3000 };
 	static char texts[N][40];
@@ -341,8 +310,8 @@ static struct ad_table *read_text(const char *name, const char *text, int *rc,
 				  struct ad_error *err)
 {
 	struct ad_table *t = NULL;
-	const char *p = tmp_path(name);
-	write_text(p, text);
+	const char *p = test_tmp_path(name);
+	test_write_file(p, text);
 	*rc = table_read(p, NULL, &t, err);
 	return t;
 }
@@ -399,10 +368,10 @@ TEST(column_selection_skips_others)
 	struct ad_table *t = NULL;
 	const char *cols[] = { "b", "3" };
 	struct table_read_opts o = { .columns = cols, .n_columns = 2 };
-	const char *p = tmp_path("sel.csv");
+	const char *p = test_tmp_path("sel.csv");
 
 	/* column a holds text: not parsed, so not an error */
-	write_text(p, "a,b,c\nx,1,2\ny,3,4\n");
+	test_write_file(p, "a,b,c\nx,1,2\ny,3,4\n");
 	CHECK_INT(table_read(p, &o, &t, &err), 0);
 	if (t) {
 		CHECK(t->cols[0] == NULL);
@@ -499,7 +468,7 @@ TEST(truncated_last_line_dropped)
 	table_free(t);
 	/* a tail of NUL bytes (power loss) is cut like a truncation */
 	{
-		const char *p = tmp_path("nul.csv");
+		const char *p = test_tmp_path("nul.csv");
 		FILE *f = fopen(p, "wb");
 		fputs("# aerodaq-run: 1\ntime_s,x\n0.0,1\n0.1,2\n0.2,", f);
 		for (int i = 0; i < 100; i++)
@@ -519,7 +488,7 @@ TEST(truncated_last_line_dropped)
  */
 TEST(sigkill_leaves_readable_file)
 {
-	const char *p = tmp_path("killed.csv");
+	const char *p = test_tmp_path("killed.csv");
 	int fds[2];
 	pid_t pid;
 	unsigned long long synced = 0, got;
@@ -599,7 +568,7 @@ TEST(channel_metadata_written)
 	struct ad_table *t;
 	struct runfile_column col = { "thrust_raw", -1 };
 	double one = 1;
-	const char *p = tmp_path("meta.csv");
+	const char *p = test_tmp_path("meta.csv");
 
 	CHECK_INT(runfile_create(p, 1, &w, &err), 0);
 	CHECK_INT(runfile_meta_channel(w, &rc, &in, "thrust_n", "thrust_raw"), 0);
@@ -630,11 +599,11 @@ TEST(channel_metadata_written)
  */
 TEST(fuzz_mutations_never_crash)
 {
-	char *good = slurp(test_fixture("runs/replay-2ch.csv"));
+	char *good = test_read_file(test_fixture("runs/replay-2ch.csv"), NULL);
 	size_t n = strlen(good);
 	char *buf = malloc(n + 64);
 	unsigned long long s = 2026;
-	const char *p = tmp_path("fuzz.csv");
+	const char *p = test_tmp_path("fuzz.csv");
 	int bad = 0;
 
 	for (int iter = 0; iter < 300 && !bad; iter++) {
@@ -704,7 +673,7 @@ TEST(number_syntax)
  */
 TEST(slow_stream_flushed_every_second)
 {
-	const char *p = tmp_path("slow.csv");
+	const char *p = test_tmp_path("slow.csv");
 	char path[4096];
 	pid_t pid;
 	struct ad_table *t = NULL;

@@ -47,29 +47,7 @@ static struct store *open_ok(const char *path)
 }
 
 /* Whole file into memory (for byte-for-byte "untouched" checks). */
-static char *slurp(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf;
-	long n;
 
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	buf = malloc((size_t)n + 1);
-	*len = fread(buf, 1, (size_t)n, f);
-	fclose(f);
-	return buf;
-}
-
-static void write_file(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "w");
-	fputs(text, f);
-	fclose(f);
-}
 
 static struct store_counts counts(struct store *st)
 {
@@ -92,14 +70,14 @@ static void check_refused(const char *path, const char *why)
 	struct ad_error err;
 	struct store *st = NULL;
 	size_t n0 = 0, n1 = 0;
-	char *before = slurp(path, &n0), *after;
+	char *before = test_read_file(path, &n0), *after;
 	int rc = store_open(path, &st, &err);
 
 	CHECK_INT(rc, AD_ERR_FORMAT);	/* bad input: exit status 2 */
 	CHECK(st == NULL);
 	CHECK_MSG(strstr(err.msg, why) != NULL, "message '%s' lacks '%s'", err.msg, why);
 	CHECK_MSG(strstr(err.msg, "untouched") != NULL, "message '%s' lacks 'untouched'", err.msg);
-	after = slurp(path, &n1);
+	after = test_read_file(path, &n1);
 	CHECK_MSG(before && after && n0 == n1 && memcmp(before, after, n0) == 0,
 		  "%s was modified (%zu -> %zu bytes)", path, n0, n1);
 	free(before);
@@ -123,7 +101,7 @@ TEST(open_creates_file_and_directories)
 	CHECK_INT(store_schema_version(st), STORE_SCHEMA_VERSION);
 	CHECK_STR(store_path(st), path);
 	store_close(st);
-	bytes = slurp(path, &n);
+	bytes = test_read_file(path, &n);
 	CHECK(bytes && n >= 100);
 	if (bytes && n >= 100) {
 		/* SQLite header: magic, application_id at 68 (big-endian) */
@@ -148,7 +126,7 @@ TEST(open_empty_file_counts_as_new)
 	const char *path = db_path("empty.db");
 	struct store *st;
 
-	write_file(path, "");
+	test_write_file(path, "");
 	st = open_ok(path);
 	if (st)
 		CHECK_INT(store_schema_version(st), STORE_SCHEMA_VERSION);
@@ -182,7 +160,7 @@ TEST(refuses_text_file_untouched)
 	char *p = fixture("corrupt/db/not-a-database.db");
 	const char *copy = db_path("text.db");
 	size_t n;
-	char *b = slurp(p, &n);
+	char *b = test_read_file(p, &n);
 	FILE *f = fopen(copy, "wb");
 
 	fwrite(b, 1, n, f);
@@ -233,7 +211,7 @@ TEST(refuses_corrupt_database_untouched)
 		return;
 	CHECK(store_import(st, tc, &r, &err) == 0);
 	store_close(st);	/* checkpoints the WAL into the file */
-	b = slurp(path, &n);
+	b = test_read_file(path, &n);
 	CHECK_MSG(n >= 8 * 4096, "database only %zu bytes", n);
 	/* overwrite the third page (a b-tree page) with garbage */
 	fd = open(path, O_WRONLY);
@@ -491,7 +469,7 @@ TEST(reimport_adds_nothing)
 	c1 = counts(st);
 	CHECK(counts_equal(&c0, &c1));
 	/* the same motors in a file with other bytes: identity by motor and points */
-	b = slurp(tc, &n);
+	b = test_read_file(tc, &n);
 	snprintf(copy, sizeof copy, "%s/excerpt-copy.json", test_tmpdir());
 	f = fopen(copy, "wb");
 	fputs("\n\n", f);
@@ -725,7 +703,7 @@ TEST(static_test_with_provenance)
 		return;
 	/* the run file is "abc": SHA-256 test vector of FIPS 180-2 */
 	snprintf(run, sizeof run, "%s/run.csv", test_tmpdir());
-	write_file(run, "abc");
+	test_write_file(run, "abc");
 	motor_curve_init(&c);
 	ad_strlcpy(c.name, "G40", sizeof c.name);
 	ad_strlcpy(c.manufacturer, "AT", sizeof c.manufacturer);
@@ -1020,7 +998,7 @@ TEST(sha256_known_vector)
 	struct ad_error err;
 
 	snprintf(path, sizeof path, "%s/empty", test_tmpdir());
-	write_file(path, "");
+	test_write_file(path, "");
 	CHECK(store_sha256_file(path, hex, &err) == 0);
 	CHECK_STR(hex, "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 	CHECK_INT(store_sha256_file("/nonexistent", hex, &err), AD_ERR_IO);
