@@ -3,7 +3,7 @@
 # rebuild, warnings as errors, a sanitizer build with SANITIZE=1.
 #
 #   make                 build build/aerodaq
-#   make check           every test (unit, CLI, device); ends "N passed, N failed"
+#   make check           every test (unit, CLI, device); ends "N passed, N failed, N skipped"
 #   make SANITIZE=1 check   the same under ASan + UBSan (in build-san/)
 #   make demo            simulated static fire -> analysis -> .eng -> plot
 #   make bench           benchmarks (figures go to docs/benchmarks.md by hand)
@@ -55,9 +55,12 @@ Q :=
 quiet =
 endif
 
-LIB_SRCS := $(filter-out common/aerodaq.c,$(wildcard common/*.c daq/*.c analysis/*.c))
+# The layers (docs/architecture.md): the library is everything below the
+# commands; the commands (analysis/cmd/) are linked into the program only.
+LIB_SRCS := $(wildcard common/*.c common/format/*.c daq/*.c analysis/*.c analysis/db/*.c)
 LIB_OBJS := $(LIB_SRCS:%.c=$(BUILD)/%.o)
-MAIN_OBJ := $(BUILD)/common/aerodaq.o
+CMD_SRCS := $(wildcard analysis/cmd/*.c)
+CMD_OBJS := $(CMD_SRCS:%.c=$(BUILD)/%.o)
 UNIT_SRCS := $(wildcard tests/unit/test_*.c)
 UNIT_BINS := $(UNIT_SRCS:tests/unit/%.c=$(BUILD)/tests/%)
 CLI_TESTS := $(wildcard tests/cli/test_*.sh)
@@ -81,10 +84,9 @@ $(BUILD)/%.o: %.c $(BUILD)/.flags
 $(BUILD)/libaerodaq.a: $(LIB_OBJS)
 	$(call quiet,AR,$@)rm -f $@ && ar rcs $@ $^
 
-# The front end links every object (not the archive) so that each
-# command's registration constructor is kept.
-$(BUILD)/aerodaq: $(MAIN_OBJ) $(LIB_OBJS)
-	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS)
+# The program: every command object (each registers itself) over the library.
+$(BUILD)/aerodaq: $(CMD_OBJS) $(BUILD)/libaerodaq.a
+	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $(CMD_OBJS) $(BUILD)/libaerodaq.a $(LIBS)
 
 $(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(BUILD)/tests/test_main.o $(BUILD)/libaerodaq.a
 	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $< $(BUILD)/tests/test_main.o $(BUILD)/libaerodaq.a $(LIBS)

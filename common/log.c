@@ -26,20 +26,17 @@ unsigned ad_log_warning_count(void)
 
 void ad_log(enum ad_log_level level, const char *fmt, ...)
 {
-	static const char *const names[] = { "error", "warning", "info", "debug" };
 	char msg[2048];
 	va_list ap;
 
 	if (level == AD_LOG_WARN)
 		log_warnings++;
-	if (level > log_level && !log_fn)
+	/* The library never prints: without a handler (the program's front
+	 * end installs one) a message is only counted. */
+	if (!log_fn)
 		return;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof(msg), fmt, ap);
 	va_end(ap);
-	if (log_fn) {
-		log_fn(level, msg, log_user);
-		return;
-	}
-	fprintf(stderr, "aerodaq: %s: %s\n", names[level], msg);
+	log_fn(level, msg, log_user);
 }

@@ -16,6 +16,7 @@
  *   finish the run file (complete, or incomplete with the reason)
  */
 #include "daq/acquire.h"
+#include "daq/wiring.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -25,7 +26,7 @@
 
 #include "common/log.h"
 #include "common/util.h"
-#include "daq/runfile.h"
+#include "common/format/runfile.h"
 
 static volatile sig_atomic_t stop_requests;
 
@@ -227,7 +228,7 @@ static int write_header(struct acq *a, struct ad_error *err)
 		M("notes", "%s", a->o->note);
 #undef M
 	for (size_t c = 0; c < a->nch && !rc; c++)
-		rc = runfile_meta_channel(a->w, &r->channels[c], &a->info[c], a->colname[c],
+		rc = daq_meta_channel(a->w, &r->channels[c], &a->info[c], a->colname[c],
 					  a->rawname[c]);
 	if (rc)
 		return ad_error_set(err, AD_ERR_ARG,
@@ -451,8 +452,7 @@ static int setup(struct acq *a, struct ad_error *err)
 	}
 	for (size_t c = 0; c < a->nch; c++) {
 		const struct rig_channel *ch = &r->channels[c];
-		a->req[c] = (struct daq_channel_req){ ch->name, ch->subdevice, ch->channel,
-						      ch->range, ch->aref };
+		a->req[c] = daq_req_of_channel(ch);
 		acq_column_name(ch, a->colname[c], sizeof(a->colname[c]));
 		snprintf(a->rawname[c], sizeof(a->rawname[c]), "%s_raw", ch->name);
 	}

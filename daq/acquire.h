@@ -24,7 +24,7 @@
 
 #include "common/err.h"
 #include "daq/device.h"
-#include "daq/rig.h"
+#include "common/format/rig.h"
 
 /* Stop at burnout: force below this fraction of the running peak ... */
 #define ACQ_BURNOUT_FRACTION 0.05	/* the 5 %-of-peak rule, reference/static-test.md */

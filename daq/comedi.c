@@ -32,6 +32,7 @@
 #include "common/util.h"
 #include "daq/backend.h"
 #include "daq/comedi.h"
+#include "common/format/rig.h"
 
 /* Passes of comedi_command_test before giving up (demo/cmd.c: "if you
  * can't get a valid command in two tests, the original command wasn't
@@ -275,16 +276,6 @@ static int aref_of(enum daq_aref a)
 	}
 }
 
-static const char *aref_name(enum daq_aref a)
-{
-	switch (a) {
-	case DAQ_AREF_COMMON: return "common";
-	case DAQ_AREF_DIFF: return "diff";
-	case DAQ_AREF_OTHER: return "other";
-	default: return "ground";
-	}
-}
-
 /* Checks subdevice/channel/range/aref of one request against the board. */
 static int check_channel(struct comedi_priv *c, const struct daq_channel_req *ch,
 			 int need_ai, unsigned *sub_out, struct ad_error *err)
@@ -334,11 +325,11 @@ static int check_channel(struct comedi_priv *c, const struct daq_channel_req *ch
 		for (int i = 0; i < 4; i++)
 			if (flags & aref_flag[i]) {
 				strcat(have, have[0] ? ", " : "");
-				strcat(have, aref_name((enum daq_aref)i));
+				strcat(have, rig_aref_name((enum rig_aref)i));
 			}
 		key_of(ch, "aref", key, sizeof(key));
 		return ad_error_set(err, AD_ERR_RANGE, "%s = %s: subdevice %d supports only %s",
-				    key, aref_name(ch->aref), sub, have);
+				    key, rig_aref_name((enum rig_aref)ch->aref), sub, have);
 	}
 	*sub_out = (unsigned)sub;
 	return 0;
@@ -1002,7 +993,7 @@ int daq_comedi_describe(const char *path_in, cJSON **out, struct ad_error *err)
 		static const int aflags[] = { SDF_GROUND, SDF_COMMON, SDF_DIFF, SDF_OTHER };
 		for (int i = 0; i < 4; i++)
 			if (flags > 0 && (flags & aflags[i]))
-				cJSON_AddItemToArray(ar, cJSON_CreateString(aref_name((enum daq_aref)i)));
+				cJSON_AddItemToArray(ar, cJSON_CreateString(rig_aref_name((enum rig_aref)i)));
 		cJSON *rs = cJSON_AddArrayToObject(so, "ranges");
 		int nr = comedi_get_n_ranges(dev, (unsigned)s, 0);
 		for (int r = 0; r < nr; r++) {

@@ -18,7 +18,7 @@
 #include <time.h>
 
 #include "common/util.h"
-#include "daq/runfile.h"
+#include "common/format/runfile.h"
 
 /* Channels a replayed file may have (more than a rig allows: RIG_MAX_CHANNELS). */
 #define REPLAY_MAX_CHANNELS 64

@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis/motor.h"
+#include "common/format/motor.h"
 #include "common/util.h"
 #include "daq/sim.h"
 

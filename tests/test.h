@@ -26,6 +26,12 @@ void test_register(const struct test_case *tc);
 void test_fail(const char *file, int line, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 int test_failed(void);
+/*
+ * Marks the running test skipped (it prints "SKIP name: why", not PASS):
+ * for a test whose independent truth is absent here (a package, a data
+ * set). Return from the test right after calling it.
+ */
+void test_skip(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* A scratch directory for this binary, removed at exit: "/tmp/aerodaq-test-XXXX". */
 const char *test_tmpdir(void);
 /* Path of a file under the source tree's fixtures/ ("motors/x.eng"). */

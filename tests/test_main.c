@@ -12,6 +12,7 @@
 static const struct test_case *tests[MAX_TESTS];
 static size_t n_tests;
 static int current_failed;
+static char current_skip[256];	/* non-empty: the running test was skipped, and why */
 static char tmpdir[64];
 static char fixture_path[4096];
 
@@ -32,6 +33,17 @@ void test_fail(const char *file, int line, const char *fmt, ...)
 	vfprintf(stdout, fmt, ap);
 	va_end(ap);
 	fputc('\n', stdout);
+}
+
+void test_skip(const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(current_skip, sizeof(current_skip), fmt, ap);
+	va_end(ap);
+	if (!current_skip[0])
+		snprintf(current_skip, sizeof(current_skip), "skipped");
 }
 
 int test_failed(void)
@@ -125,9 +137,12 @@ int main(int argc, char **argv)
 		if (only && strcmp(only, tests[i]->name) != 0)
 			continue;
 		current_failed = 0;
+		current_skip[0] = '\0';
 		tests[i]->fn();
-		printf("%s %s\n", current_failed ? "FAIL" : "PASS",
-		       tests[i]->name);
+		if (current_skip[0] && !current_failed)
+			printf("SKIP %s: %s\n", tests[i]->name, current_skip);
+		else
+			printf("%s %s\n", current_failed ? "FAIL" : "PASS", tests[i]->name);
 		fflush(stdout);
 		if (current_failed)
 			failed++;

@@ -16,7 +16,7 @@
 #include "common/util.h"
 #include "daq/acquire.h"
 #include "daq/backend.h"
-#include "daq/rig.h"
+#include "common/format/rig.h"
 
 static char dir[64];
 

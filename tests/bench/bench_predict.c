@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <time.h>
 
-#include "analysis/motor.h"
+#include "common/format/motor.h"
 #include "analysis/predict.h"
 #include "common/util.h"
 

@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "common/util.h"
-#include "daq/runfile.h"
-#include "daq/series.h"
+#include "common/format/runfile.h"
+#include "common/format/series.h"
 
 static double bench_write(const char *path, size_t n_ch, size_t n_rows, double *mb)
 {

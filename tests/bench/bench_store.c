@@ -19,7 +19,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "analysis/store.h"
+#include "analysis/db/store.h"
 #include "common/util.h"
 
 #define IMPORT_BUDGET_S 2.0

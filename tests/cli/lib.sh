@@ -32,12 +32,18 @@ output_contains() { case "$out" in *"$1"*) ;; *) fail "stdout lacks '$1'";; esac
 error_contains() { case "$err" in *"$1"*) ;; *) fail "stderr lacks '$1'";; esac; }
 output_is() { [ "$out" = "$1" ] || fail "stdout is '$out', want '$1'"; }
 
+# skip REASON: the calling test is skipped (its independent truth is absent
+# here); it prints "SKIP name: REASON" instead of PASS. Return right after.
+skip() { _skipped="$*"; }
+
 run_tests() {
 	local t any=0
 	for t in $(declare -F | awk '{print $3}' | grep '^test_'); do
-		_failed=0
+		_failed=0; _skipped=
 		"$t"
-		if [ "$_failed" -eq 0 ]; then echo "PASS ${t#test_}"; else echo "FAIL ${t#test_}"; any=1; fi
+		if [ "$_failed" -ne 0 ]; then echo "FAIL ${t#test_}"; any=1
+		elif [ -n "$_skipped" ]; then echo "SKIP ${t#test_}: $_skipped"
+		else echo "PASS ${t#test_}"; fi
 	done
 	exit $any
 }

@@ -170,8 +170,8 @@ test_without_arm_the_igniter_never_fires() {
 	output_contains "trigger: never came"
 	# and only the igniter sequence calls the device's output functions
 	local callers
-	callers=$(grep -l 'daq_output_set\|daq_output_configure' "$TOP"/daq/*.c "$TOP"/analysis/*.c | xargs -n1 basename | sort | tr '\n' ' ')
-	[ "$callers" = "device.c fire_arm.c igniter.c " ] || fail "output functions called from: $callers"
+	callers=$(grep -rl 'daq_output_set\|daq_output_configure' "$TOP"/common "$TOP"/daq "$TOP"/analysis --include='*.c' | xargs -n1 basename | sort | tr '\n' ' ')
+	[ "$callers" = "cmd_fire_arm.c device.c igniter.c " ] || fail "output functions called from: $callers"
 }
 
 run_tests

@@ -11,7 +11,7 @@
 
 #include <string.h>
 
-#include "analysis/store.h"
+#include "analysis/db/store.h"
 
 static inline struct store *fuzz_scratch_store(void)
 {

@@ -11,7 +11,7 @@
 
 #include <string.h>
 
-#include "analysis/store.h"
+#include "analysis/db/store.h"
 
 static unsigned char *good;
 static size_t good_len;

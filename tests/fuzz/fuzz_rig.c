@@ -1,7 +1,7 @@
 /* libFuzzer target: the rig-file parser (daq/rig.h). */
 #include "tests/fuzz/fuzz.h"
 
-#include "daq/rig.h"
+#include "common/format/rig.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

@@ -1,7 +1,7 @@
 /* libFuzzer target: the RockSim .rse reader (analysis/motor.h). */
 #include "tests/fuzz/fuzz.h"
 
-#include "analysis/motor.h"
+#include "common/format/motor.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

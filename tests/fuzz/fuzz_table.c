@@ -1,8 +1,8 @@
 /* libFuzzer target: the run-file / foreign-file reader (daq/runfile.h). */
 #include "tests/fuzz/fuzz.h"
 
-#include "daq/runfile.h"
-#include "daq/series.h"
+#include "common/format/runfile.h"
+#include "common/format/series.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

@@ -14,8 +14,8 @@
 #include "common/log.h"
 #include "common/util.h"
 #include "daq/acquire.h"
-#include "daq/rig.h"
-#include "daq/runfile.h"
+#include "common/format/rig.h"
+#include "common/format/runfile.h"
 
 static char rig_path[512], run_path[512];
 

@@ -7,7 +7,8 @@
 #include <ctype.h>
 #include <stdlib.h>
 
-#include "analysis/motor.h"
+#include "analysis/curve.h"
+#include "common/format/motor.h"
 #include "analysis/thrust.h"
 #include "common/err.h"
 #include "common/log.h"
@@ -368,7 +369,7 @@ TEST(reduce_write_reread_real_curves)
 			if (f[k] > dense_peak)
 				dense_peak = f[k];
 		dense_imp = thrust_integrate(t, f, n, 0, t[n - 1]);
-		CHECK_INT(motor_reduce_curve(t, f, n, 32, 0.005, &red, &err), 0);
+		CHECK_INT(curve_reduce(t, f, n, 32, 0.005, &red, &err), 0);
 		CHECK(red.n <= 32);
 		fill_header(&red);
 		snprintf(red.comment, sizeof(red.comment), "reduced from %s\nline two", rel);
@@ -402,12 +403,12 @@ TEST(reduce_point_limit)
 	size_t n;
 	CHECK_INT(motor_read_eng(test_fixture("motors/AeroTech_J125W.eng"), 0, &m, NULL, NULL), 0);
 	n = dense_curve(&m, 1000, &t, &f);
-	CHECK_INT(motor_reduce_curve(t, f, n, 12, 0.005, &red, &err), 0);
+	CHECK_INT(curve_reduce(t, f, n, 12, 0.005, &red, &err), 0);
 	CHECK(red.n <= 12);
 	motor_curve_free(&red);
-	CHECK_INT(motor_reduce_curve(t, f, n, 3, 0.0001, &red, &err), AD_ERR_NUMERIC);
+	CHECK_INT(curve_reduce(t, f, n, 3, 0.0001, &red, &err), AD_ERR_NUMERIC);
 	CHECK(strstr(err.msg, "--points") != NULL);
-	CHECK_INT(motor_reduce_curve(t, f, n, 2, 0.005, &red, &err), AD_ERR_ARG);
+	CHECK_INT(curve_reduce(t, f, n, 2, 0.005, &red, &err), AD_ERR_ARG);
 	motor_curve_free(&m);
 	free(t);
 	free(f);
@@ -419,7 +420,7 @@ TEST(reduce_closes_curve)
 {
 	double t[] = { 0, 1, 2, 3 }, f[] = { 0, 10, 10, 5 };
 	struct motor_curve red;
-	CHECK_INT(motor_reduce_curve(t, f, 4, 32, 0.5, &red, NULL), 0);
+	CHECK_INT(curve_reduce(t, f, 4, 32, 0.5, &red, NULL), 0);
 	CHECK_NEAR(red.t_s[red.n - 1], 4, 1e-12);
 	CHECK_NEAR(red.f_n[red.n - 1], 0, 0);
 	CHECK(red.t_s[0] > 0);
@@ -453,7 +454,7 @@ TEST(writer_refuses_missing_fields)
 		}
 		CHECK_INT(motor_write_eng(test_tmp_path("missing.eng"), &m, &err), AD_ERR_ARG);
 		CHECK_MSG(strstr(err.msg, opts[i].opt) != NULL, "'%s' lacks %s", err.msg, opts[i].opt);
-		CHECK_INT(motor_write_rse(test_tmp_path("missing.rse"), &m, &err), AD_ERR_ARG);
+		CHECK_INT(curve_write_rse(test_tmp_path("missing.rse"), &m, &err), AD_ERR_ARG);
 		CHECK_MSG(strstr(err.msg, opts[i].opt) != NULL, "'%s' lacks %s", err.msg, opts[i].opt);
 	}
 	{
@@ -573,13 +574,13 @@ TEST(rse_write_reread)
 	char buf[256];
 	CHECK_INT(motor_read_eng(test_fixture("motors/AeroTech_K550W.eng"), 0, &m, NULL, NULL), 0);
 	n = dense_curve(&m, 1000, &t, &f);
-	CHECK_INT(motor_reduce_curve(t, f, n, 32, 0.005, &red, &err), 0);
+	CHECK_INT(curve_reduce(t, f, n, 32, 0.005, &red, &err), 0);
 	fill_header(&red);
 	ad_strlcpy(red.manufacturer, "A&T<\"x\">", sizeof(red.manufacturer));
 	ad_strlcpy(red.delays, "P", sizeof(red.delays));
 	ad_strlcpy(red.comment, "measured 'here' & <now>", sizeof(red.comment));
 	/* a manufacturer with XML specials is fine in .rse (no spaces) */
-	CHECK_INT(motor_write_rse(p, &red, &err), 0);
+	CHECK_INT(curve_write_rse(p, &red, &err), 0);
 	FILE *fp = fopen(p, "r");
 	static char text[65536];
 	size_t got = fread(text, 1, sizeof(text) - 1, fp);

@@ -9,7 +9,7 @@
 
 #include <math.h>
 
-#include "analysis/motor.h"
+#include "common/format/motor.h"
 #include "analysis/predict.h"
 #include "analysis/thrust.h"
 #include "common/err.h"

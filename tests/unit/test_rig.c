@@ -4,7 +4,8 @@
 #include <stdlib.h>
 
 #include "common/util.h"
-#include "daq/rig.h"
+#include "common/format/rig.h"
+#include "daq/wiring.h"
 
 
 
@@ -42,8 +43,7 @@ TEST(full_rig_every_section)
 	CHECK_NEAR(t->cal_uncertainty, 0.05, 0);
 	CHECK_INT(t->line, 14);
 	CHECK_NEAR(rig_channel_to_physical(t, 1.0), 98.0665 - 0.25, 1e-12);
-	struct daq_channel_req req;
-	rig_channel_request(t, &req);
+	struct daq_channel_req req = daq_req_of_channel(t);
 	CHECK_STR(req.name, "thrust");
 	CHECK_INT(req.subdevice, 0);
 	CHECK_INT(req.channel, 0);

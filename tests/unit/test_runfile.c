@@ -12,8 +12,9 @@
 #include "common/log.h"
 #include "common/util.h"
 #include "daq/device.h"
-#include "daq/rig.h"
-#include "daq/runfile.h"
+#include "common/format/rig.h"
+#include "common/format/runfile.h"
+#include "daq/wiring.h"
 
 
 
@@ -559,7 +560,7 @@ TEST(channel_metadata_written)
 	struct ad_error err = { 0 };
 	struct rig_channel rc = { .name = "thrust", .quantity = "force", .unit = "N",
 				  .subdevice = 0, .channel = 2, .range = 1,
-				  .aref = DAQ_AREF_DIFF, .cal_order = 1,
+				  .aref = RIG_AREF_DIFF, .cal_order = 1,
 				  .cal_poly = { -0.5, 98.0665 }, .cal_date = "2026-12-01",
 				  .cal_uncertainty = 0.05 };
 	struct daq_channel_info in = { .maxdata = 65535, .range_min = -10, .range_max = 10,
@@ -571,7 +572,7 @@ TEST(channel_metadata_written)
 	const char *p = test_tmp_path("meta.csv");
 
 	CHECK_INT(runfile_create(p, 1, &w, &err), 0);
-	CHECK_INT(runfile_meta_channel(w, &rc, &in, "thrust_n", "thrust_raw"), 0);
+	CHECK_INT(daq_meta_channel(w, &rc, &in, "thrust_n", "thrust_raw"), 0);
 	CHECK_INT(runfile_begin_data(w, 1, &col, &err), 0);
 	CHECK_INT(runfile_write_rows(w, &one, 1, &err), 0);
 	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);

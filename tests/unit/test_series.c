@@ -4,7 +4,7 @@
 #include <stdlib.h>
 
 #include "common/util.h"
-#include "daq/series.h"
+#include "common/format/series.h"
 
 static int load(const char *fixture, const struct series_opts *o, struct series *s,
 		struct ad_error *err)

@@ -13,8 +13,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "analysis/motor.h"
-#include "analysis/store.h"
+#include "analysis/curve.h"
+#include "common/format/motor.h"
+#include "analysis/db/store.h"
 #include "analysis/thrust.h"
 #include "common/util.h"
 #include "tests/test.h"
@@ -584,7 +585,7 @@ TEST(import_eng_and_export_roundtrip)
 	/* .rse too, and importing the .rse adds no motor: same identity */
 	CHECK(store_load_curve(st, m.id, 0, &b, &err) == 0);
 	snprintf(out2, sizeof out2, "%s/J125W-out.rse", test_tmpdir());
-	CHECK_MSG(motor_write_rse(out2, &b, &err) == 0, "write rse: %s", err.msg);
+	CHECK_MSG(curve_write_rse(out2, &b, &err) == 0, "write rse: %s", err.msg);
 	motor_curve_free(&b);
 	CHECK_MSG(store_import(st, out2, &r, &err) == 0, "import rse: %s", err.msg);
 	CHECK_INT(r.motors_added, 0);

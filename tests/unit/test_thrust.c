@@ -6,7 +6,7 @@
 
 #include <stdlib.h>
 
-#include "analysis/motor.h"
+#include "common/format/motor.h"
 #include "analysis/thrust.h"
 #include "common/util.h"
 

@@ -1,0 +1,129 @@
+#include "analysis/cmd/cli.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/log.h"
+#include "common/util.h"
+
+#define MAX_COMMANDS 64
+
+static const struct ad_command *commands[MAX_COMMANDS];
+static size_t n_commands;
+static char command_name[64] = "aerodaq";
+
+void ad_command_register(const struct ad_command *cmd)
+{
+	if (n_commands < MAX_COMMANDS)
+		commands[n_commands++] = cmd;
+}
+
+static int cmd_compare(const void *a, const void *b)
+{
+	const struct ad_command *const *x = a, *const *y = b;
+	return strcmp((*x)->name, (*y)->name);
+}
+
+const struct ad_command *const *ad_command_list(size_t *n)
+{
+	qsort(commands, n_commands, sizeof(commands[0]), cmd_compare);
+	*n = n_commands;
+	return commands;
+}
+
+const struct ad_command *ad_command_find(const char *name)
+{
+	for (size_t i = 0; i < n_commands; i++)
+		if (strcmp(commands[i]->name, name) == 0)
+			return commands[i];
+	return NULL;
+}
+
+void cli_set_command(const char *name)
+{
+	snprintf(command_name, sizeof(command_name), "aerodaq %s", name);
+}
+
+const char *cli_command(void)
+{
+	return command_name;
+}
+
+void cli_die(int status, const char *fmt, ...)
+{
+	va_list ap;
+
+	fflush(stdout);
+	fprintf(stderr, "%s: ", command_name);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputc('\n', stderr);
+	exit(status);
+}
+
+void cli_die_err(const struct ad_error *err)
+{
+	cli_die(ad_exit_status(err->code), "%s",
+		err->msg[0] ? err->msg : ad_strerror(err->code));
+}
+
+void cli_usage_error(const char *fmt, ...)
+{
+	va_list ap;
+
+	fflush(stdout);
+	fprintf(stderr, "%s: ", command_name);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "\nTry '%s --help'.\n", command_name);
+	exit(2);
+}
+
+double cli_double(const char *opt, const char *value, double min, double max)
+{
+	double v;
+
+	if (ad_parse_double(value, &v) != 0)
+		cli_usage_error("%s: expected a number, got '%s'", opt, value);
+	if (v < min || v > max)
+		cli_usage_error("%s: %s is out of range [%g, %g]", opt, value,
+				min, max);
+	return v;
+}
+
+long cli_long(const char *opt, const char *value, long min, long max)
+{
+	long v;
+
+	if (ad_parse_long(value, &v) != 0)
+		cli_usage_error("%s: expected an integer, got '%s'", opt, value);
+	if (v < min || v > max)
+		cli_usage_error("%s: %s is out of range [%ld, %ld]", opt, value,
+				min, max);
+	return v;
+}
+
+static void cli_log(enum ad_log_level level, const char *msg, void *user)
+{
+	static const char *const names[] = { "error", "warning", "", "" };
+	int verbose = *(int *)user;
+
+	if (level >= AD_LOG_INFO && !verbose)
+		return;
+	if (level >= AD_LOG_INFO)
+		fprintf(stderr, "%s: %s\n", command_name, msg);
+	else
+		fprintf(stderr, "%s: %s: %s\n", command_name, names[level], msg);
+}
+
+void cli_install_log(int verbose)
+{
+	static int v;
+
+	v = verbose;
+	ad_log_set_handler(cli_log, &v);
+}

@@ -1,0 +1,71 @@
+/*
+ * cli.h - what every aerodaq command shares (STYLE.md §8): registration
+ * in the front end's flat dispatch, fatal-error helpers with the exit
+ * status convention (0 ok, 1 failure, 2 usage or bad input), and strict
+ * option-value parsing.
+ *
+ * A command is a file that defines `int cmd_NAME(int argc, char **argv)`
+ * and `void help_NAME(FILE *out)` and registers them with AD_COMMAND();
+ * argv[0] is the command's name, so getopt_long works as usual.
+ */
+#ifndef AD_CLI_H
+#define AD_CLI_H
+
+#include <stdio.h>
+
+#include "common/err.h"
+
+#include "common/version.h"
+
+struct ad_command {
+	const char *name;
+	const char *summary;	/* one line for `aerodaq help` */
+	int (*main)(int argc, char **argv);
+	void (*help)(FILE *out);
+};
+
+void ad_command_register(const struct ad_command *cmd);
+const struct ad_command *ad_command_find(const char *name);
+/* Commands sorted by name; *n receives the count. */
+const struct ad_command *const *ad_command_list(size_t *n);
+
+#define AD_COMMAND(ident, summary_text)                                    \
+	static const struct ad_command ad_command_##ident = {              \
+		#ident, summary_text, cmd_##ident, help_##ident };          \
+	__attribute__((constructor)) static void ad_register_##ident(void) \
+	{                                                                   \
+		ad_command_register(&ad_command_##ident);                   \
+	}
+
+/* Like AD_COMMAND for a command whose name is not a C identifier. */
+#define AD_COMMAND_NAMED(ident, name_text, summary_text)                   \
+	static const struct ad_command ad_command_##ident = {              \
+		name_text, summary_text, cmd_##ident, help_##ident };       \
+	__attribute__((constructor)) static void ad_register_##ident(void) \
+	{                                                                   \
+		ad_command_register(&ad_command_##ident);                   \
+	}
+
+/* Prints "aerodaq CMD: message" to stderr and exits with status. */
+_Noreturn void cli_die(int status, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
+/* Prints the error's message and exits with ad_exit_status(err->code). */
+_Noreturn void cli_die_err(const struct ad_error *err);
+/* Sets the name used in messages ("aerodaq thrust"). */
+void cli_set_command(const char *name);
+const char *cli_command(void);
+
+/*
+ * Parses an option's value as a double in [min, max]; on failure prints
+ * "aerodaq CMD: --OPT: expected ..., got 'VALUE'" and exits 2.
+ */
+double cli_double(const char *opt, const char *value, double min, double max);
+long cli_long(const char *opt, const char *value, long min, long max);
+/* A usage error: message plus "Try 'aerodaq CMD --help'.", exit 2. */
+_Noreturn void cli_usage_error(const char *fmt, ...)
+	__attribute__((format(printf, 1, 2)));
+
+/* The library log handler commands install: warnings to stderr, prefixed. */
+void cli_install_log(int verbose);
+
+#endif
