@@ -927,7 +927,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	}
 	if (res->n_extrema >= 4) {
 		struct oscill_method m0;
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
 			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
 			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
@@ -942,7 +942,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		}
 	}
 	{
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_logdec(res->extrema, res->n_extrema, &res->logdec, &e2) < 0)
 			snprintf(res->logdec.note, sizeof(res->logdec.note), "%.80s", e2.msg);
 	}
@@ -988,7 +988,7 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		keep++;	/* extrema = pairs + 1 */
 		if (keep >= 4 && keep < res->n_extrema) {
 			struct oscill_method m1;
-			struct ad_error e2;
+			struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 			/* only the decrement stops there: Coulomb and the thirds see all */
 			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
 				res->logdec = m1;
@@ -1029,14 +1029,14 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	/* FFT frequency standard error with the fitted noise level */
 	{
 		struct oscill_method fm;
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
 			res->fft.freq_stderr_hz = fm.freq_stderr_hz;
 	}
 
 	/* Feeny-Liang and the early/late consistency check (optional results) */
 	{
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
 				   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
 				   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)

@@ -548,7 +548,8 @@ static size_t ring_smooth_bins(size_t k, unsigned pad)
 }
 
 static double find_ringing(const double *c, size_t n, double rate, double peak_n,
-			   size_t i_ign, size_t pre_end, double *snr_db, double *amp)
+			   size_t i_ign, size_t pre_end, double *snr_db, double *amp,
+			   struct ad_error *err)
 {
 	size_t w = (size_t)(RING_SMOOTH_S * rate) | 1, seg_n, pre_n, nb = 0;
 	size_t half = (size_t)(0.5 * RING_SEGMENT_S * rate);
@@ -627,7 +628,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		for (kr = k; kr < k_hi && sm[kr] > 0.5 * sm[k]; kr++)
 			;
 		if (sm[kl] > 0.5 * sm[k] || sm[kr] > 0.5 * sm[k]) {
-			ad_info("ringing: %.4g Hz has no half-power point inside the band "
+			ad_info(err, "ringing: %.4g Hz has no half-power point inside the band "
 				"(a slope, not a peak)", sf[k]);
 			continue;
 		}
@@ -638,7 +639,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		if (fl < g + 4 * pad)
 			fl = g + 4 * pad;
 		if (k < k_lo + g + 2 * pad || k + g + 2 * pad > k_hi) {
-			ad_info("ringing: %.4g Hz is too close to the band's edge to see "
+			ad_info(err, "ringing: %.4g Hz is too close to the band's edge to see "
 				"its floor", sf[k]);
 			continue;
 		}
@@ -656,7 +657,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		cd.prom = 10 * log10(sm[k] / sqrt(cd.floor_lo * cd.floor_hi));
 		cd.snr = 10 * log10(sm[k] / noise_med);
 		if (cd.prom < RING_MIN_PROMINENCE_DB) {
-			ad_info("ringing: %.4g Hz stands %.1f dB over its local floor, "
+			ad_info(err, "ringing: %.4g Hz stands %.1f dB over its local floor, "
 				"below %.0f dB (a ripple of the curve's shape or noise)",
 				sf[k], cd.prom, RING_MIN_PROMINENCE_DB);
 			continue;
@@ -689,7 +690,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 			double as = spectrum_tone_amplitude(seg + post0, post_n, rate, cd->f_est,
 							    SPECTRUM_RECT);
 			if (ap >= RING_HUM_RATIO * as) {
-				ad_info("ringing: %.4g Hz is as strong before ignition (%.3g N) "
+				ad_info(err, "ringing: %.4g Hz is as strong before ignition (%.3g N) "
 					"as after (%.3g N): hum, excluded", cd->f_est, ap, as);
 				cd->hum = 1;
 			}
@@ -713,7 +714,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 			if (r > 1.5 && round(r) <= RING_HUM_MAX_HARMONIC &&
 			    fabs(cd->f_est - round(r) * cand[j].f_est) <=
 				    RING_HUM_HARMONIC_REL * cand[j].f_est) {
-				ad_info("ringing: %.4g Hz is near harmonic %.0f of the hum at "
+				ad_info(err, "ringing: %.4g Hz is near harmonic %.0f of the hum at "
 					"%.4g Hz, excluded", cd->f_est, round(r), cand[j].f_est);
 				near_harm = 1;
 			}
@@ -721,11 +722,11 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		if (near_harm)
 			continue;
 		if (a_est < RING_MIN_REL_AMPLITUDE * peak_n) {
-			ad_info("ringing: %.4g Hz (%.3g N) is below %.2g %% of the peak thrust",
+			ad_info(err, "ringing: %.4g Hz (%.3g N) is below %.2g %% of the peak thrust",
 				cd->f_est, a_est, 100 * RING_MIN_REL_AMPLITUDE);
 			continue;
 		}
-		ad_info("ringing: %.4g Hz, %.1f dB over its local floor, %.1f dB over the "
+		ad_info(err, "ringing: %.4g Hz, %.1f dB over its local floor, %.1f dB over the "
 			"noise", cd->f_est, cd->prom, cd->snr);
 		result = cd->f_est;
 		if (snr_db)
@@ -735,7 +736,7 @@ static double find_ringing(const double *c, size_t n, double rate, double peak_n
 		break;
 	}
 	if (isnan(result) && n_cand == 0)
-		ad_info("ringing: no peak stands out of its neighbourhood");
+		ad_info(err, "ringing: no peak stands out of its neighbourhood");
 cleanup:
 	free(seg);
 	free(pre);
@@ -940,7 +941,7 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		r->tare_n = 0;
 		r->tare_samples = 0;
 		pre_end = 0;
-		ad_info("fewer than %d samples before ignition: no tare subtracted",
+		ad_info(err, "fewer than %d samples before ignition: no tare subtracted",
 			LEVEL_MIN_SAMPLES);
 	}
 	u_base_lo = u_base_hi = r->tare_uncertainty_n;
@@ -1031,7 +1032,7 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 			size_t ii = lower_index(t_s, n, i0);
 			r->stand_frequency_hz = find_ringing(c, n, r->rate_hz, pk, ii, pre_end,
 							     &r->ring_snr_db,
-							     &r->ring_amplitude_n);
+							     &r->ring_amplitude_n, err);
 		}
 	}
 

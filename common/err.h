@@ -30,11 +30,27 @@ enum ad_errcode {
 	AD_ERR_EXTERNAL = -16,	/* an external program (gnuplot) failed */
 };
 
-/* Detail of the last failure. Caller owns it; functions fill it on error. */
+struct ad_log;
+
+/*
+ * Detail of the last failure, and where the operation's warnings go
+ * (common/log.h). Caller owns it; functions fill code and msg on error and
+ * never change log. Initialise it with AD_ERROR_INIT(log) (log may be NULL:
+ * warnings are then dropped).
+ */
 struct ad_error {
 	int code;
 	char msg[1024];
+	struct ad_log *log;
 };
+
+#define AD_ERROR_INIT(sink) { .code = 0, .msg = "", .log = (sink) }
+
+/* The log sink of err (NULL for a NULL err). */
+static inline struct ad_log *ad_error_log(const struct ad_error *err)
+{
+	return err ? err->log : NULL;
+}
 
 /* Human name of a code ("malformed input"...). Never NULL. */
 const char *ad_strerror(int code);

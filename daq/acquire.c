@@ -573,7 +573,7 @@ static void finish_reason(struct acq *a, enum acq_stop s, const char *detail)
 int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error *err)
 {
 	struct acq a;
-	struct ad_error rerr = { 0 };
+	struct ad_error rerr = AD_ERROR_INIT(ad_error_log(err));
 	int rc, rc_run = 0;
 	enum acq_stop why;
 	const char *detail = NULL;
@@ -653,7 +653,7 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 					       : (double)a.scan * a.dt;
 			if (n == AD_ERR_OVERRUN) {
 				/* the backend's plain account of the loss, then the short reason */
-				ad_warn("%s", rerr.msg);
+				ad_warn(err, "%s", rerr.msg);
 				snprintf(detail_buf, sizeof(detail_buf), "overrun at t=%.3f s", t);
 			}
 			else
@@ -717,7 +717,7 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 	res->peak_time_s = a.triggered ? ((double)a.peak_scan - (double)a.trig_scan) * a.dt : NAN;
 	finish_reason(&a, why, detail);
 	if (res->clipped)
-		ad_warn("%s: %llu samples at the ends of the ADC range (clipped)", o->out_path,
+		ad_warn(err, "%s: %llu samples at the ends of the ADC range (clipped)", o->out_path,
 			(unsigned long long)res->clipped);
 	report(&a, res->rows_written);
 	rc = runfile_finish(a.w, res->complete, res->complete && !res->clipped &&
@@ -732,7 +732,7 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 	goto out;
 out_abort:
 	if (a.w) {
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		/* keep what was written; mark it incomplete with the reason */
 		if (a.header_done) {
 			runfile_finish(a.w, 0, err->msg, &e2);

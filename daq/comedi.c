@@ -368,7 +368,7 @@ static int channel_conversion(struct comedi_priv *c, unsigned sub, unsigned chan
 			if (cpath) {
 				c->cal = comedi_parse_calibration_file(cpath);
 				if (!c->cal)
-					ad_warn("%s is soft-calibrated but %s cannot be read (run "
+					ad_warn(err, "%s is soft-calibrated but %s cannot be read (run "
 						"comedi_soft_calibrate); using the linear range conversion",
 						c->path, cpath);
 				free(cpath);
@@ -456,7 +456,7 @@ static int cmd_test_loop(comedi_t *dev, comedi_cmd *cmd)
  * what the caller or the buffer_kb option asks), raising the maximum when
  * allowed (root); warns when it cannot reach one second.
  */
-static void size_buffer(struct comedi_priv *c, size_t want_caller)
+static void size_buffer(struct comedi_priv *c, size_t want_caller, struct ad_error *err)
 {
 	double bytes_per_s = c->rate_hz * c->n_chan * (double)c->sample_bytes;
 	size_t want = (size_t)ceil(bytes_per_s * COMEDI_BUFFER_MIN_S);
@@ -482,7 +482,7 @@ static void size_buffer(struct comedi_priv *c, size_t want_caller)
 	}
 	c->buffer_bytes = cur > 0 ? (size_t)cur : 0;
 	if (c->forced_buffer_bytes == 0 && (double)c->buffer_bytes < bytes_per_s * COMEDI_BUFFER_MIN_S)
-		ad_warn("%s: kernel buffer is %zu KiB, %.2f s of data at %.6g Hz x %u channels "
+		ad_warn(err, "%s: kernel buffer is %zu KiB, %.2f s of data at %.6g Hz x %u channels "
 			"(less than %.0f s); as root raise it with `comedi_config --read-buffer KB %s`",
 			c->path, c->buffer_bytes / 1024,
 			bytes_per_s > 0 ? (double)c->buffer_bytes / bytes_per_s : 0.0,
@@ -603,11 +603,11 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	c->rate_hz = rate;
 	*actual_rate_hz = rate;
 	if (rate != cfg->rate_hz)
-		ad_warn("%s: the driver adjusted the scan rate from %g Hz to %.10g Hz "
+		ad_warn(err, "%s: the driver adjusted the scan rate from %g Hz to %.10g Hz "
 			"(%.0f ns per scan); the run uses and records the adjusted rate",
 			c->path, cfg->rate_hz, rate, 1e9 / rate);
 
-	size_buffer(c, cfg->buffer_bytes);
+	size_buffer(c, cfg->buffer_bytes, err);
 
 	size_t scan_bytes = c->n_chan * c->sample_bytes;
 	size_t cap = COMEDI_READ_CHUNK - COMEDI_READ_CHUNK % scan_bytes;
@@ -730,7 +730,7 @@ static long comedi_read_op(void *p, uint32_t *buf, size_t max_scans, int timeout
 		c->ended = 1;
 		c->running = 0;
 		if (c->ibuf_fill)
-			ad_warn("%s: %zu bytes of a partial scan dropped at the end", c->path,
+			ad_warn(err, "%s: %zu bytes of a partial scan dropped at the end", c->path,
 				c->ibuf_fill);
 		c->ibuf_fill = 0;
 		return 0;

@@ -39,6 +39,7 @@ struct daq_device {
 	int configured;
 	int running;
 	int output_configured;
+	struct ad_log *log;	/* the opener's sink (daq_open's err), for what close says */
 };
 
 static int unsupported(const struct daq_device *dev, const char *what,
@@ -84,6 +85,7 @@ int daq_open(const char *uri, struct daq_device **out, struct ad_error *err)
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
 	dev->ops = ops;
+	dev->log = ad_error_log(err);
 	rc = ops->open(colon + 1, &dev->priv, err);
 	if (rc) {
 		free(dev->uri);
@@ -100,9 +102,9 @@ void daq_close(struct daq_device *dev)
 		return;
 	/* Safety first: the igniter line goes low before anything else. */
 	if (dev->output_configured && dev->ops->output_set) {
-		struct ad_error e = { 0 };
+		struct ad_error e = AD_ERROR_INIT(dev->log);
 		if (dev->ops->output_set(dev->priv, 0, &e))
-			ad_err("%s: could not drive the output low on close: %s",
+			ad_err(&e, "%s: could not drive the output low on close: %s",
 			       dev->uri, e.msg);
 	}
 	if (dev->running)

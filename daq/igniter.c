@@ -92,7 +92,7 @@ static int safe_low(struct igniter *ig, struct ad_error *err)
 static void end_sequence(struct igniter *ig, enum igniter_event ev, int code,
 			 const char *msg)
 {
-	struct ad_error lowerr = { 0 };
+	struct ad_error lowerr = AD_ERROR_INIT(NULL);
 	int lowrc = safe_low(ig, &lowerr);
 	ig->state = IGNITER_SAFE;
 	ig->ended = 1;
@@ -235,7 +235,7 @@ int igniter_confirm(struct igniter *ig, const char *typed, const double *latest_
 	if (latest_v) {
 		v = *latest_v;
 	} else {
-		struct ad_error rerr = { 0 };
+		struct ad_error rerr = AD_ERROR_INIT(NULL);
 		int rc = ig->io.read_single(ig->io.user, &ig->cfg.continuity, &v, &rerr);
 		if (rc < 0) {
 			snprintf(msg, sizeof(msg), "continuity check failed: %s", rerr.msg);
@@ -304,7 +304,7 @@ int igniter_step(struct igniter *ig, double now_s, struct ad_error *err)
 		report(ig, IGNITER_EV_STATE, ig->cfg.pulse_s, msg);
 		if (ig->ended)	/* aborted from the callback: never raise */
 			return ended_error(ig, err);
-		struct ad_error serr = { 0 };
+		struct ad_error serr = AD_ERROR_INIT(NULL);
 		int rc = ig->io.output_set(ig->io.user, 1, &serr);
 		if (rc < 0) {
 			char m2[1100];
@@ -319,7 +319,7 @@ int igniter_step(struct igniter *ig, double now_s, struct ad_error *err)
 		if (now_s - ig->fired_at_s < ig->cfg.pulse_s)
 			return 0;
 		{
-			struct ad_error lerr = { 0 };
+			struct ad_error lerr = AD_ERROR_INIT(NULL);
 			if (safe_low(ig, &lerr) < 0) {
 				char m2[1100];
 				snprintf(m2, sizeof(m2), "end of the pulse: %s", lerr.msg);

@@ -27,6 +27,13 @@ void test_fail(const char *file, int line, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 int test_failed(void);
 /*
+ * The running test's log sink (common/log.h): prints nothing, counts the
+ * warnings (test_log()->warnings); reset before each test. Error objects
+ * handed to the library carry it: struct ad_error err = TEST_ERROR;
+ */
+struct ad_log *test_log(void);
+#define TEST_ERROR AD_ERROR_INIT(test_log())
+/*
  * Marks the running test skipped (it prints "SKIP name: why", not PASS):
  * for a test whose independent truth is absent here (a package, a data
  * set). Return from the test right after calling it.

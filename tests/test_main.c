@@ -35,6 +35,14 @@ void test_fail(const char *file, int line, const char *fmt, ...)
 	fputc('\n', stdout);
 }
 
+/* Each test's own sink: counts its warnings, prints nothing. */
+static struct ad_log current_log;
+
+struct ad_log *test_log(void)
+{
+	return &current_log;
+}
+
 void test_skip(const char *fmt, ...)
 {
 	va_list ap;
@@ -132,12 +140,12 @@ int main(int argc, char **argv)
 	const char *only = argc > 1 ? argv[1] : NULL;
 
 	atexit(remove_tmpdir);
-	ad_log_set_level(AD_LOG_ERR);
 	for (size_t i = 0; i < n_tests; i++) {
 		if (only && strcmp(only, tests[i]->name) != 0)
 			continue;
 		current_failed = 0;
 		current_skip[0] = '\0';
+		current_log = (struct ad_log){ 0 };
 		tests[i]->fn();
 		if (current_skip[0] && !current_failed)
 			printf("SKIP %s: %s\n", tests[i]->name, current_skip);

@@ -120,10 +120,16 @@ static void cli_log(enum ad_log_level level, const char *msg, void *user)
 		fprintf(stderr, "%s: %s: %s\n", command_name, names[level], msg);
 }
 
+/* The program's one sink: stderr (a process has one). */
+static int log_verbose;
+static struct ad_log program_log = { cli_log, &log_verbose, 0 };
+
 void cli_install_log(int verbose)
 {
-	static int v;
+	log_verbose = verbose;
+}
 
-	v = verbose;
-	ad_log_set_handler(cli_log, &v);
+struct ad_log *cli_log_sink(void)
+{
+	return &program_log;
 }

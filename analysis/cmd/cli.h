@@ -14,6 +14,7 @@
 #include <stdio.h>
 
 #include "common/err.h"
+#include "common/log.h"
 
 #include "common/version.h"
 
@@ -65,7 +66,16 @@ long cli_long(const char *opt, const char *value, long min, long max);
 _Noreturn void cli_usage_error(const char *fmt, ...)
 	__attribute__((format(printf, 1, 2)));
 
-/* The library log handler commands install: warnings to stderr, prefixed. */
+/*
+ * The program's log sink: warnings and errors to stderr prefixed with the
+ * command's name, info and debug too when verbose. Every error object a
+ * command hands to the library carries it: struct ad_error err = CLI_ERROR;
+ */
 void cli_install_log(int verbose);
+struct ad_log *cli_log_sink(void);
+#define CLI_ERROR AD_ERROR_INIT(cli_log_sink())
+/* A command's own warnings and notes, through the same sink. */
+#define cli_warn(...) ad_log_msg(cli_log_sink(), AD_LOG_WARN, __VA_ARGS__)
+#define cli_info(...) ad_log_msg(cli_log_sink(), AD_LOG_INFO, __VA_ARGS__)
 
 #endif

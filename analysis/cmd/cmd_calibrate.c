@@ -322,7 +322,7 @@ int cmd_calibrate(int argc, char **argv)
 	const char *device = NULL, *date = NULL;
 	double window_s = 1.0, settle_s = 1.0, unit_n;
 	int dry = 0, json = 0, c, rc, idx;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct rig *rig;
 	struct cal_point pts[CAL_MAX_POINTS];
 	size_t n = 0;

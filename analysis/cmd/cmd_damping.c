@@ -149,7 +149,7 @@ struct opts {
 
 static void load_rig_for(const char *path, const struct ad_table *t, struct rig *rig, int *have)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	const char *rp = path ? path : table_meta(t, "rig_file");
 	struct stat st;
 
@@ -157,13 +157,13 @@ static void load_rig_for(const char *path, const struct ad_table *t, struct rig 
 	if (!rp)
 		return;
 	if (!path && stat(rp, &st) != 0) {
-		ad_info("the run's rig %s is not here; give --rig for its [balance] values", rp);
+		cli_info("the run's rig %s is not here; give --rig for its [balance] values", rp);
 		return;
 	}
 	if (rig_load(rp, rig, &err) < 0) {
 		if (path)
 			cli_die_err(&err);
-		ad_warn("%s (the run's rig): %s", rp, err.msg);
+		cli_warn("%s (the run's rig): %s", rp, err.msg);
 		return;
 	}
 	*have = 1;
@@ -298,7 +298,7 @@ static struct ad_table *read_aux(const char *path, const char *const *names, siz
 	const char *cols[4];
 	size_t nc = 0;
 	struct table_read_opts to = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct ad_table *aux = NULL;
 
 	for (size_t i = 0; i < n; i++)
@@ -330,7 +330,7 @@ static void attach_raw(struct record *r, struct ad_table *aux, const char *rawc)
 static void record_read(const struct opts *o, const char *path, struct record *r)
 {
 	struct series_opts so = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 
 	memset(r, 0, sizeof(*r));
 	so.quantity = "angle";
@@ -357,7 +357,7 @@ static void record_releases(const struct opts *o, const char *path, double thres
 			    struct record *r)
 {
 	struct oscill_release_opts ro = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 
 	ro.threshold_rad = threshold_deg / RAD2DEG;
 	ro.min_hold_s = o->min_hold;
@@ -437,9 +437,9 @@ static void tare_from(const struct opts *o, double threshold_deg, struct damping
 		cli_die(1, "out of memory");
 	for (size_t k = 0; k < r.n_rel; k++) {
 		struct damping_release d;
-		struct ad_error err = { 0 };
+		struct ad_error err = CLI_ERROR;
 		if (analyse_release(o, &r, k, &d, &err) < 0) {
-			ad_warn("tare %s", err.msg);
+			cli_warn("tare %s", err.msg);
 			oscill_result_free(&d.fit);
 			continue;
 		}
@@ -473,7 +473,7 @@ static void coast_from(const struct opts *o, struct damping_coast *cd)
 {
 	struct series s;
 	struct series_opts so = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	double rate;
 
 	so.quantity = "angle";
@@ -513,7 +513,7 @@ static void fill_values(const struct opts *o, const struct damping_report *rep,
 {
 	struct oscill_coeff_input in = { 0 };
 	struct oscill_coeffs k;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct damping_values *v = &d->v;
 	const struct oscill_result *f = &d->fit;
 	int have_i = o->inertia > 0;
@@ -641,7 +641,7 @@ static int analyse_all(const struct opts *o, struct record *r, struct damping_re
 		cli_die(1, "out of memory");
 	for (size_t k = 0; k < r->n_rel; k++) {
 		struct damping_release *d = &rep->releases[k];
-		struct ad_error err = { 0 };
+		struct ad_error err = CLI_ERROR;
 		double V, rho;
 
 		if (analyse_release(o, r, k, d, &err) < 0) {
@@ -682,7 +682,7 @@ static int analyse_all(const struct opts *o, struct record *r, struct damping_re
 	{
 		/* the band from the stiffness sign and zeta (C1 via w_n^2 when I_L is unknown) */
 		double c1 = isfinite(rep->summary.c1) ? rep->summary.c1 : rep->summary.natural_freq_hz;
-		struct ad_error err = { 0 };
+		struct ad_error err = CLI_ERROR;
 		rep->band = oscill_band(c1, rep->summary.zeta);
 		if (isfinite(rep->summary.c1) &&
 		    oscill_responses(rep->summary.inertia_kgm2, rep->summary.c1, rep->summary.zeta,
@@ -840,7 +840,7 @@ static void store_run(const struct opts *o, const struct damping_report *rep,
 {
 	struct store_balance_run b;
 	struct store_provenance p = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	cJSON *root = report_json(o, rep);
 	char *txt = cJSON_PrintUnformatted(root);
@@ -1004,7 +1004,7 @@ static void make_plot(const struct opts *o, const struct record *r, const struct
 	const struct damping_release *d;
 	const struct oscill_release *rel;
 	struct plot *p = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	const char *f1, *f2, *f3;
 	double *rows = NULL, *freq = NULL, *amp = NULL, *sp = NULL;
 	size_t n, nb, m = 0;
@@ -1063,7 +1063,7 @@ static void make_plot(const struct opts *o, const struct record *r, const struct
 	plot_cmd(p, "unset multiplot");
 	if (plot_render(p, &err) < 0) {
 		if (err.code == AD_ERR_EXTERNAL)
-			ad_warn("%s", err.msg);
+			cli_warn("%s", err.msg);
 		else
 			cli_die_err(&err);
 	}
@@ -1190,7 +1190,7 @@ int cmd_damping(int argc, char **argv)
 			      ? rig.balance.release_threshold_deg
 			      : DAMPING_DEFAULT_THRESHOLD_DEG;
 	if (o.inertia < 0)
-		ad_warn("no inertia (give --inertia KGM2, or a rig with [balance] inertia_kgm2; "
+		cli_warn("no inertia (give --inertia KGM2, or a rig with [balance] inertia_kgm2; "
 			"'aerodaq inertia' measures it): C1, C2, K1, K2 not computed");
 
 	record_releases(&o, o.run, threshold_deg, &r);
@@ -1238,7 +1238,7 @@ int cmd_damping(int argc, char **argv)
 			ct = ct >= 0 ? table_column(aux, tcol) : -1;
 		}
 		if (o.airspeed < 0 && cp < 0)
-			ad_warn("%s: no pitot column and no --airspeed: K1, K2 not computed", o.run);
+			cli_warn("%s: no pitot column and no --airspeed: K1, K2 not computed", o.run);
 		if (analyse_all(&o, &r, &rep, aux, cp, ct, tunit) < 0) {
 			for (size_t k = 0; k < rep.n_releases; k++)
 				fprintf(stderr, "aerodaq damping: %s\n", rep.releases[k].error);

@@ -37,7 +37,7 @@ struct db_opts {
 
 static struct store *open_store(const struct db_opts *o)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 
 	ad_error_clear(&err);
@@ -318,7 +318,7 @@ static void print_motor_line(const struct store_motor *m)
 static void print_motor(struct store *st, const struct store_motor *m, int json)
 {
 	struct store_curve *c = NULL;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	size_t n = 0;
 
 	ad_error_clear(&err);
@@ -366,7 +366,7 @@ static void print_vehicle(struct store *st, const struct store_vehicle *v, int j
 	struct store_flight *fl = NULL;
 	struct store_balance_run *br = NULL;
 	size_t nf = 0, nb = 0;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 
 	ad_error_clear(&err);
 	if (store_list_flights(st, v->id, &fl, &nf, &err) < 0 ||
@@ -418,7 +418,7 @@ static void print_vehicle(struct store *st, const struct store_vehicle *v, int j
 static int do_import(struct db_opts *o, int argc, char **argv)
 {
 	struct store *st;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	cJSON *arr = o->json ? cJSON_CreateArray() : NULL;
 	int rc = 0;
 
@@ -508,7 +508,7 @@ static void json_stream_end(struct json_stream *js)
 
 static int do_list(struct db_opts *o, int argc, char **argv)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	struct json_stream js = { 0 }, *arr = NULL;
 	const char *what;
@@ -624,7 +624,7 @@ static int do_show(struct db_opts *o, int argc, char **argv)
 {
 	struct store_motor m;
 	struct store_vehicle v;
-	struct ad_error err, err2;
+	struct ad_error err = CLI_ERROR, err2 = CLI_ERROR;
 	struct store *st;
 	const char *kind = NULL, *name;
 	int rc;
@@ -671,7 +671,7 @@ static void apply_settings(enum store_record_kind kind, void *rec, int argc, cha
 	for (int i = 0; i < argc; i++) {
 		char key[64], *eq;
 		const char *value;
-		struct ad_error err;
+		struct ad_error err = CLI_ERROR;
 		const char *a = argv[i];
 		int opt = strncmp(a, "--", 2) == 0;
 		if (opt)
@@ -698,7 +698,7 @@ static void apply_settings(enum store_record_kind kind, void *rec, int argc, cha
 static int do_add_vehicle(struct db_opts *o, int argc, char **argv)
 {
 	struct store_vehicle v;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	int64_t id;
 
@@ -720,7 +720,7 @@ static int do_add_vehicle(struct db_opts *o, int argc, char **argv)
 static int do_add_motor(struct db_opts *o, int argc, char **argv)
 {
 	struct store_motor m;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	int64_t id;
 
@@ -745,7 +745,7 @@ static int do_add_flight(struct db_opts *o, int argc, char **argv)
 {
 	struct store_flight f;
 	struct store_vehicle v;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	int64_t id;
 
@@ -779,7 +779,7 @@ static long parse_id(const char *what, const char *s)
 
 static int do_edit(struct db_opts *o, int argc, char **argv)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	int rc;
 
@@ -834,7 +834,7 @@ static int do_edit(struct db_opts *o, int argc, char **argv)
 
 static int do_remove(struct db_opts *o, int argc, char **argv)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	int rc;
 
@@ -888,7 +888,7 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 {
 	struct store_motor m;
 	struct motor_curve c;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	char tmp[] = "/tmp/aerodaq-export-XXXXXX";
 	const char *path = o->output;
@@ -957,7 +957,7 @@ static int do_keys(int argc, char **argv)
 static int do_summary(struct db_opts *o)
 {
 	struct store_counts c;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st = open_store(o);
 
 	ad_error_clear(&err);
@@ -988,7 +988,7 @@ static int do_summary(struct db_opts *o)
 
 static int do_check(struct db_opts *o)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct store *st = open_store(o);
 
 	ad_error_clear(&err);

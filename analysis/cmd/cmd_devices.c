@@ -164,7 +164,7 @@ static cJSON *describe_generic(const char *uri, struct ad_error *err)
 		struct daq_channel_req req = { "probe", -1, c, 0, DAQ_AREF_GROUND };
 		struct daq_stream_config cfg = { 1000.0, 1, &req, 1, 0 };
 		struct daq_channel_info info;
-		struct ad_error e2 = { 0 };
+		struct ad_error e2 = CLI_ERROR;
 		if (daq_stream_configure(dev, &cfg, &e2) < 0 || daq_channel_info(dev, 0, &info) < 0)
 			break;
 		cJSON *o = cJSON_CreateObject();
@@ -215,7 +215,7 @@ static cJSON *list_nodes(void)
 	for (size_t i = 0; i < n; i++) {
 		char path[300];
 		cJSON *desc = NULL, *o = cJSON_CreateObject();
-		struct ad_error err = { 0 };
+		struct ad_error err = CLI_ERROR;
 		snprintf(path, sizeof(path), "/dev/%s", names[i]);
 		cJSON_AddStringToObject(o, "uri", path);
 		if (daq_comedi_describe(path, &desc, &err) == 0) {
@@ -269,7 +269,7 @@ static int watch_loop(struct daq_device *dev, const struct daq_channel_req *req,
 		      double interval_s)
 {
 	struct sigaction sa;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	memset(&sa, 0, sizeof(sa));
 	sa.sa_handler = on_watch_signal;
 	sigemptyset(&sa.sa_mask);
@@ -309,7 +309,7 @@ static int do_read(const char *uri, const char *spec, int json, double watch_s)
 	free(copy);
 	if (n < 2)
 		cli_usage_error("--read: expected SUBDEVICE/CHANNEL[/RANGE], got '%s'", spec);
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct daq_device *dev;
 	if (daq_open(uri, &dev, &err) < 0)
 		cli_die_err(&err);
@@ -351,7 +351,7 @@ static int do_bench(const char *uri, const char *spec, int json)
 	free(copy);
 	if (strncmp(uri, "comedi:", 7) != 0)
 		cli_usage_error("--read-bench needs a comedi: URI");
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	uint64_t got = 0;
 	int overrun = 0;
 	double actual = 0;
@@ -410,7 +410,7 @@ int cmd_devices(int argc, char **argv)
 	if (bench_spec)
 		return do_bench(uri, bench_spec, json);
 
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	cJSON *d = NULL;
 	int comedi = 0;
 	if (!uri) {

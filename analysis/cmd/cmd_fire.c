@@ -109,7 +109,7 @@ int cmd_fire(int argc, char **argv)
 	};
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct rig *rig = NULL;
 	struct live lv = { 0 };
 	const char *rig_path = NULL;
@@ -168,7 +168,7 @@ int cmd_fire(int argc, char **argv)
 
 	rc = acq_run(&o, &res, &err);
 	if (fa) {
-		struct ad_error aerr = { 0 };
+		struct ad_error aerr = CLI_ERROR;
 		int arc = fire_arm_finish(fa, rc, &err, &aerr);
 		fire_arm_free(fa);
 		if (arc && !rc) {

@@ -311,7 +311,7 @@ static int sequence_over(struct fire_arm *fa, int rc, const struct ad_error *e)
 static int arm_hook(struct acq_iter *it, void *user, struct ad_error *err)
 {
 	struct fire_arm *fa = user;
-	struct ad_error e = { 0 };
+	struct ad_error e = CLI_ERROR;
 	int rc;
 
 	fa->dev = it->dev;
@@ -422,12 +422,12 @@ int fire_arm_finish(struct fire_arm *fa, int acq_rc, const struct ad_error *acq_
 	    igniter_state(fa->ig) != IGNITER_SAFE) {
 		/* The run ended under the sequence (overrun, lost device, setup):
 		 * the output is already low; report it as the sequence's failure. */
-		struct ad_error cause = { 0 };
+		struct ad_error cause = CLI_ERROR;
 		ad_error_set(&cause, acq_rc ? acq_rc : AD_ERR_DEVICE, "%s",
 			     acq_rc && acq_err && acq_err->msg[0] ? acq_err->msg
 								 : "the acquisition ended");
 		igniter_fail(fa->ig, &cause);
-		struct ad_error e = { 0 };
+		struct ad_error e = CLI_ERROR;
 		igniter_step(fa->ig, fa->last_now_s, &e);
 		sequence_over(fa, cause.code, &e);
 	}

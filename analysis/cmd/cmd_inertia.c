@@ -68,7 +68,7 @@ static void period_of_run(const char *path, const char *aunit, const char *acol,
 {
 	struct series s;
 	struct series_opts so = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct oscill_release *rel = NULL;
 	struct oscill_result r;
 	size_t nrel = 0, a = 0, b;

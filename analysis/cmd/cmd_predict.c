@@ -311,7 +311,7 @@ static void check_args(const struct args *a)
 /* Reduces a curve to the closed form's F and t_b (5 % window, as `aerodaq thrust`). */
 static void motor_from_curve(struct motor_in *m, const char *what)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	double win;
 
 	if (predict_curve_average(m->curve.t_s, m->curve.f_n, m->curve.n, &m->thrust_n,
@@ -329,7 +329,7 @@ static void motor_from_curve(struct motor_in *m, const char *what)
 static struct store *open_store(const struct args *a)
 {
 	struct store *st;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 
 	if (store_open(a->db, &st, &err))
 		cli_die_err(&err);
@@ -340,7 +340,7 @@ static struct store *open_store(const struct args *a)
 static void motor_from_store(struct store *st, const struct store_motor *sm, int stated,
 			     struct motor_in *m)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 
 	snprintf(m->name, sizeof(m->name), "%s %s", sm->manufacturer, sm->designation);
 	if (!stated && sm->n_curves > 0) {
@@ -374,7 +374,7 @@ static void load_motor(const struct args *a, struct store **st, struct motor_in 
 	motor_curve_init(&m->curve);
 	if (a->motor) {
 		struct store_motor sm;
-		struct ad_error err;
+		struct ad_error err = CLI_ERROR;
 
 		if (!*st)
 			*st = open_store(a);
@@ -382,7 +382,7 @@ static void load_motor(const struct args *a, struct store **st, struct motor_in 
 			cli_die_err(&err);
 		motor_from_store(*st, &sm, a->stated, m);
 	} else if (a->eng || a->rse) {
-		struct ad_error err;
+		struct ad_error err = CLI_ERROR;
 		const char *path = a->eng ? a->eng : a->rse;
 		int rc = a->eng ? motor_read_eng(path, 0, &m->curve, NULL, &err)
 				: motor_read_rse(path, 0, &m->curve, NULL, &err);
@@ -423,7 +423,7 @@ static void load_vehicle(const struct args *a, struct store **st, struct vehicle
 {
 	memset(vi, 0, sizeof(*vi));
 	if (a->vehicle) {
-		struct ad_error err;
+		struct ad_error err = CLI_ERROR;
 
 		if (!*st)
 			*st = open_store(a);
@@ -489,7 +489,7 @@ struct flight_fit {
  */
 static int find_flight_motor(struct store *st, const char *name, struct store_motor *sm)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	char base[64];
 	char *dash;
 
@@ -510,7 +510,7 @@ static void fit_flights(const struct args *a, struct store *st, const struct veh
 			const struct motor_in *cmd_motor, const struct site *cmd_site,
 			struct flight_fit *ff, struct warnings *w)
 {
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	struct predict_flight *pf;
 
 	if (store_list_flights(st, vi->v.id, &ff->fl, &ff->n, &err))
@@ -628,7 +628,7 @@ static int stability_rows(const struct vehicle_in *vi, const struct motor_in *m,
 			  struct warnings *w)
 {
 	struct predict_stability_vehicle sv;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	int n = 0;
 
 	if (!given(vi->v.inertia_kgm2) || !given(vi->v.k1_m3) || !given(vi->v.k2_m4))
@@ -1040,7 +1040,7 @@ int cmd_predict(int argc, char **argv)
 {
 	struct report rep;
 	struct store *st = NULL;
-	struct ad_error err;
+	struct ad_error err = CLI_ERROR;
 	double sw_a = 0, sw_b = 0, sw_s = 0;
 	int rc;
 

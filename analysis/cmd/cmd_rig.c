@@ -189,7 +189,7 @@ int cmd_rig(int argc, char **argv)
 	}
 	if (strcmp(sub, "check") == 0) {
 		static struct rig r;
-		struct ad_error err = { 0 };
+		struct ad_error err = CLI_ERROR;
 		if (markdown)
 			cli_usage_error("check: --markdown is for 'keys'");
 		if (optind + 1 != argc)

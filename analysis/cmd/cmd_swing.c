@@ -83,7 +83,7 @@ struct live {
 static int read_phys(struct daq_device *dev, const struct rig_channel *ch, double *v)
 {
 	struct daq_channel_req req = daq_req_of_channel(ch);
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	double volts;
 
 	if (daq_read_single(dev, &req, &volts, &err) < 0)
@@ -173,7 +173,7 @@ static void report_releases(const char *path, double threshold_deg, const char *
 	struct series_opts so = { 0 };
 	struct oscill_release_opts ro = { 0 };
 	struct oscill_release *rel = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	size_t n = 0;
 
 	so.quantity = "angle";
@@ -182,7 +182,7 @@ static void report_releases(const char *path, double threshold_deg, const char *
 	so.time_col = time_col;
 	so.time_unit = time_unit;
 	if (series_load(path, &so, &s, &err) < 0) {
-		ad_warn("%s", err.msg);
+		cli_warn("%s", err.msg);
 		return;
 	}
 	ro.threshold_rad = threshold_deg / RAD2DEG;
@@ -208,7 +208,7 @@ static int convert(const char *from, const char *out, int overwrite, const char 
 	struct series s;
 	struct series_opts so = { 0 };
 	struct runfile_writer *w = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct runfile_column cols[2] = { { "time_s", 6 }, { "angle_deg", 5 } };
 	double *rows;
 	double lsb = INFINITY;
@@ -282,7 +282,7 @@ int cmd_swing(int argc, char **argv)
 	};
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	struct rig *rig = NULL;
 	struct live lv = { 0 };
 	const char *rig_path = NULL, *from = NULL, *aunit = NULL, *acol = NULL, *tcol = NULL,

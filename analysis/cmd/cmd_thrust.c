@@ -312,7 +312,7 @@ static int load_input(struct thrust_cli *c, struct input *in, struct ad_error *e
 		if (rc)
 			return rc;
 		if (count > 1)
-			ad_warn("%s holds %zu motors; analysing the first, '%s'", c->input, count,
+			cli_warn("%s holds %zu motors; analysing the first, '%s'", c->input, count,
 				m.name);
 		in->n = m.n + 1;
 		in->t = malloc(in->n * sizeof(double));
@@ -484,9 +484,9 @@ static int write_exports(const struct thrust_cli *c, const struct input *in,
 	m.total_mass_kg = c->hdr.total_mass_kg;
 	provenance(c, r, m.n, m.comment, sizeof(m.comment));
 	if (c->eng_out && (rc = motor_write_eng(c->eng_out, &m, err)) == 0)
-		ad_info("wrote %s (%zu points)", c->eng_out, m.n);
+		cli_info("wrote %s (%zu points)", c->eng_out, m.n);
 	if (!rc && c->rse_out && (rc = curve_write_rse(c->rse_out, &m, err)) == 0)
-		ad_info("wrote %s (%zu points)", c->rse_out, m.n);
+		cli_info("wrote %s (%zu points)", c->rse_out, m.n);
 	motor_curve_free(&m);
 	return rc;
 }
@@ -736,7 +736,7 @@ int cmd_thrust(int argc, char **argv)
 	struct thrust_cli c;
 	struct input in;
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = CLI_ERROR;
 	double *corr = NULL, rel;
 	int rc, status = 0;
 	int64_t test_id = 0;

@@ -574,7 +574,7 @@ static int set_wal(struct store *st, struct ad_error *err)
 		rc = db_fail(st, err, "cannot switch to WAL");
 	} else if (strcasecmp((const char *)sqlite3_column_text(s, 0), "wal") != 0) {
 		/* e.g. a network filesystem without shared memory: say so, go on. */
-		ad_warn("%s: journal mode is %s, not WAL", st->path,
+		ad_warn(err, "%s: journal mode is %s, not WAL", st->path,
 			(const char *)sqlite3_column_text(s, 0));
 	}
 	sqlite3_finalize(s);
@@ -2063,7 +2063,7 @@ static int flight_motor(struct store *st, const struct store_flight *f, int64_t 
 			struct ad_error *err)
 {
 	struct store_motor m;
-	struct ad_error e2;
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 	int rc;
 
 	*motor_id = f->motor_id;
@@ -2074,7 +2074,7 @@ static int flight_motor(struct store *st, const struct store_flight *f, int64_t 
 	if (rc == 0)
 		*motor_id = m.id;
 	else if (rc == AD_ERR_NOTFOUND || rc == AD_ERR_AMBIGUOUS)
-		ad_info("flight motor '%s' kept as text: %s", f->motor_name, e2.msg);
+		ad_info(err, "flight motor '%s' kept as text: %s", f->motor_name, e2.msg);
 	else
 		return ad_error_set(err, rc, "%s", e2.msg);
 	return 0;
@@ -2223,7 +2223,7 @@ int store_link_flights(struct store *st, size_t *linked, struct ad_error *err)
 		return rc;
 	for (size_t i = 0; i < n && rc == 0; i++) {
 		struct store_motor m;
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		sqlite3_stmt *s;
 		if (fl[i].motor_id > 0 || !fl[i].motor_name[0])
 			continue;

@@ -385,7 +385,7 @@ static int rec_flush(struct rec_state *s, struct ad_error *err)
 		return 0;
 	case SEC_VEHICLE: {
 		struct store_vehicle old;
-		struct ad_error e2;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (!s->v.name[0])
 			return ad_error_set(err, AD_ERR_FORMAT, "%s:%zu: [vehicle] without name =",
 					    s->path, s->sec_line);

@@ -310,7 +310,7 @@ static int eng_finish_motor(const char *path, struct eng_motor *em, size_t last_
 				    "header of motor '%s', got none", path,
 				    em->header_line, em->hdr.name);
 	if (em->pts.f[em->pts.n - 1] != 0.0)
-		ad_warn("%s:%zu: motor '%s' does not end with a zero-thrust point", path,
+		ad_warn(err, "%s:%zu: motor '%s' does not end with a zero-thrust point", path,
 			last_line, em->hdr.name);
 	return 0;
 }
@@ -404,7 +404,7 @@ int motor_read_eng(const char *path, size_t index, struct motor_curve *out,
 				}
 			}
 			if (!delays_valid(cur.hdr.delays))
-				ad_warn("%s:%zu: delays field '%s' is not a dash-separated "
+				ad_warn(err, "%s:%zu: delays field '%s' is not a dash-separated "
 					"list of seconds or P", path, lineno, cur.hdr.delays);
 			if (cur.hdr.prop_mass_kg > cur.hdr.total_mass_kg) {
 				rc = ad_error_set(err, AD_ERR_FORMAT,
@@ -450,7 +450,7 @@ int motor_read_eng(const char *path, size_t index, struct motor_curve *out,
 				goto cleanup;
 			}
 			if (t == 0)
-				ad_warn("%s:%zu: a point at t = 0 (the (0,0) point is implied "
+				ad_warn(err, "%s:%zu: a point at t = 0 (the (0,0) point is implied "
 					"in .eng); accepted", path, lineno);
 			if (pts_push(&cur.pts, t, f, 0, 0) != 0) {
 				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -828,7 +828,7 @@ int motor_read_rse(const char *path, size_t index, struct motor_curve *out,
 					goto cleanup;
 				}
 				if (pts.f[pts.n - 1] != 0.0)
-					ad_warn("%s:%zu: engine '%s' does not end with a "
+					ad_warn(err, "%s:%zu: engine '%s' does not end with a "
 						"zero-thrust point", path, tag.line, cur.name);
 				if (n_motors == index) {
 					/* the explicit (0,0) start is implied in motor_curve */

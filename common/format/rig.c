@@ -1080,7 +1080,7 @@ int rig_update_calibration(const char *path, const char *name,
 	{
 		/* The result must parse before it replaces the original. */
 		struct rig *check = malloc(sizeof(*check));
-		struct ad_error e2 = { 0 };
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (!check) {
 			unlink(tmp);
 			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");

@@ -601,7 +601,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 			}
 			size = (size_t)(nul - buf);
 			truncated_nul = 1;
-			ad_warn("%s:%zu: the file ends in NUL bytes (interrupted write?); ignored them",
+			ad_warn(err, "%s:%zu: the file ends in NUL bytes (interrupted write?); ignored them",
 				path, ln);
 		}
 	}
@@ -762,7 +762,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 		no_newline = e == end;
 		if (no_newline && t->is_runfile) {
 			/* a run file's writer ends every line: this one was cut */
-			ad_warn("%s:%zu: truncated last line dropped (no end of line)", path,
+			ad_warn(err, "%s:%zu: truncated last line dropped (no end of line)", path,
 				r.line);
 			break;
 		}
@@ -771,7 +771,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 			int last = no_newline || nothing_follows(e + 1, end);
 			if (last && (no_newline || (got >= 0 && got < (long)nf) ||
 				     (got < 0 && truncated_nul))) {
-				ad_warn("%s:%zu: truncated last line dropped (%s)", path, r.line,
+				ad_warn(err, "%s:%zu: truncated last line dropped (%s)", path, r.line,
 					got >= 0 ? "too few fields" : "incomplete number");
 				break;
 			}
@@ -817,12 +817,12 @@ int table_read(const char *path, const struct table_read_opts *opts,
 		const char *scans = table_meta(t, "scans");
 		t->complete = status && strcmp(status, "complete") == 0;
 		if (!status)
-			ad_warn("%s: recording was interrupted (no end marker); %zu rows read",
+			ad_warn(err, "%s: recording was interrupted (no end marker); %zu rows read",
 				path, row);
 		if (scans) {
 			long n;
 			if (ad_parse_long(scans, &n) == 0 && (size_t)n != row)
-				ad_warn("%s: trailer says %ld scans, the file holds %zu rows",
+				ad_warn(err, "%s: trailer says %ld scans, the file holds %zu rows",
 					path, n, row);
 		}
 	}

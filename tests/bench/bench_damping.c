@@ -86,7 +86,7 @@ int main(void)
 		crb(A, D, wd, ph, n, fs, sigma, &cD, &cw);
 		for (int t = 0; t < TRIALS; t++) {
 			struct oscill_result r;
-			struct ad_error err;
+			struct ad_error err = AD_ERROR_INIT(NULL);
 			for (size_t i = 0; i < n; i++) {
 				double tt = (double)i / fs;
 				x[i] = A * exp(-D * tt) * sin(wd * tt + ph) + sigma * grand();
@@ -144,7 +144,7 @@ int main(void)
 		oscill_find_releases(y, N, rate, NULL, &rel, &nrel, NULL);
 		for (size_t k = 0; k < nrel; k++) {
 			struct oscill_result r;
-			struct ad_error err;
+			struct ad_error err = AD_ERROR_INIT(NULL);
 			if (oscill_analyse(y + rel[k].release, rel[k].end - rel[k].release, rate, NULL, &r,
 					   &err) < 0)
 				fails++;

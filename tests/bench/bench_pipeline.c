@@ -35,7 +35,7 @@ static double run_pipeline(size_t n_chan, double seconds, double rate, double *b
 	struct rig *r = calloc(1, sizeof(*r));
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 
 	snprintf(rig_path, sizeof(rig_path), "%s/bench.rig", dir);
 	snprintf(run_path, sizeof(run_path), "%s/bench.csv", dir);
@@ -70,7 +70,7 @@ static double run_pipeline(size_t n_chan, double seconds, double rate, double *b
 static double run_sim_only(size_t n_chan, uint64_t scans, double rate)
 {
 	void *priv;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	struct daq_channel_req req[4];
 	struct daq_channel_info info[4];
 	struct daq_stream_config cfg = { rate, n_chan, req, 0, 0 };

@@ -45,7 +45,7 @@ int main(void)
 	enum { N_CF = 1000000, N_FIT = 20000, N_NUM = 200 };
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	volatile double sink = 0.0;
 	double t0, t_base, t_cf, t_fit, t_num_curve, t_num_const, acc = 0.0;
 	int fail = 0;

@@ -27,7 +27,7 @@ static double bench_write(const char *path, size_t n_ch, size_t n_rows, double *
 	size_t nc = 1 + 2 * n_ch, chunk = 4096;
 	double *buf = malloc(chunk * nc * sizeof(double)), t0, spent = 0;
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	struct stat st;
 
 	cols[0] = (struct runfile_column){ "time_s", 5 };
@@ -81,7 +81,7 @@ int main(void)
 	double mb, t, best_read = 1e9, best_all = 1e9, best_two = 1e9, first_two, series_s;
 	size_t n1 = 2000000, n4 = 1000000, nr = 1000000;
 	struct ad_table *tab;
-	struct ad_error err = { 0 };
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	const char *two[] = { "time_s", "ch0_n" };
 	struct table_read_opts o2 = { .columns = two, .n_columns = 2 };
 

@@ -128,7 +128,7 @@ int main(void)
 	const char *src = getenv("AERODAQ_SRCDIR");
 	struct store_import_result r;
 	struct store_motor m, *list;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	struct store *st;
 	struct clk t0, t_import, t_lookup, t_byid, t_list;
 	double t_parse;

@@ -24,7 +24,6 @@ static inline const char *fuzz_file(const uint8_t *data, size_t size, const char
 	static char path[128];
 	FILE *f;
 
-	ad_log_set_level(AD_LOG_ERR);	/* warnings are expected; keep the log quiet */
 	snprintf(path, sizeof(path), "/tmp/aerodaq-fuzz-%d%s", (int)getpid(), suffix);
 	f = fopen(path, "wb");
 	if (!f)

@@ -17,7 +17,7 @@ static inline struct store *fuzz_scratch_store(void)
 {
 	static struct store *st;
 	static char path[128];
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 
 	if (!st) {
 		snprintf(path, sizeof(path), "/tmp/aerodaq-fuzz-%d.db", (int)getpid());
@@ -34,7 +34,7 @@ static inline int fuzz_db_import(const uint8_t *data, size_t size, const char *s
 	struct store *st = fuzz_scratch_store();
 	struct store_import_result r;
 	struct store_counts c0, c1;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 
 	if (store_count(st, &c0, &err) < 0)
 		abort();

@@ -23,7 +23,7 @@ static void make_good(void)
 	const char *src = getenv("AERODAQ_SRCDIR");
 	char excerpt[1024];
 	struct store *st;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	FILE *f;
 
 	snprintf(path, sizeof(path), "/tmp/aerodaq-fuzz-good-%d.db", (int)getpid());
@@ -51,7 +51,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	unsigned char *bytes, *after;
 	const char *path;
 	struct store *st = NULL;
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	size_t n;
 	FILE *f;
 

@@ -6,7 +6,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	const char *path = fuzz_file(data, size, ".eng");
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	struct motor_curve m;
 	size_t count = 0;
 

@@ -6,7 +6,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	const char *path = fuzz_file(data, size, ".rig");
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	static struct rig r;
 
 	(void)rig_load(path, &r, &err);

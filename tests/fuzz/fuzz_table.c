@@ -7,7 +7,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	const char *path = fuzz_file(data, size, ".csv");
-	struct ad_error err;
+	struct ad_error err = AD_ERROR_INIT(NULL);
 	struct ad_table *t = NULL;
 	struct series s = { 0 };
 	struct series_opts so = { .quantity = "force" };

@@ -49,7 +49,7 @@ static int run(struct rig *r, struct acq_options *o, struct acq_result *res, str
 static struct ad_table *read_run(void)
 {
 	struct ad_table *t = NULL;
-	struct ad_error e;
+	struct ad_error e = TEST_ERROR;
 	if (table_read(run_path, NULL, &t, &e) != 0) {
 		printf("  table_read: %s\n", e.msg);
 		return NULL;
@@ -70,7 +70,7 @@ TEST(trigger_none_records_from_start_until_max_duration)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 1000\ntrigger = none\nmax_duration_s = 2.5", "sim:stand?speed=max&load_kg=1");
 	CHECK_INT(run(&r, &o, &res, &err), 0);
@@ -107,7 +107,7 @@ TEST(command_trigger_keeps_pretrigger_and_stops_after_burnout_plus_tail)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 2000\npretrigger_s = 0.5\ntrigger = command\ntrigger_threshold = 5\n"
 		  "tail_s = 0.4\nmax_duration_s = 30",
@@ -148,7 +148,7 @@ TEST(threshold_trigger_fires_on_the_first_scan_above)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 2000\npretrigger_s = 0.2\ntrigger = threshold\ntrigger_threshold = 20\n"
 		  "tail_s = 0.2\nmax_duration_s = 30",
@@ -173,7 +173,7 @@ TEST(threshold_never_reached_keeps_the_ring)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 1000\npretrigger_s = 0.3\ntrigger = threshold\ntrigger_threshold = 20\n"
 		  "max_duration_s = 1", "sim:stand?speed=max");
@@ -193,7 +193,7 @@ TEST(overrun_keeps_the_data_and_marks_the_file)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 1000\ntrigger = none\nmax_duration_s = 10",
 		  "sim:stand?speed=max&overrun_at_s=1.234");
@@ -237,7 +237,7 @@ TEST(first_stop_request_keeps_data_second_cancels)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct hook_state h = { 0 };
 
 	write_rig("rate_hz = 100000\ntrigger = none\ntail_s = 0.5\nmax_duration_s = 100", "sim:stand?speed=max");
@@ -277,7 +277,7 @@ TEST(hook_triggers_for_the_igniter_sequence)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct hook_state h = { 0 };
 
 	write_rig("rate_hz = 1000\npretrigger_s = 1\ntrigger = command\nmax_duration_s = 20",
@@ -301,7 +301,7 @@ TEST(setup_errors_name_the_rig_key)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	write_rig("rate_hz = 1000\ntrigger = none", "sim:rocket?x=1");
 	CHECK(run(&r, &o, &res, &err) < 0);
@@ -345,17 +345,17 @@ TEST(clipped_samples_are_counted_and_reported)
 	struct rig r;
 	struct acq_options o = { 0 };
 	struct acq_result res;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	/* 120 kg on the 50 kgf cell: 12 V on a +-10 V ADC, every sample clips */
 	write_rig("rate_hz = 1000\ntrigger = none\npretrigger_s = 0\nmax_duration_s = 0.5",
 		  "sim:stand?speed=max&load_kg=120");
-	unsigned w0 = ad_log_warning_count();
+	unsigned w0 = test_log()->warnings;
 	CHECK_INT(run(&r, &o, &res, &err), 0);
 	CHECK_INT(res.clipped, 500);
 	CHECK(res.complete);
 	CHECK(strstr(res.reason, "500 samples clipped") != NULL);
-	CHECK(ad_log_warning_count() > w0);
+	CHECK(test_log()->warnings > w0);
 	struct ad_table *t = read_run();
 	if (!t)
 		return;

@@ -28,7 +28,7 @@ TEST(force_units)
 
 TEST(error_object)
 {
-	struct ad_error e;
+	struct ad_error e = TEST_ERROR;
 	CHECK_INT(ad_error_set(&e, AD_ERR_FORMAT, "x.csv:%d: bad", 3), AD_ERR_FORMAT);
 	ad_error_prefix(&e, "reading");
 	CHECK_STR(e.msg, "reading: x.csv:3: bad");

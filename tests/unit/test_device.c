@@ -53,7 +53,7 @@ static void conformance(const struct conformance_uri *cu)
 {
 	const char *uri = expand(cu->uri);
 	struct daq_device *dev = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_channel_req ch[16];
 	struct daq_stream_config cfg = { 0 };
 	const uint64_t want_scans = 300;
@@ -154,7 +154,7 @@ TEST(conformance_all_uris)
 TEST(unknown_scheme_lists_known)
 {
 	struct daq_device *dev;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(daq_open("usb:0", &dev, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "'usb:0'") && strstr(err.msg, "replay:"));
@@ -166,7 +166,7 @@ TEST(unknown_scheme_lists_known)
 TEST(uri_options)
 {
 	struct daq_uri_opts o;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	static const char *const known[] = { "motor", "seed", "speed", NULL };
 	char path[256];
 	const char *q;
@@ -201,7 +201,7 @@ TEST(uri_options)
 TEST(replay_exact_counts_and_reorder)
 {
 	struct daq_device *dev;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_channel_req ch[2] = { { "chamber", -1, 1, 0, DAQ_AREF_GROUND },
 					 { "thrust", -1, 0, 0, DAQ_AREF_GROUND } };
 	struct daq_stream_config cfg = { .rate_hz = 5000, .n_channels = 2, .channels = ch };
@@ -245,7 +245,7 @@ TEST(replay_exact_counts_and_reorder)
 TEST(replay_realtime_pacing)
 {
 	struct daq_device *dev;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_channel_req ch = { "thrust", -1, 0, 0, DAQ_AREF_GROUND };
 	struct daq_stream_config cfg = { .rate_hz = 1000, .n_channels = 1, .channels = &ch,
 					 .n_scans = 200 };
@@ -281,7 +281,7 @@ TEST(replay_realtime_pacing)
 TEST(replay_errors)
 {
 	struct daq_device *dev;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char uri[4200];
 
 	CHECK_INT(daq_open(expand("replay:@FIX@/foreign/time_s-thrust_n.csv"), &dev, &err),

@@ -109,7 +109,7 @@ static struct igniter_config config(void)
 static struct igniter *make(struct fake *f, const struct igniter_config *c)
 {
 	struct igniter_io io = { f_config, f_set, f_read, f };
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct igniter *ig = NULL;
 	memset(f, 0, sizeof(*f));
 	f->continuity_v = GOOD_V;
@@ -156,7 +156,7 @@ static int low_before(const struct fake *f, int i)
 
 static void arm_and_confirm(struct fake *f, struct igniter *ig, double t_confirm)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_state(ig), IGNITER_ARMED);
 	int rc = igniter_confirm(ig, "  test stand \n", NULL, t_confirm, &err);
@@ -169,7 +169,7 @@ TEST(full_sequence_fires_for_exactly_the_pulse)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	arm_and_confirm(&f, ig, 2.0);
 	CHECK_INT(igniter_state(ig), IGNITER_COUNTDOWN);
 	CHECK_INT(count(&f, REC_READ, 2), 1);	/* continuity read once, channel 2 */
@@ -227,7 +227,7 @@ TEST(wrong_name_refuses)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand 2", NULL, 1.0, &err), AD_ERR_SAFETY);
 	CHECK(strstr(err.msg, "test stand 2") != NULL);
@@ -245,7 +245,7 @@ TEST(arming_times_out)
 	struct igniter_config c = config();
 	c.arm_timeout_s = 20;
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_arm(ig, 100.0, &err), 0);
 	CHECK_INT(igniter_step(ig, 119.99, &err), 0);
 	CHECK_INT(igniter_state(ig), IGNITER_ARMED);
@@ -264,7 +264,7 @@ TEST(late_confirmation_times_out)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand", NULL, 20.5, &err), AD_ERR_SAFETY);
 	CHECK(strstr(err.msg, "timed out") != NULL);
@@ -277,7 +277,7 @@ TEST(open_igniter_refuses_with_reading)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.continuity_v = OPEN_V;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand", NULL, 1.0, &err), AD_ERR_SAFETY);
@@ -294,7 +294,7 @@ TEST(shorted_igniter_refuses_with_reading)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.continuity_v = SHORT_V;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand", NULL, 1.0, &err), AD_ERR_SAFETY);
@@ -309,7 +309,7 @@ TEST(streamed_continuity_value_is_used)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	double v = OPEN_V;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand", &v, 1.0, &err), AD_ERR_SAFETY);
@@ -322,7 +322,7 @@ TEST(abort_while_armed)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	igniter_abort(ig, "key pressed");
 	int i = find_event(&f, IGNITER_EV_ABORTED);
@@ -338,7 +338,7 @@ TEST(abort_during_continuity_check)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.abort_in_state = IGNITER_CONTINUITY;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK(igniter_confirm(ig, "test stand", NULL, 1.0, &err) < 0);
@@ -357,7 +357,7 @@ TEST(abort_during_countdown)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK_INT(igniter_step(ig, 4.0, &err), 0);
 	igniter_abort(ig, "Ctrl-C");
@@ -375,7 +375,7 @@ TEST(abort_at_the_firing_report_never_raises)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.abort_in_state = IGNITER_FIRING;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK(igniter_step(ig, 6.0, &err) < 0);
@@ -389,7 +389,7 @@ TEST(signal_during_pulse_drives_low_first)
 	struct igniter_config c = config();
 	c.pulse_s = 3.0;
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK_INT(igniter_step(ig, 6.0, &err), 0);
 	CHECK(igniter_output_on(ig));
@@ -428,7 +428,7 @@ TEST(continuity_read_error_fails_safe)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.read_fails = 1;
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "test stand", NULL, 1.0, &err), AD_ERR_DEVICE);
@@ -444,7 +444,7 @@ TEST(failed_rising_edge_drives_low)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	f.set_on_fails = 1;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK_INT(igniter_step(ig, 6.0, &err), AD_ERR_DEVICE);
@@ -459,7 +459,7 @@ TEST(free_mid_pulse_drives_low)
 	struct fake f;
 	struct igniter_config c = config();
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK_INT(igniter_step(ig, 6.0, &err), 0);
 	CHECK(f.output_on);
@@ -475,7 +475,7 @@ TEST(zero_countdown_fires_at_confirmation)
 	struct igniter_config c = config();
 	c.countdown_s = 0;
 	struct igniter *ig = make(&f, &c);
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	arm_and_confirm(&f, ig, 1.0);
 	CHECK_INT(igniter_state(ig), IGNITER_FIRING);
 	CHECK_INT(igniter_step(ig, 2.0, &err), 1);
@@ -485,7 +485,7 @@ TEST(zero_countdown_fires_at_confirmation)
 TEST(config_is_validated_naming_the_key)
 {
 	struct igniter_io io = { f_config, f_set, f_read, NULL };
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct igniter *ig = NULL;
 	struct igniter_config c = config();
 	c.pulse_s = 3.5;

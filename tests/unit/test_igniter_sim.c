@@ -46,7 +46,7 @@ static void on_status(const struct igniter_status *st, void *user)
 static struct daq_device *open_sim(const char *igniter)
 {
 	char uri[1024];
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_device *dev = NULL;
 	snprintf(uri, sizeof(uri), "sim:stand?motor=%s&speed=max&seed=5&igniter=%s",
 		 test_fixture("motors/AeroTech_F32T.eng"), igniter);
@@ -85,7 +85,7 @@ static double run(struct daq_device *dev, struct igniter *ig, int arm, double du
 	struct daq_channel_req ch = { "thrust", 0, 0, 0, DAQ_AREF_DIFF };
 	struct daq_stream_config cfg = { RATE_HZ, 1, &ch, 0, 0 };
 	struct daq_channel_info info;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	uint32_t buf[256];
 	uint64_t scan = 0;
 	double lit = -1;
@@ -128,7 +128,7 @@ TEST(good_igniter_fires_once_at_the_pulse)
 	struct igniter_config c = config();
 	struct seen s = { 0 };
 	struct igniter *ig = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_new(dev, &c, NULL, on_status, &s, &ig, &err), 0);
 	double fired_at = -1;
 	double lit = run(dev, ig, 1, 4.0, &fired_at);
@@ -154,7 +154,7 @@ TEST(continuity_reading_is_the_sim_circuit)
 {
 	struct daq_device *dev = open_sim("good");
 	struct daq_channel_req ch = { "igniter", 0, 2, 0, DAQ_AREF_GROUND };
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	double v = 0;
 	CHECK_INT(daq_read_single(dev, &ch, &v, &err), 0);
 	CHECK_NEAR(v, GOOD_V, LSB_V);
@@ -167,7 +167,7 @@ TEST(without_arming_the_motor_never_lights)
 	struct igniter_config c = config();
 	struct seen s = { 0 };
 	struct igniter *ig = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_new(dev, &c, NULL, on_status, &s, &ig, &err), 0);
 	CHECK(run(dev, ig, 0, 4.0, NULL) < 0);	/* no output_set(1): no thrust */
 	CHECK_INT(s.fired_reports, 0);
@@ -181,7 +181,7 @@ static void refused_with(const char *which, const char *want_text, double want_v
 	struct igniter_config c = config();
 	struct seen s = { 0 };
 	struct igniter *ig = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(igniter_new(dev, &c, NULL, on_status, &s, &ig, &err), 0);
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);
 	CHECK_INT(igniter_confirm(ig, "sim stand", NULL, 1.0, &err), AD_ERR_SAFETY);
@@ -214,7 +214,7 @@ TEST(abort_in_the_countdown_never_lights)
 	struct igniter_config c = config();
 	struct seen s = { 0 };
 	struct igniter *ig = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	c.countdown_s = 3;
 	CHECK_INT(igniter_new(dev, &c, NULL, on_status, &s, &ig, &err), 0);
 	CHECK_INT(igniter_arm(ig, 0.0, &err), 0);

@@ -39,7 +39,7 @@ TEST(real_fixtures_read)
 	for (size_t i = 0; i < AD_ARRAY_SIZE(real_motors); i++) {
 		char rel[128];
 		struct motor_curve m;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		size_t count = 0;
 		snprintf(rel, sizeof(rel), "motors/%s", real_motors[i]);
 		CHECK_INT(motor_read_eng(test_fixture(rel), 0, &m, &count, &err), 0);
@@ -86,7 +86,7 @@ TEST(tolerant_reader)
 	struct motor_curve m;
 	size_t count = 0;
 	unsigned w0;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	test_write_file(p,
 		   "; first motor, Latin-1 comment: 20 \xb0" "C, \xe9t\xe9\r\n"
 		   "A8\t18 70 3-5 .0033 .0162 E\r\n"
@@ -99,9 +99,9 @@ TEST(tolerant_reader)
 		   "B6 18 70 0-4 0.0062 0.0192 E\n"
 		   "0.1 12\n"
 		   "0.8 0\n");
-	w0 = ad_log_warning_count();
+	w0 = test_log()->warnings;
 	CHECK_INT(motor_read_eng(p, 0, &m, &count, &err), 0);
-	CHECK_MSG(ad_log_warning_count() > w0, "no warning for the t = 0 point");
+	CHECK_MSG(test_log()->warnings > w0, "no warning for the t = 0 point");
 	CHECK_INT(count, 2);
 	CHECK_STR(m.name, "A8");
 	CHECK_NEAR(m.prop_mass_kg, 0.0033, 1e-15);
@@ -150,7 +150,7 @@ TEST(corrupt_eng_fixtures)
 	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
 		char rel[128], want[600];
 		struct motor_curve m;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		snprintf(rel, sizeof(rel), "corrupt/eng/%s", cases[i].file);
 		const char *path = test_fixture(rel);
 		snprintf(want, sizeof(want), "%s:%d: ", path, cases[i].line);
@@ -187,7 +187,7 @@ TEST(corrupt_rse_fixtures)
 	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
 		char rel[128], want[600];
 		struct motor_curve m;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		snprintf(rel, sizeof(rel), "corrupt/rse/%s", cases[i].file);
 		const char *path = test_fixture(rel);
 		snprintf(want, sizeof(want), "%s:%d: ", path, cases[i].line);
@@ -205,7 +205,7 @@ TEST(rse_reader_good)
 {
 	struct motor_curve r, e;
 	size_t count = 0;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(motor_read(test_fixture("rse/test_two_engines.rse"), 0, &r, &count, &err), 0);
 	CHECK_INT(count, 2);
 	CHECK_STR(r.name, "F32T");
@@ -358,7 +358,7 @@ TEST(reduce_write_reread_real_curves)
 	for (size_t i = 0; i < AD_ARRAY_SIZE(real_motors); i++) {
 		char rel[128];
 		struct motor_curve m, red, back;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		double *t, *f, dense_imp, dense_peak = 0;
 		size_t n, np = 0;
 		const char *why, *out = test_tmp_path("reduced.eng");
@@ -398,7 +398,7 @@ TEST(reduce_write_reread_real_curves)
 TEST(reduce_point_limit)
 {
 	struct motor_curve m, red;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	double *t, *f;
 	size_t n;
 	CHECK_INT(motor_read_eng(test_fixture("motors/AeroTech_J125W.eng"), 0, &m, NULL, NULL), 0);
@@ -437,7 +437,7 @@ TEST(writer_refuses_missing_fields)
 	double t[] = { 0.1, 0.5, 1.0 }, f[] = { 10, 20, 0 };
 	for (size_t i = 0; i < AD_ARRAY_SIZE(opts); i++) {
 		struct motor_curve m;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		motor_curve_init(&m);
 		fill_header(&m);
 		m.n = 3;
@@ -459,7 +459,7 @@ TEST(writer_refuses_missing_fields)
 	}
 	{
 		struct motor_curve m;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		motor_curve_init(&m);
 		fill_header(&m);
 		m.n = 3;
@@ -567,7 +567,7 @@ static const char *attr(const char *text, const char *name, char *buf, size_t si
 TEST(rse_write_reread)
 {
 	struct motor_curve m, red, back;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	double *t, *f;
 	size_t n;
 	const char *p = test_tmp_path("out.rse");
@@ -670,7 +670,7 @@ static void fuzz_reader(const char *good, const char *name, int rse)
 		fwrite(buf, 1, m, o);
 		fclose(o);
 		struct motor_curve mc;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		int rc = rse ? motor_read_rse(p, 0, &mc, NULL, &err) : motor_read_eng(p, 0, &mc, NULL, &err);
 		if (rc == 0) {
 			accepted++;
@@ -688,23 +688,12 @@ static void fuzz_reader(const char *good, const char *name, int rse)
 	CHECK(accepted > 0 && rejected > 0);
 }
 
-static void quiet_log(enum ad_log_level level, const char *msg, void *user)
-{
-	(void)level;
-	(void)msg;
-	(void)user;	/* the fuzzed files warn by the thousand */
-}
-
 TEST(fuzz_eng_reader)
 {
-	ad_log_set_handler(quiet_log, NULL);
 	fuzz_reader(test_fixture("motors/AeroTech_F32T.eng"), "fuzz.eng", 0);
-	ad_log_set_handler(NULL, NULL);
 }
 
 TEST(fuzz_rse_reader)
 {
-	ad_log_set_handler(quiet_log, NULL);
 	fuzz_reader(test_fixture("rse/test_two_engines.rse"), "fuzz.rse", 1);
-	ad_log_set_handler(NULL, NULL);
 }

@@ -108,7 +108,7 @@ TEST(dtv1_exact_inversion)
 	double *x = synth(&d, n, 200.0, 0.0);
 	struct oscill_result r;
 	struct oscill_coeffs k;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	struct oscill_coeff_input in = { 0 };
 
 	CHECK_INT(oscill_analyse(x, n, 200.0, NULL, &r, &err), 0);
@@ -142,7 +142,7 @@ TEST(noise_free_estimators)
 		size_t n = (size_t)(fs * 4.4 / d.D);
 		double *x = synth(&d, n, fs, 0.0), wn = sqrt(d.w * d.w + d.D * d.D);
 		struct oscill_result r;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 
 		CHECK_INT(oscill_analyse(x, n, fs, NULL, &r, &err), 0);
 		CHECK_REL(r.omega_d_rad_s, d.w, 1e-6);
@@ -174,7 +174,7 @@ TEST(decimation_is_exact)
 	size_t n = (size_t)(fs * 5);
 	double *x = synth(&d, n, fs, 0.0);
 	struct oscill_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(oscill_analyse(x, n, fs, NULL, &r, &err), 0);
 	CHECK(r.decimation > 1);
@@ -193,7 +193,7 @@ TEST(zero_offset_cancels)
 	size_t n = 1000;
 	double *x;
 	struct oscill_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	d.c = 0.02 * 10 * DEG;	/* 2 % of the release angle */
 	x = synth(&d, n, fs, 0.0);
@@ -233,7 +233,7 @@ static void run_mc(double snr_db, int trials, uint64_t seed, struct mc *nls_D, s
 	for (int t = 0; t < trials; t++) {
 		double *x = synth(&d, n, fs, sigma);
 		struct oscill_result r;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		if (oscill_analyse(x, n, fs, NULL, &r, &err) == 0) {
 			double eD = r.damping_per_s - d.D, ew = r.omega_d_rad_s - d.w;
 			sD += eD;
@@ -320,7 +320,7 @@ TEST(fft_frequency_stderr_matches_scatter)
 	for (int t = 0; t < trials; t++) {
 		double *x = synth(&d, n, fs, sigma);
 		struct oscill_method m;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		CHECK_INT(oscill_fft_frequency(x, n, fs, 0.5, 10, sigma, &m, &err), 0);
 		s += m.freq_hz;
 		s2 += m.freq_hz * m.freq_hz;
@@ -373,7 +373,7 @@ TEST(coulomb_friction_recovered)
 	size_t n = 1600;
 	double *x = coulomb_decay(theta0, wd, D, delta, n, fs);
 	struct oscill_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(oscill_analyse(x, n, fs, NULL, &r, &err), 0);
 	CHECK(r.coulomb_valid);
@@ -396,7 +396,7 @@ TEST(viscous_only_no_coulomb_no_flag)
 	size_t n = 2000;
 	double sigma = d.A / sqrt(2 * pow(10, 50.0 / 10)), *x;
 	struct oscill_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	rng_state = 5;
 	x = synth(&d, n, fs, sigma);
@@ -415,7 +415,7 @@ TEST(degenerate_inputs_fail)
 {
 	double fs = 200, x[4000];
 	struct oscill_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 800;
 
 	/* constant */
@@ -460,7 +460,7 @@ TEST(clipped_sensor_detected)
 	struct decay d = release(10 * DEG, 2.0, 0.07);
 	size_t n = 1000;
 	double *x = synth(&d, n, fs, 0.0), mn = 1e9, mx = -1e9;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	for (size_t i = 0; i < n; i++) {
 		if (x[i] > lim)
@@ -519,7 +519,7 @@ TEST(responses_match_integration)
 	double I = 9.1e-4, C1 = 0.146;
 	for (int k = 0; k < 4; k++) {
 		struct oscill_responses r;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		double C2 = 2 * zetas[k] * sqrt(C1 * I), pk, tp;
 		CHECK_INT(oscill_responses(I, C1, zetas[k], &r, &err), 0);
 		/* impulse H = 1e-3 N m s: initial rate H / I */
@@ -552,7 +552,7 @@ TEST(responses_match_integration)
 	}
 	{
 		struct oscill_responses r;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		CHECK_INT(oscill_responses(I, -0.1, 0.1, &r, &err), AD_ERR_RANGE);
 		CHECK_INT(oscill_responses(I, C1, -0.01, &r, &err), AD_ERR_RANGE);
 	}
@@ -576,7 +576,7 @@ TEST(coefficients_and_scaling)
 {
 	struct oscill_coeff_input in = { 0 };
 	struct oscill_coeffs k;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double I = 9.1e-4, rho = 1.225, V = 15, A = 4.56e-4, dref = 0.0241;
 
 	in.omega_d_rad_s = 12.5;
@@ -616,7 +616,7 @@ TEST(tare_subtracts_spring)
 	double wn2_off = ks / I, D_off = cs / (2 * I);
 	struct oscill_coeff_input in = { 0 };
 	struct oscill_coeffs k;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	in.omega_d_rad_s = sqrt(wn2_on - D_on * D_on);
 	in.damping_per_s = D_on;
@@ -643,7 +643,7 @@ TEST(releases_found)
 	struct decay d = release(th, 2.0, 0.08);
 	struct oscill_release *rel;
 	size_t nrel;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	rng_state = 9;
 	/* three cycles of: 1 s ramp up, 2 s hold, 9 s decay */
@@ -713,7 +713,7 @@ TEST(coast_down_viscous_and_coulomb)
 	size_t n = 2000;
 	double *x = malloc(n * sizeof(*x));
 	struct oscill_coast c;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	rng_state = 17;
 	for (size_t i = 0; i < n; i++) {

@@ -50,7 +50,7 @@ static int make_plot(const char *image, struct ad_error *err)
 TEST(script_and_data_beside_image)
 {
 	char img[512], gp[512], dat[512], dat2[512];
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	const char *s;
 	if (!plot_gnuplot_available()) {
 		printf("  (gnuplot not installed: rendering not checked)\n");
@@ -78,7 +78,7 @@ TEST(svg_pdf_txt_terminals)
 	const char *terms[] = { "set terminal svg", "pdfcairo", "dumb" };
 	for (size_t i = 0; i < 3; i++) {
 		char img[512], gp[512];
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		const char *s;
 		snprintf(img, sizeof(img), "%s/t%zu.%s", test_tmpdir(), i, exts[i]);
 		snprintf(gp, sizeof(gp), "%s/t%zu.gp", test_tmpdir(), i);
@@ -95,7 +95,7 @@ TEST(svg_pdf_txt_terminals)
 TEST(unknown_extension_rejected)
 {
 	struct plot *p = (struct plot *)1;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(plot_new("curve.jpeg", &p, &err), AD_ERR_ARG);
 	CHECK(p == NULL);
 	CHECK(strstr(err.msg, ".png") != NULL);
@@ -108,7 +108,7 @@ TEST(gnuplot_missing_message)
 {
 	char empty[512], img[512], gp[512], *old = getenv("PATH");
 	char *saved = old ? strdup(old) : NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	snprintf(empty, sizeof(empty), "%s/emptybin", test_tmpdir());
 	mkdir(empty, 0755);
 	snprintf(img, sizeof(img), "%s/nognu.png", test_tmpdir());
@@ -130,7 +130,7 @@ TEST(gnuplot_error_reported)
 {
 	struct plot *p;
 	char img[512];
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	if (!plot_gnuplot_available())
 		return;
 	snprintf(img, sizeof(img), "%s/bad.png", test_tmpdir());

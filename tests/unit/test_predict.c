@@ -74,7 +74,7 @@ TEST(worked_example_i65_recomputed)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 0);
 	in.k_kg_per_m = 7.30e-4;
@@ -94,7 +94,7 @@ TEST(worked_example_j125_recomputed)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 1);
 	in.k_kg_per_m = 7.30e-4;
@@ -122,7 +122,7 @@ TEST(article_table_printed_values)
 	for (size_t i = 0; i < AD_ARRAY_SIZE(row); i++) {
 		struct predict_input in;
 		struct predict_result r;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 
 		hypersonic(&in, row[i].j125);
 		in.k_kg_per_m = 0.000730;
@@ -142,7 +142,7 @@ TEST(article_apogees_exact_with_g98_rounded_masses)
 	/* reference: the printed apogees to the digit need g = 9.8 and masses as printed */
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 0);
 	in.k_kg_per_m = 0.000730;
@@ -167,7 +167,7 @@ TEST(closed_form_consistent_with_eq18_and_state)
 	/* eq 18 (apogee from the inputs alone) and eqs 15/16 at t_apogee */
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double y, v, m, mb, k, g, w, x, eq18;
 
 	hypersonic(&in, 1);
@@ -199,7 +199,7 @@ TEST(cd_fit_tracked_3006)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double cd = 0;
 
 	/*
@@ -227,7 +227,7 @@ TEST(cd_fit_tracked_3006)
 TEST(cd_fit_unreachable_and_fixed_k)
 {
 	struct predict_input in;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double cd;
 
 	hypersonic(&in, 0);
@@ -249,7 +249,7 @@ TEST(cd_least_squares_flights)
 	 */
 	struct predict_flight f[3];
 	struct predict_cd_fit fit;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double cds[3], want[3] = { 0.45, 0.50, 0.55 };
 
 	for (int i = 0; i < 3; i++) {
@@ -317,7 +317,7 @@ TEST(optimum_mass_i65_j125)
 {
 	/* reference: k fixed; I65 0.0299 kg -> 3278.1 m; J125 0.3814 kg -> 4342.8 m */
 	struct predict_input in;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double me, ya;
 	int bound;
 
@@ -348,7 +348,7 @@ TEST(optimum_mass_at_zero_bound)
 {
 	/* an overweight motor case with little thrust: lightest airframe wins at 0 */
 	struct predict_input in;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double me, ya;
 	int bound;
 	struct predict_result r0, r1;
@@ -373,7 +373,7 @@ TEST(delays_parse_and_nearest)
 	double d[8], delay, y, v;
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(predict_parse_delays("5-10-15", d, 8), 3);
 	CHECK_NEAR(d[2], 15, 0);
@@ -420,7 +420,7 @@ TEST(caporaso_vb_366)
 	 * oz s^2/ft, his k = 3.05e-5 oz s^2/ft^2, g 32.2: V_b = 366 ft/s.
 	 */
 	struct predict_caporaso c;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(predict_caporaso(12.8, 0.0359, 0.0317, 3.05e-5, 1.4, 32.2, &c, &err), 0);
 	CHECK_NEAR(c.burnout_velocity, 366.0, 0.5);
@@ -450,7 +450,7 @@ TEST(caporaso_close_to_closed_form_for_small_drag)
 	struct predict_caporaso c;
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 0);
 	in.k_kg_per_m = 1e-9;
@@ -466,7 +466,7 @@ TEST(errors_no_liftoff_and_bad_inputs)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 0);
 	in.thrust_n = 12.0;	/* 1.246 kg x g = 12.22 N */
@@ -507,7 +507,7 @@ TEST(warnings_low_thrust_to_weight)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 0);
 	/* I65: 65 / (1.435 x 9.80665) = 4.62 < 5 */
@@ -530,7 +530,7 @@ TEST(lncosh_large_argument_no_overflow)
 	/* a huge k: a t_b ~ 1e3, cosh overflows a double; result stays finite */
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	hypersonic(&in, 1);
 	in.k_kg_per_m = 10.0;
@@ -550,7 +550,7 @@ TEST(stability_dtv1_reference)
 	 */
 	struct predict_stability_vehicle v = { 9.1e-4, 0, 0, 0 };
 	struct predict_stability_point p, p2;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double rho = 1.225, V = 15.0;
 
 	v.k1_m3 = 0.146 / (0.5 * rho * V * V);
@@ -601,7 +601,7 @@ TEST(guide_exit_inverts_eq8)
 {
 	struct predict_input in;
 	struct predict_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double t, v, y, vv;
 
 	hypersonic(&in, 1);

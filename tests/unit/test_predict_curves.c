@@ -40,7 +40,7 @@ TEST(real_curves_front_loaded_peak_speeds)
 		struct predict_input in;
 		struct predict_numeric_options o;
 		struct predict_numeric_result n;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 
 		motor_curve_init(&c);
 		CHECK_INT(motor_read_eng(test_fixture(m[i].file), 0, &c, NULL, &err), 0);
@@ -71,7 +71,7 @@ TEST(curve_average_matches_thrust_reduction)
 				"motors/AeroTech_M1297W.eng" };
 	for (size_t i = 0; i < 3; i++) {
 		struct motor_curve c;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		double avg, burn, win, tot, t[64], f[64], on, off, w2;
 
 		motor_curve_init(&c);

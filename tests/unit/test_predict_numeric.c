@@ -49,7 +49,7 @@ TEST(numeric_reproduces_closed_form)
 		struct predict_result r;
 		struct predict_numeric_options o;
 		struct predict_numeric_result n;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 
 		hypersonic(&in, j);
 		CHECK_INT(predict_closed_form(&in, &r, &err), 0);
@@ -92,7 +92,7 @@ TEST(numeric_reference_table)
 		struct predict_result r;
 		struct predict_numeric_options o;
 		struct predict_numeric_result n;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 
 		hypersonic(&in, row[i].j125);
 		CHECK_INT(predict_closed_form(&in, &r, &err), 0);
@@ -114,7 +114,7 @@ TEST(numeric_rocket_equation_without_drag)
 	struct predict_input in;
 	struct predict_numeric_options o;
 	struct predict_numeric_result n;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double m0, mb, c, vb, yb, g = 9.80665, tb;
 
 	hypersonic(&in, 1);
@@ -144,7 +144,7 @@ TEST(numeric_curve_rectangle_matches_constant_model)
 	struct predict_input in;
 	struct predict_numeric_options o;
 	struct predict_numeric_result a, b;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double t[2], f[2];
 
 	hypersonic(&in, 0);
@@ -179,7 +179,7 @@ TEST(numeric_curve_ramp_liftoff_and_peak)
 	struct predict_input in;
 	struct predict_numeric_options o;
 	struct predict_numeric_result n;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double t[2] = { 1.0, 5.0 }, f[2] = { 200.0, 0.0 };
 	double m, g = 9.80665, w, t_up, t_down, imp;
 
@@ -224,7 +224,7 @@ TEST(numeric_records_trajectory)
 	struct predict_input in;
 	struct predict_numeric_options o;
 	struct predict_numeric_result n;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	int monotonic = 1;
 
 	hypersonic(&in, 1);
@@ -248,7 +248,7 @@ TEST(numeric_errors)
 	struct predict_input in;
 	struct predict_numeric_options o;
 	struct predict_numeric_result n;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double t[3] = { 0.5, 1.0, 2.0 }, f[3] = { 8.0, 9.0, 0.0 };
 	double tb[2] = { 1.0, 0.5 }, fb[2] = { 100.0, 0.0 };
 
@@ -284,7 +284,7 @@ TEST(curve_average_5_percent_window)
 	 */
 	double t[3] = { 1.0, 4.0, 5.0 }, f[3] = { 100.0, 100.0, 0.0 };
 	double avg, burn, win, tot;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(predict_curve_average(t, f, 3, &avg, &burn, &win, &tot, &err), 0);
 	CHECK_NEAR(tot, 400.0, 1e-12);

@@ -12,7 +12,7 @@
 TEST(full_rig_every_section)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(rig_load(test_fixture("rigs/full.rig"), &r, &err), 0);
 	if (err.msg[0])
@@ -86,7 +86,7 @@ TEST(full_rig_every_section)
 TEST(defaults_of_a_minimal_rig)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256];
 
 	snprintf(path, sizeof(path), "%s/min.rig", test_tmpdir());
@@ -110,7 +110,7 @@ TEST(defaults_of_a_minimal_rig)
 static void expect_rig_error(const char *name, int line, const char *text)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char fixture[256], want[4200];
 	const char *p;
 	int rc;
@@ -154,7 +154,7 @@ TEST(corrupt_rigs_name_file_and_line)
 TEST(channel_limit_and_missing_file)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256], text[8192];
 	size_t len;
 
@@ -197,7 +197,7 @@ static const char *nth_line(const char *s, int i, char *buf, size_t size)
 TEST(update_calibration_in_place)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256];
 	char *before, *after, a[256], b[256];
 	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0.125, 101.5 },
@@ -258,7 +258,7 @@ TEST(update_calibration_keeps_crlf)
 {
 	char path[256];
 	char *after;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0, 2 } };
 
 	snprintf(path, sizeof(path), "%s/crlf.rig", test_tmpdir());
@@ -326,7 +326,7 @@ TEST(fuzz_mutations_never_crash)
 		FILE *f = fopen(path, "wb");
 		fwrite(buf, 1, len, f);
 		fclose(f);
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		if (rig_load(path, &r, &err) != 0 && strncmp(err.msg, path, strlen(path)) != 0) {
 			CHECK_MSG(0, "iteration %d: '%s' does not start with the file name", iter,
 				  err.msg);
@@ -341,7 +341,7 @@ TEST(fuzz_mutations_never_crash)
 TEST(long_lines_refused_not_cut)
 {
 	static struct rig r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256], text[1024], dev[300];
 
 	snprintf(path, sizeof(path), "%s/long.rig", test_tmpdir());

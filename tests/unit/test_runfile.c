@@ -24,7 +24,7 @@ static const char *format_one(double x, int dec)
 {
 	static char cell[512];
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct runfile_column col = { "x", dec };
 	const char *p = test_tmp_path("fmt.csv");
 	char *text, *line;
@@ -68,7 +68,7 @@ TEST(formatter_fixed_notation)
 TEST(formatter_matches_printf)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct runfile_column cols[4] = { { "a", 0 }, { "b", 3 }, { "c", 6 }, { "d", 9 } };
 	const char *p = test_tmp_path("fmt2.csv");
 	enum { N = 20000 };
@@ -130,7 +130,7 @@ TEST(decimals_for_lsb)
 TEST(writer_format_exact)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct runfile_column cols[3] = { { "time_s", 4 }, { "thrust_n", 3 }, { "thrust_raw", -1 } };
 	double rows[6] = { -0.5, 1.25, 32768, 0.0001, -12.0625, 100 };
 	const char *p = test_tmp_path("exact.csv");
@@ -158,7 +158,7 @@ TEST(writer_format_exact)
 TEST(writer_rejects_non_finite)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct runfile_column col = { "x_n", 2 };
 	double v[2] = { 1.0, NAN };
 
@@ -184,7 +184,7 @@ TEST(writer_rejects_non_finite)
 TEST(roundtrip_runfile)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct runfile_column cols[3] = { { "time_s", 5 }, { "thrust_n", 4 }, { "thrust_raw", -1 } };
 	enum { N = 5000 };
 	double *v = malloc(N * 3 * sizeof(double));
@@ -239,7 +239,7 @@ TEST(roundtrip_runfile)
 TEST(sixteen_bit_counts_recoverable)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	const double vmin = -10, vmax = 10, slope = 98.0665, offset = -3.2;
 	const uint32_t maxdata = 65535;
 	const double lsb_v = (vmax - vmin) / maxdata, lsb_n = lsb_v * slope;
@@ -280,7 +280,7 @@ TEST(number_parser_correctly_rounded)
 	static char texts[N][40];
 	unsigned long long s = 99;
 	struct ad_table *t;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	fprintf(f, "x\n");
 	for (int i = 0; i < N; i++) {
@@ -319,7 +319,7 @@ static struct ad_table *read_text(const char *name, const char *text, int *rc,
 
 TEST(foreign_csv_header_comments_crlf_bom)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	int rc;
 	struct ad_table *t = read_text("f1.csv",
 		"\xEF\xBB\xBF# logged by HX711 stand\r\n\"Time (s)\", \"Force (N)\"\r\n"
@@ -340,7 +340,7 @@ TEST(foreign_csv_header_comments_crlf_bom)
 
 TEST(foreign_tsv_semicolon_whitespace_headerless)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	int rc;
 	struct ad_table *t;
 
@@ -365,7 +365,7 @@ TEST(foreign_tsv_semicolon_whitespace_headerless)
 
 TEST(column_selection_skips_others)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct ad_table *t = NULL;
 	const char *cols[] = { "b", "3" };
 	struct table_read_opts o = { .columns = cols, .n_columns = 2 };
@@ -388,7 +388,7 @@ TEST(column_selection_skips_others)
 static void expect_error(const char *fixture, int code, const char *line_tag,
 			 const char *text)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct ad_table *t = NULL;
 	char want[4200];
 	const char *p = test_fixture(fixture);
@@ -441,9 +441,9 @@ TEST(corrupt_csv)
 
 TEST(truncated_last_line_dropped)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct ad_table *t = NULL;
-	unsigned w0 = ad_log_warning_count();
+	unsigned w0 = test_log()->warnings;
 
 	CHECK_INT(table_read(test_fixture("runs/truncated.csv"), NULL, &t, &err), 0);
 	if (t) {
@@ -451,16 +451,16 @@ TEST(truncated_last_line_dropped)
 		CHECK(!t->complete);
 	}
 	/* one for the cut line, one for the missing end marker */
-	CHECK_INT(ad_log_warning_count() - w0, 2);
+	CHECK_INT(test_log()->warnings - w0, 2);
 	table_free(t);
 
 	/* foreign file: a last line with too few fields is dropped too */
 	int rc;
-	w0 = ad_log_warning_count();
+	w0 = test_log()->warnings;
 	t = read_text("trunc2.csv", "t,f\n0,1\n1,2\n2\n", &rc, &err);
 	CHECK_INT(rc, 0);
 	CHECK_INT(t ? t->n_rows : 0, 2);
-	CHECK_INT(ad_log_warning_count() - w0, 1);
+	CHECK_INT(test_log()->warnings - w0, 1);
 	table_free(t);
 	/* ...but not in the middle */
 	t = read_text("trunc3.csv", "t,f\n0,1\n1\n2,3\n", &rc, &err);
@@ -494,7 +494,7 @@ TEST(sigkill_leaves_readable_file)
 	pid_t pid;
 	unsigned long long synced = 0, got;
 	struct ad_table *t = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[4096];
 
 	ad_strlcpy(path, p, sizeof(path));
@@ -535,7 +535,7 @@ TEST(sigkill_leaves_readable_file)
 	close(fds[0]);
 	CHECK(synced >= 20000);
 
-	unsigned w0 = ad_log_warning_count();
+	unsigned w0 = test_log()->warnings;
 	CHECK_INT(table_read(path, NULL, &t, &err), 0);
 	if (!t) {
 		CHECK_MSG(0, "%s", err.msg);
@@ -543,7 +543,7 @@ TEST(sigkill_leaves_readable_file)
 	}
 	CHECK_MSG(t->n_rows >= synced, "read %zu rows, %llu were synced", t->n_rows, synced);
 	CHECK(!t->complete);
-	CHECK(ad_log_warning_count() > w0);	/* interrupted (and probably a cut line) */
+	CHECK(test_log()->warnings > w0);	/* interrupted (and probably a cut line) */
 	for (size_t i = 0; i < t->n_rows; i++)
 		if (t->cols[2][i] != (double)(i % 65536) ||
 		    fabs(t->cols[1][i] - (double)(i % 1000) * 0.125) > 1e-9 ||
@@ -557,7 +557,7 @@ TEST(sigkill_leaves_readable_file)
 TEST(channel_metadata_written)
 {
 	struct runfile_writer *w;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct rig_channel rc = { .name = "thrust", .quantity = "force", .unit = "N",
 				  .subdevice = 0, .channel = 2, .range = 1,
 				  .aref = RIG_AREF_DIFF, .cal_order = 1,
@@ -624,7 +624,7 @@ TEST(fuzz_mutations_never_crash)
 		fwrite(buf, 1, len, f);
 		fclose(f);
 		struct ad_table *t = NULL;
-		struct ad_error err = { 0 };
+		struct ad_error err = TEST_ERROR;
 		int rc = table_read(p, NULL, &t, &err);
 		if (rc == 0) {
 			CHECK(t && t->n_rows > 0 && t->n_cols > 0);
@@ -645,7 +645,7 @@ TEST(number_syntax)
 	static const double want[] = { 1, 0.5, 3, 0, 1000, 2, 0, 1.2345678901234568e29, 4.9e-324 };
 	static const char *const bad[] = { "nan", "inf", "0x10", "1e400", "1.2.3", "--1", "1e",
 					   "-", ".", "1,0", "12abc", "" };
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char text[128];
 	int rc;
 
@@ -678,7 +678,7 @@ TEST(slow_stream_flushed_every_second)
 	char path[4096];
 	pid_t pid;
 	struct ad_table *t = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	ad_strlcpy(path, p, sizeof(path));
 	pid = fork();

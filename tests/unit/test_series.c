@@ -15,7 +15,7 @@ static int load(const char *fixture, const struct series_opts *o, struct series 
 TEST(header_time_s_thrust_n_needs_no_options)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(load("foreign/time_s-thrust_n.csv", NULL, &s, &err), 0);
 	CHECK_INT(s.n, 5);
@@ -29,7 +29,7 @@ TEST(header_time_s_thrust_n_needs_no_options)
 TEST(bracket_units_tsv_crlf)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(load("foreign/hx711-ms-kgf.tsv", NULL, &s, &err), 0);
 	CHECK_INT(s.n, 4);
@@ -42,7 +42,7 @@ TEST(bracket_units_tsv_crlf)
 TEST(headerless_needs_both_units)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct series_opts o = { .time_unit = "ms" };
 
 	CHECK_INT(load("foreign/headerless-ms-gf.txt", NULL, &s, &err), AD_ERR_ARG);
@@ -64,7 +64,7 @@ TEST(headerless_needs_both_units)
 TEST(semicolon_microseconds_picks_by_name)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	/* index column first: the time column is found by its name t_us */
 	CHECK_INT(load("foreign/semicolon-us.csv", NULL, &s, &err), 0);
@@ -78,7 +78,7 @@ TEST(semicolon_microseconds_picks_by_name)
 TEST(explicit_columns_and_units)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct series_opts o = { .time_col = "1", .value_col = "temp_c",
 				 .quantity = "temperature" };
 
@@ -97,7 +97,7 @@ TEST(explicit_columns_and_units)
 TEST(no_units_in_header)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct series_opts o = { .time_unit = "s", .value_unit = "lbf" };
 
 	CHECK_INT(load("foreign/no-units.csv", NULL, &s, &err), AD_ERR_ARG);
@@ -112,7 +112,7 @@ TEST(no_units_in_header)
 TEST(angle_degrees_to_radians)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct series_opts o = { .quantity = "angle" };
 
 	CHECK_INT(load("foreign/angle-deg.csv", &o, &s, &err), 0);
@@ -128,7 +128,7 @@ TEST(angle_degrees_to_radians)
 TEST(runfile_metadata_choice)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct series_opts o = { .quantity = "pressure" };
 
 	CHECK_INT(load("runs/replay-2ch.csv", NULL, &s, &err), 0);
@@ -152,7 +152,7 @@ TEST(runfile_metadata_choice)
 TEST(times_must_increase)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char want[4200];
 
 	CHECK_INT(load("corrupt/csv/time-duplicate.csv", NULL, &s, &err), AD_ERR_FORMAT);
@@ -172,7 +172,7 @@ TEST(times_must_increase)
 TEST(extra_columns_and_shared_arrays)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	const char *extra[] = { "temp_c", "index", "missing" };
 	struct series_opts o = { .extra_columns = extra, .n_extra_columns = 3 };
 
@@ -189,7 +189,7 @@ TEST(extra_columns_and_shared_arrays)
 TEST(median_rate_with_gap)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256];
 	FILE *f;
 
@@ -208,7 +208,7 @@ TEST(median_rate_with_gap)
 TEST(fuzz_bracket_unit_with_blanks)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	int rc = load("corrupt/csv/fuzz-bracket-unit.csv", NULL, &s, &err);
 	if (rc == 0)
 		series_free(&s);
@@ -219,7 +219,7 @@ TEST(fuzz_bracket_unit_with_blanks)
 TEST(bracket_unit_with_blanks)
 {
 	struct series s;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	char path[256];
 	FILE *f;
 

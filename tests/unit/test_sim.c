@@ -29,7 +29,7 @@ struct simdev {
 static int sim_up(struct simdev *s, const char *rest, double rate, const int *chans,
 		  size_t n_chan, uint64_t n_scans)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_channel_req req[4];
 	struct daq_stream_config cfg = { 0 };
 	int rc;
@@ -68,7 +68,7 @@ static void sim_down(struct simdev *s)
 /* Reads exactly n scans (speed=max) into buf. */
 static long sim_get(struct simdev *s, uint32_t *buf, size_t n)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	size_t got = 0;
 
 	while (got < n) {
@@ -113,7 +113,7 @@ TEST(quantisation_step_and_rounding)
 	struct simdev s;
 	int ch0 = 0;
 	uint32_t buf[10];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	/* 8 bits over +-1 V: one LSB is 2/255 V */
 	double lsb = 2.0 / 255.0;
 
@@ -178,7 +178,7 @@ TEST(step_response_overshoot_and_ringing_frequency)
 	size_t n = 20000;
 	uint32_t *buf = malloc(n * sizeof(*buf));
 	double *f = malloc(n * sizeof(*f));
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(sim_up(&s, "stand?fn_hz=50&zeta=0.1&bits=24&range_v=10&speed=max", rate, &ch0, 1, 0), 0);
 	CHECK_INT(sim_get(&s, buf, 100), 100);
@@ -333,7 +333,7 @@ TEST(igniter_delay_after_fire_command)
 	struct simdev s;
 	int ch[2] = { 0, 1 };
 	uint32_t *buf = malloc(2 * 2000 * sizeof(*buf));
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	uint64_t scan = 0;
 	char uri[512];
 
@@ -372,7 +372,7 @@ TEST(igniter_output_lights_the_motor_once_and_only_when_good)
 
 	for (int k = 0; k < 3; k++) {
 		struct simdev s;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		char uri[512];
 		double v;
 		snprintf(uri, sizeof(uri), "stand?motor=%s&igniter=%s&igniter_delay_s=0.0505&speed=max",
@@ -493,7 +493,7 @@ TEST(counted_acquisition_and_adjusted_rate)
 	struct simdev s;
 	int ch0 = 0;
 	uint32_t buf[100];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(sim_up(&s, "stand?speed=max", 3000, &ch0, 1, 50), 0);
 	CHECK_NEAR(s.rate, 1e9 / 333333.0, 1e-9);
@@ -507,7 +507,7 @@ TEST(overrun_at_s_keeps_what_came_before)
 	struct simdev s;
 	int ch0 = 0;
 	uint32_t buf[4096];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	long total = 0, r;
 
 	CHECK_INT(sim_up(&s, "stand?speed=max&overrun_at_s=1.5", 1000, &ch0, 1, 0), 0);
@@ -524,7 +524,7 @@ TEST(realtime_pacing_and_buffer_overrun)
 	struct simdev s;
 	int ch0 = 0;
 	uint32_t buf[4096];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	long total = 0, r;
 	double t0 = ad_now_s();
 
@@ -550,7 +550,7 @@ TEST(realtime_pacing_and_buffer_overrun)
 
 TEST(bad_options_name_the_key)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	void *priv = NULL;
 
 	CHECK_INT(daq_sim_ops.open("stand?fn_hz=abc", &priv, &err), AD_ERR_ARG);
@@ -571,7 +571,7 @@ TEST(bad_options_name_the_key)
 
 TEST(corrupt_eng_names_file_and_line)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	void *priv = NULL;
 	char uri[512];
 
@@ -586,7 +586,7 @@ TEST(corrupt_eng_names_file_and_line)
 /* A channel or range the device lacks is bad input in the rig (exit 2), as on comedi. */
 TEST(bad_channel_and_range_refused)
 {
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	void *priv = NULL;
 	double rate;
 	struct daq_channel_info info[1];

@@ -33,7 +33,7 @@ struct rec {
 static int record(const char *rest, double rate, size_t n, struct rec *r)
 {
 	void *priv = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	struct daq_channel_req req[3] = {
 		{ "angle", -1, 0, 0, DAQ_AREF_GROUND },
 		{ "pitot", -1, 1, 0, DAQ_AREF_GROUND },
@@ -127,7 +127,7 @@ TEST(free_response_matches_closed_form)
 	/* and the analysis of it gives DTV-1's w_n and D (reference check values) */
 	{
 		struct oscill_result res;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		double *x = malloc((r.n - rel) * sizeof(double));
 		for (size_t j = 0; rel + j < r.n; j++)
 			x[j] = r.ang_deg[rel + j] * DEG;
@@ -152,7 +152,7 @@ TEST(coulomb_friction_in_the_sim)
 	char uri[256];
 	size_t rel, n;
 	struct oscill_result res;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	double *x;
 
 	snprintf(uri, sizeof(uri),
@@ -213,7 +213,7 @@ TEST(spring_and_zero_offset_and_seed)
 	double rate = 200, ks = 0.05, wn = sqrt(ks / I_L);
 	char uri[256];
 	struct oscill_result res;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t rel, n;
 	double *x;
 
@@ -251,7 +251,7 @@ TEST(spring_and_zero_offset_and_seed)
 TEST(bad_options_rejected)
 {
 	void *priv = NULL;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 
 	CHECK_INT(daq_sim_ops.open("balance?inertia_kgm2=-1", &priv, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "inertia_kgm2") != NULL);

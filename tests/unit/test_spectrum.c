@@ -39,7 +39,7 @@ TEST(peak_frequency_between_bins)
 		for (size_t i = 0; i < AD_ARRAY_SIZE(freqs); i++) {
 			double *x = tone(n, rate, freqs[i], 2.5, 0.3);
 			struct spectrum_peak pk;
-			struct ad_error err = { 0 };
+			struct ad_error err = TEST_ERROR;
 			CHECK_INT(spectrum_find_peak(x, n, rate, 10, 400,
 						     w ? SPECTRUM_HANN : SPECTRUM_RECT,
 						     4, 10, &pk, &err), 0);
@@ -76,7 +76,7 @@ TEST(peak_snr_threshold)
 	double *x = tone(n, rate, 63.0, 1.0, 0);
 	double *y = malloc(sizeof(double) * n);
 	struct spectrum_peak pk;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	for (size_t i = 0; i < n; i++) {
 		double g = gauss(&s);
 		x[i] += g;
@@ -95,7 +95,7 @@ TEST(peak_bad_arguments)
 {
 	double x[16] = { 0 };
 	struct spectrum_peak pk;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(spectrum_find_peak(x, 4, 100, 1, 10, SPECTRUM_RECT, 1, 0, &pk, &err), AD_ERR_ARG);
 	CHECK_INT(spectrum_find_peak(x, 16, 100, 10, 5, SPECTRUM_RECT, 1, 0, &pk, &err), AD_ERR_ARG);
 	CHECK_INT(spectrum_find_peak(x, 16, 0, 1, 10, SPECTRUM_RECT, 1, 0, &pk, &err), AD_ERR_ARG);
@@ -176,7 +176,7 @@ TEST(notch_known_mixture)
 TEST(filter_bad_arguments)
 {
 	double x[8] = { 0 };
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	CHECK_INT(spectrum_lowpass(x, 8, 100, 60, 0, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "Nyquist") != NULL);
 	CHECK_INT(spectrum_notch(x, 8, 100, 0, 1, &err), AD_ERR_ARG);

@@ -39,7 +39,7 @@ static const char *db_path(const char *name)
 
 static struct store *open_ok(const char *path)
 {
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	struct store *st = NULL;
 	int rc = store_open(path, &st, &err);
 
@@ -53,7 +53,7 @@ static struct store *open_ok(const char *path)
 static struct store_counts counts(struct store *st)
 {
 	struct store_counts c;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	memset(&c, 0, sizeof c);
 	CHECK(store_count(st, &c, &err) == 0);
@@ -68,7 +68,7 @@ static int counts_equal(const struct store_counts *a, const struct store_counts 
 /* Refusal: store_open fails mentioning why, and the bytes are unchanged. */
 static void check_refused(const char *path, const char *why)
 {
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	struct store *st = NULL;
 	size_t n0 = 0, n1 = 0;
 	char *before = test_read_file(path, &n0), *after;
@@ -137,7 +137,7 @@ TEST(open_empty_file_counts_as_new)
 TEST(default_path_order)
 {
 	char buf[512];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	setenv("AERODAQ_DB", "/x/explicit.db", 1);
 	CHECK(store_default_path(buf, sizeof buf, &err) == 0);
@@ -174,7 +174,7 @@ TEST(refuses_text_file_untouched)
 TEST(refuses_other_application_untouched)
 {
 	const char *path = db_path("other.db");
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	/* an SQLite file with tables and another application_id */
 	CHECK(store_create_at_version(path, 1, "PRAGMA application_id = 1234567;", &err) == 0);
@@ -188,7 +188,7 @@ TEST(refuses_other_application_untouched)
 TEST(refuses_newer_schema_untouched)
 {
 	const char *path = db_path("newer.db");
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	char sql[128];
 
 	snprintf(sql, sizeof sql, "PRAGMA user_version = %d;", STORE_SCHEMA_VERSION + 1);
@@ -202,7 +202,7 @@ TEST(refuses_corrupt_database_untouched)
 	const char *path = db_path("corrupt.db");
 	char *tc = fixture("db/thrustcurve-excerpt.json");
 	struct store_import_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	struct store *st = open_ok(path);
 	size_t n;
 	char *b;
@@ -257,7 +257,7 @@ TEST(migrates_from_every_earlier_version)
 		struct store_motor m;
 		struct store_flight *fl = NULL;
 		struct motor_curve c;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		struct store *st;
 		size_t n = 0;
 		const char *path;
@@ -317,7 +317,7 @@ static struct store *store_with_excerpt(const char *name)
 {
 	char *tc = fixture("db/thrustcurve-excerpt.json");
 	struct store_import_result r;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	struct store *st = open_ok(db_path(name));
 
 	if (st) {
@@ -336,7 +336,7 @@ TEST(thrustcurve_excerpt_values)
 	struct store *st = store_with_excerpt("tc.db");
 	struct store_motor m;
 	struct store_curve *c = NULL;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0;
 
 	if (!st)
@@ -383,7 +383,7 @@ TEST(lookup_rules_and_ambiguity)
 {
 	struct store *st = store_with_excerpt("lookup.db");
 	struct store_motor m, m2;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	char idname[32];
 
 	if (!st)
@@ -424,7 +424,7 @@ TEST(list_motors_order_and_filter)
 	struct store *st = store_with_excerpt("list.db");
 	struct store_motor_filter f = { 0 };
 	struct store_motor *m = NULL;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0;
 
 	if (!st)
@@ -457,7 +457,7 @@ TEST(reimport_adds_nothing)
 	char copy[512];
 	struct store_import_result r;
 	struct store_counts c0, c1;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n;
 	char *b;
 	FILE *f;
@@ -523,7 +523,7 @@ TEST(corrupt_imports_add_nothing)
 		char *path;
 		struct store_import_result r;
 		struct store_counts c0, c1;
-		struct ad_error err;
+		struct ad_error err = TEST_ERROR;
 		int rc;
 
 		snprintf(rel, sizeof rel, "corrupt/db/%s", cases[i].file);
@@ -551,7 +551,7 @@ TEST(import_eng_and_export_roundtrip)
 	struct store_import_result r;
 	struct store_motor m;
 	struct motor_curve a, b;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	if (!st)
 		return;
@@ -606,7 +606,7 @@ TEST(seed000_fixture)
 	struct store_vehicle v;
 	struct store_flight *fl = NULL;
 	struct store_motor m;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0;
 
 	if (!st)
@@ -695,7 +695,7 @@ TEST(static_test_with_provenance)
 	struct store_provenance p = { 0 };
 	struct store_static_test *tests = NULL;
 	struct store_motor m;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	char run[512];
 	int64_t id = 0;
 	size_t n = 0;
@@ -780,7 +780,7 @@ TEST(static_test_ambiguous_name_stores_nothing)
 	struct motor_curve c;
 	struct thrust_result r;
 	struct store_counts c0;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	if (!st)
 		return;
@@ -809,7 +809,7 @@ TEST(balance_run_updates_vehicle)
 	struct store_balance_run b, *runs = NULL;
 	struct store_vehicle v;
 	struct store_provenance p = { 0 };
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0;
 
 	if (!st)
@@ -869,7 +869,7 @@ TEST(remove_refuses_to_orphan)
 	struct store_vehicle v;
 	struct store_flight *fl = NULL;
 	struct store_counts c0, c1;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0;
 
 	if (!st)
@@ -918,7 +918,7 @@ TEST(two_writers_lose_nothing)
 		pid[k] = fork();
 		if (pid[k] == 0) {
 			struct store *s2;
-			struct ad_error err;
+			struct ad_error err = TEST_ERROR;
 			if (store_open(path, &s2, &err) < 0)
 				_exit(10);
 			for (int i = 0; i < 150; i++) {
@@ -951,7 +951,7 @@ TEST(field_table_conversions_and_bounds)
 {
 	struct store_vehicle v;
 	struct store_flight f;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	int conv = 0;
 
 	store_vehicle_init(&v);
@@ -996,7 +996,7 @@ TEST(curve_stats_closed_form)
 TEST(sha256_known_vector)
 {
 	char path[512], hex[65];
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 
 	snprintf(path, sizeof path, "%s/empty", test_tmpdir());
 	test_write_file(path, "");
@@ -1010,7 +1010,7 @@ TEST(curve_stats_agree_with_thrust_burn_window)
 {
 	struct store *st = store_with_excerpt("agree.db");
 	struct store_motor *list = NULL;
-	struct ad_error err;
+	struct ad_error err = TEST_ERROR;
 	size_t n = 0, compared = 0;
 
 	if (!st)

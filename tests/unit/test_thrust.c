@@ -43,7 +43,7 @@ static struct thrust_result analyse(const double *t, const double *f, size_t n,
 				    const struct thrust_options *o)
 {
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	int rc = thrust_analyse(t, f, n, o, &r, NULL, &err);
 	CHECK_MSG(rc == 0, "thrust_analyse: %s", err.msg);
 	return r;
@@ -264,7 +264,7 @@ TEST(drift_needs_post_window)
 	double *t = malloc(n * sizeof(double)), *f = malloc(n * sizeof(double));
 	struct thrust_options o;
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	thrust_options_default(&o);
 	o.drift_correction = 1;
 	sample_pwl(bt, bf, 5, 1000, n, t, f);
@@ -289,7 +289,7 @@ TEST(mass_loss_recovers_true_thrust)
 	double *corr = malloc(n * sizeof(double)), tot, cum = 0, m = 0.5;
 	struct thrust_options o;
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	thrust_options_default(&o);
 	sample_pwl(bt, bf, 6, 1000, n, t, f);
 	tot = thrust_integrate(t, f, n, 0, 5.0);
@@ -505,7 +505,7 @@ TEST(bad_input_rejected)
 	double t[] = { 0, 1, 1, 2 }, f[] = { 0, 1, 2, 0 };
 	struct thrust_options o;
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	thrust_options_default(&o);
 	CHECK_INT(thrust_analyse(t, f, 4, &o, &r, NULL, &err), AD_ERR_FORMAT);
 	CHECK(strstr(err.msg, "sample 3") != NULL);
@@ -524,7 +524,7 @@ TEST(reversed_cell_detected)
 	double *t = malloc(n * sizeof(double)), *f = malloc(n * sizeof(double));
 	struct thrust_options o;
 	struct thrust_result r;
-	struct ad_error err = { 0 };
+	struct ad_error err = TEST_ERROR;
 	thrust_options_default(&o);
 	sample_pwl(bt, bf, 6, 1000, n, t, f);
 	rng = 11;
