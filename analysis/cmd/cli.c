@@ -8,34 +8,28 @@
 #include "common/log.h"
 #include "common/util.h"
 
-#define MAX_COMMANDS 64
+/*
+ * The commands, by name (sigrok-cli's flat dispatch): an explicit table,
+ * no registration at start-up. A new command adds its line here.
+ */
+extern const struct ad_command ad_cmd_calibrate, ad_cmd_damping, ad_cmd_db, ad_cmd_devices,
+	ad_cmd_fire, ad_cmd_inertia, ad_cmd_predict, ad_cmd_rig, ad_cmd_swing, ad_cmd_thrust;
+static const struct ad_command *const commands[] = {
+	&ad_cmd_calibrate, &ad_cmd_damping, &ad_cmd_db, &ad_cmd_devices, &ad_cmd_fire,
+	&ad_cmd_inertia, &ad_cmd_predict, &ad_cmd_rig, &ad_cmd_swing, &ad_cmd_thrust,
+};
 
-static const struct ad_command *commands[MAX_COMMANDS];
-static size_t n_commands;
 static char command_name[64] = "aerodaq";
-
-void ad_command_register(const struct ad_command *cmd)
-{
-	if (n_commands < MAX_COMMANDS)
-		commands[n_commands++] = cmd;
-}
-
-static int cmd_compare(const void *a, const void *b)
-{
-	const struct ad_command *const *x = a, *const *y = b;
-	return strcmp((*x)->name, (*y)->name);
-}
 
 const struct ad_command *const *ad_command_list(size_t *n)
 {
-	qsort(commands, n_commands, sizeof(commands[0]), cmd_compare);
-	*n = n_commands;
+	*n = AD_ARRAY_SIZE(commands);
 	return commands;
 }
 
 const struct ad_command *ad_command_find(const char *name)
 {
-	for (size_t i = 0; i < n_commands; i++)
+	for (size_t i = 0; i < AD_ARRAY_SIZE(commands); i++)
 		if (strcmp(commands[i]->name, name) == 0)
 			return commands[i];
 	return NULL;

@@ -5,7 +5,8 @@
  * option-value parsing.
  *
  * A command is a file that defines `int cmd_NAME(int argc, char **argv)`
- * and `void help_NAME(FILE *out)` and registers them with AD_COMMAND();
+ * and `void help_NAME(FILE *out)` and names them with AD_COMMAND(), listed
+ * in cli.c's table;
  * argv[0] is the command's name, so getopt_long works as usual.
  */
 #ifndef AD_CLI_H
@@ -25,27 +26,14 @@ struct ad_command {
 	void (*help)(FILE *out);
 };
 
-void ad_command_register(const struct ad_command *cmd);
 const struct ad_command *ad_command_find(const char *name);
 /* Commands sorted by name; *n receives the count. */
 const struct ad_command *const *ad_command_list(size_t *n);
 
+/* Defines the command ad_cmd_IDENT (listed in cli.c's table). */
 #define AD_COMMAND(ident, summary_text)                                    \
-	static const struct ad_command ad_command_##ident = {              \
-		#ident, summary_text, cmd_##ident, help_##ident };          \
-	__attribute__((constructor)) static void ad_register_##ident(void) \
-	{                                                                   \
-		ad_command_register(&ad_command_##ident);                   \
-	}
-
-/* Like AD_COMMAND for a command whose name is not a C identifier. */
-#define AD_COMMAND_NAMED(ident, name_text, summary_text)                   \
-	static const struct ad_command ad_command_##ident = {              \
-		name_text, summary_text, cmd_##ident, help_##ident };       \
-	__attribute__((constructor)) static void ad_register_##ident(void) \
-	{                                                                   \
-		ad_command_register(&ad_command_##ident);                   \
-	}
+	const struct ad_command ad_cmd_##ident = { #ident, summary_text, cmd_##ident, \
+						   help_##ident }
 
 /* Prints "aerodaq CMD: message" to stderr and exits with status. */
 _Noreturn void cli_die(int status, const char *fmt, ...)

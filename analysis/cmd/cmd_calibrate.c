@@ -527,4 +527,4 @@ int cmd_calibrate(int argc, char **argv)
 	return 0;
 }
 
-AD_COMMAND(calibrate, "fit a load-cell calibration from known masses into the rig file")
+AD_COMMAND(calibrate, "fit a load-cell calibration from known masses into the rig file");

@@ -1263,4 +1263,4 @@ int cmd_damping(int argc, char **argv)
 	return 0;
 }
 
-AD_COMMAND(damping, "C1, C2, damping ratio and natural frequency from balance releases")
+AD_COMMAND(damping, "C1, C2, damping ratio and natural frequency from balance releases");

@@ -1138,4 +1138,4 @@ int cmd_db(int argc, char **argv)
 	}
 }
 
-AD_COMMAND(db, "motor and vehicle database: import, export, list, show, add, edit, remove")
+AD_COMMAND(db, "motor and vehicle database: import, export, list, show, add, edit, remove");

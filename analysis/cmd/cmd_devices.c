@@ -439,4 +439,4 @@ int cmd_devices(int argc, char **argv)
 	return 0;
 }
 
-AD_COMMAND(devices, "describe a DAQ device (comedi board, sim, replay) for writing a rig file")
+AD_COMMAND(devices, "describe a DAQ device (comedi board, sim, replay) for writing a rig file");

@@ -186,4 +186,4 @@ int cmd_fire(int argc, char **argv)
 	return acq_cli_exit_status(rc, &res, &err, o.out_path);
 }
 
-AD_COMMAND(fire, "record a static fire from the rig's device into a run file")
+AD_COMMAND(fire, "record a static fire from the rig's device into a run file");

@@ -243,4 +243,4 @@ int cmd_inertia(int argc, char **argv)
 	return 0;
 }
 
-AD_COMMAND(inertia, "moment of inertia I_L from a torsion-wire or bifilar-pendulum period")
+AD_COMMAND(inertia, "moment of inertia I_L from a torsion-wire or bifilar-pendulum period");

@@ -1193,4 +1193,4 @@ int cmd_predict(int argc, char **argv)
 	return rc;
 }
 
-AD_COMMAND(predict, "closed-form flight prediction: apogee, delay, Cd fit, optimum mass")
+AD_COMMAND(predict, "closed-form flight prediction: apogee, delay, Cd fit, optimum mass");

@@ -205,4 +205,4 @@ int cmd_rig(int argc, char **argv)
 	cli_usage_error("unknown subcommand '%s' (expected check or keys)", sub);
 }
 
-AD_COMMAND(rig, "check rig files and list every rig-file key")
+AD_COMMAND(rig, "check rig files and list every rig-file key");

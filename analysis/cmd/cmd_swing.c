@@ -376,4 +376,4 @@ int cmd_swing(int argc, char **argv)
 	return acq_cli_exit_status(rc, &res, &err, o.out_path);
 }
 
-AD_COMMAND(swing, "record balance releases (angle, pitot, temperature) into a run file")
+AD_COMMAND(swing, "record balance releases (angle, pitot, temperature) into a run file");

@@ -819,4 +819,4 @@ int cmd_thrust(int argc, char **argv)
 	return status;
 }
 
-AD_COMMAND(thrust, "static-test analysis: impulse, burn time, class, designation, exports")
+AD_COMMAND(thrust, "static-test analysis: impulse, burn time, class, designation, exports");
