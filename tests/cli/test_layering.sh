@@ -119,4 +119,20 @@ test_commands_are_not_in_the_library() {
 	return 0
 }
 
+# docs/architecture.md stays true to the code: every folder and file it
+# names exists, and it names every layer's folder.
+test_architecture_doc_names_what_exists() {
+	local doc=docs/architecture.md p d
+	[ -r "$doc" ] || { fail "$doc missing"; return; }
+	for p in $(grep -oE '`[a-z_]+(/[a-z_]+)*(/|\.[ch]|\.sh)`' "$doc" | tr -d '`' | sort -u); do
+		case $p in */) [ -d "$p" ] || fail "$doc names $p, which is gone" ;;
+		*/*) [ -e "$p" ] || fail "$doc names $p, which is gone" ;;
+		*) [ -n "$(for d in $LAYER_DIRS; do ls "$d/$p" 2>/dev/null; done)" ] ||
+			fail "$doc names $p, which is in no layer" ;; esac
+	done
+	for d in $LAYER_DIRS; do
+		grep -q "\`$d/\`" "$doc" || fail "$doc does not name the layer $d/"
+	done
+}
+
 run_tests
