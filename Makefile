@@ -63,6 +63,9 @@ UNIT_BINS := $(UNIT_SRCS:tests/unit/%.c=$(BUILD)/tests/%)
 CLI_TESTS := $(wildcard tests/cli/test_*.sh)
 BENCH_SRCS := $(wildcard tests/bench/bench_*.c)
 BENCH_BINS := $(BENCH_SRCS:tests/bench/%.c=$(BUILD)/bench/%)
+# Helpers the bench scripts run (not benchmarks themselves): linescan is
+# the read + find-line-ends ceiling of bench_peers.sh.
+BENCH_TOOLS := $(BUILD)/bench/linescan
 # bench_comedi.sh boots a VM for minutes: only `make bench-comedi` runs it.
 BENCH_SCRIPTS := $(filter-out tests/bench/bench_comedi.sh,$(wildcard tests/bench/bench_*.sh))
 
@@ -105,12 +108,21 @@ deps-runtime:
 check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime thrustcurve-db
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
-bench: $(BUILD)/aerodaq $(BENCH_BINS) | deps-runtime thrustcurve-db
+bench: $(BUILD)/aerodaq $(BENCH_BINS) $(BENCH_TOOLS) | deps-runtime deps-bench thrustcurve-db
 	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
 		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
 
 thrustcurve-db:
 	@scripts/deps.sh npm
+
+# The peers of bench_peers.sh (pandas, scipy); without them it skips the
+# peer comparisons and says so.
+deps-bench:
+	@scripts/deps.sh bench || echo "make bench: scripts/deps.sh bench failed: the peer comparisons will be skipped"
+
+$(BUILD)/bench/linescan: $(BUILD)/tests/bench/linescan.o
+	@mkdir -p $(dir $@)
+	$(call quiet,LINK,$@)$(CC) $(LDFLAGS_ALL) -o $@ $<
 
 demo: $(BUILD)/aerodaq | deps-runtime
 	@scripts/demo.sh
@@ -175,7 +187,7 @@ help:
 	@sed -n '1,15p' Makefile
 
 FORCE:
-.PHONY: fuzz deps-runtime all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
+.PHONY: fuzz deps-runtime deps-bench all check bench thrustcurve-db demo check-comedi install uninstall clean help FORCE
 .SECONDARY:
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -3,6 +3,10 @@
 #   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), pkg-config
 #   runtime  gnuplot (plots; the numbers come out without it)
 #   test     tools the tests and benchmarks use: jq, the sqlite3 shell, bc, time, jq (the CLI tests read --json)
+#   bench    what `make bench` compares against: the peers in tests/bench/peers/
+#            (the pandas + numpy and pandas + scipy scripts a user would write
+#            instead: python3-pandas, python3-numpy, python3-scipy) and GNU time
+#            (peak memory); without pandas the peer comparisons are skipped
 #   vm       qemu, busybox and cpio for `make check-comedi`, and the kernel:
 #            the current Debian cloud kernel (resolved through the
 #            linux-image-cloud-amd64 metapackage) is downloaded into
@@ -19,6 +23,7 @@ set -u
 pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libcjson-dev libinih-dev nettle-dev"
 pkgs_runtime="gnuplot-nox"
 pkgs_test="jq sqlite3 bc time"
+pkgs_bench="python3-pandas python3-numpy python3-scipy time"
 pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"
 
 check_only=0
@@ -71,9 +76,10 @@ for g in $groups; do
 	build) want="$want $pkgs_build" ;;
 	runtime) want="$want $pkgs_runtime" ;;
 	test) want="$want $pkgs_test" ;;
+	bench) want="$want $pkgs_bench" ;;
 	vm) want="$want $pkgs_vm" ;;
 	all) want="$want $pkgs_build $pkgs_runtime $pkgs_test $pkgs_vm" ;;
-	*) echo "deps.sh: unknown group '$g' (build, runtime, test, vm, npm, all)" >&2; exit 2 ;;
+	*) echo "deps.sh: unknown group '$g' (build, runtime, test, bench, vm, npm, all)" >&2; exit 2 ;;
 	esac
 done
 
