@@ -108,9 +108,12 @@ deps-runtime:
 check: $(BUILD)/aerodaq $(UNIT_BINS) | deps-runtime thrustcurve-db
 	@tests/run $(UNIT_BINS) $(CLI_TESTS)
 
+# Every benchmark runs even when an earlier one misses its budget (a busy
+# machine); the status says which did.
 bench: $(BUILD)/aerodaq $(BENCH_BINS) $(BENCH_TOOLS) | deps-runtime deps-bench thrustcurve-db
-	@for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
-		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || exit 1; done
+	@failed=""; for b in $(BENCH_BINS) $(BENCH_SCRIPTS); do \
+		case $$b in *.sh) bash $$b ;; *) $$b ;; esac || failed="$$failed $$(basename $$b)"; done; \
+	if [ -n "$$failed" ]; then echo "make bench: a budget missed or a failure in:$$failed"; exit 1; fi
 
 thrustcurve-db:
 	@scripts/deps.sh npm
