@@ -8,10 +8,16 @@
 #            linux-image-cloud-amd64 metapackage) is downloaded into
 #            $AERODAQ_VM_DIR (default build/vm) and only boot/vmlinuz-*,
 #            comedi.ko and comedi_test.ko are extracted from it
+#   openmotor  (optional) openMotor 0.5, the motor design tool, whose motorlib
+#            runs headless under /usr/bin/python3 for tests/openmotor/ (the
+#            independent check of the chamber and burn-rate analysis; its
+#            fixtures in fixtures/openmotor/ serve the tests without it).
+#            Heavy: ~245 packages, ~820 MB installed (PyQt5, scipy,
+#            scikit-image, matplotlib, sphinx); not installed by `make check`
 #   npm      (optional, needs npm) ThrustCurve.org's motors as the npm package
 #            thrustcurve-db, unpacked into build/thrustcurve-db/ for
 #            `aerodaq db import` and the store's full-data tests
-#   all      build, runtime and vm
+#   all      build, runtime, test, vm and openmotor
 # On Debian as root it runs `apt-get install --no-upgrade`; otherwise it
 # prints the exact command to run. `deps.sh --check GROUP` only reports.
 set -u
@@ -20,6 +26,7 @@ pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libc
 pkgs_runtime="gnuplot-nox"
 pkgs_test="jq sqlite3 bc time"
 pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"
+pkgs_openmotor="openmotor"
 
 check_only=0
 if [ "${1:-}" = "--check" ]; then check_only=1; shift; fi
@@ -72,8 +79,9 @@ for g in $groups; do
 	runtime) want="$want $pkgs_runtime" ;;
 	test) want="$want $pkgs_test" ;;
 	vm) want="$want $pkgs_vm" ;;
-	all) want="$want $pkgs_build $pkgs_runtime $pkgs_test $pkgs_vm" ;;
-	*) echo "deps.sh: unknown group '$g' (build, runtime, test, vm, npm, all)" >&2; exit 2 ;;
+	openmotor) want="$want $pkgs_openmotor" ;;
+	all) want="$want $pkgs_build $pkgs_runtime $pkgs_test $pkgs_vm $pkgs_openmotor" ;;
+	*) echo "deps.sh: unknown group '$g' (build, runtime, test, vm, openmotor, npm, all)" >&2; exit 2 ;;
 	esac
 done
 
