@@ -8,7 +8,8 @@
  *   2. tare: MAD-trimmed mean of the pre-ignition window;
  *   3. optional linear drift through the pre and post windows;
  *   4. optional mass-loss correction (vertical stand);
- *   5. stand ringing frequency (FFTW) on the corrected, unfiltered record;
+ *   5. stand ringing frequency (FFTW) on the corrected, unfiltered record,
+ *      and the stand compensation (analysis/stand.h) when asked for;
  *   6. optional zero-phase filter;
  *   7. 5 %-of-peak burn window, impulses, averages, class, designation,
  *      Isp, uncertainty.
@@ -83,8 +84,15 @@
 #define UNIFORM_TOL 0.10
 /* Steps sampled for the median sample interval. */
 #define DT_SAMPLE_MAX 65536
-/* Crossings of the 5 % threshold need this many samples above it. */
-#define SPIKE_RUN 3
+/* A burn stands this many noise deviations (of the tare window) above
+ * the zero: the largest of 10^6 Gaussian samples is about 5 sigma. */
+#define THRUST_MIN_BURN_SNR 10.0
+/* The ringing's decay starts RING_SETTLE_PERIODS periods after the rise,
+ * which ends at RING_RISE_FRACTION of the largest force within
+ * RING_RISE_WINDOW_S of ignition. */
+#define RING_RISE_FRACTION 0.8
+#define RING_RISE_WINDOW_S 0.2
+#define RING_SETTLE_PERIODS 2.0
 /* Fixed-point iterations of the mass-loss correction (converges in 2-3). */
 #define MASS_LOSS_ITERATIONS 5
 
@@ -150,192 +158,6 @@ static int robust_level(const double *t, const double *f, size_t i0, size_t i1,
 	lv->kept = kept;
 	free(tmp);
 	return 0;
-}
-
-/* Trapezoid area of segment (i-1, i) clipped to [a, b]. */
-static double segment_area(const double *t, const double *f, size_t i, double a,
-			   double b)
-{
-	double t0 = t[i - 1], t1 = t[i];
-	double lo = a > t0 ? a : t0, hi = b < t1 ? b : t1, s;
-
-	if (hi <= lo)
-		return 0.0;
-	s = (f[i] - f[i - 1]) / (t1 - t0);
-	return 0.5 * (2 * f[i - 1] + s * (lo - t0 + hi - t0)) * (hi - lo);
-}
-
-double thrust_integrate(const double *t_s, const double *f_n, size_t n,
-			double a_s, double b_s)
-{
-	double sum = 0;
-	size_t i;
-
-	if (n < 2 || !(b_s > a_s))
-		return 0.0;
-	/* skip to the first segment that reaches a_s */
-	{
-		size_t lo = 0, hi = n;
-		while (lo < hi) {
-			size_t mid = lo + (hi - lo) / 2;
-			if (t_s[mid] < a_s)
-				lo = mid + 1;
-			else
-				hi = mid;
-		}
-		i = lo > 0 ? lo : 1;
-	}
-	for (; i < n && t_s[i - 1] < b_s; i++)
-		sum += segment_area(t_s, f_n, i, a_s, b_s);
-	return sum;
-}
-
-/* Time where the segment (i-1, i) crosses level (linear interpolation). */
-static double cross_time(const double *t, const double *f, size_t i, double level)
-{
-	double df = f[i] - f[i - 1];
-
-	if (df == 0)
-		return t[i];
-	return t[i - 1] + (level - f[i - 1]) / df * (t[i] - t[i - 1]);
-}
-
-/* True when f[i .. i+run-1] are all above thr (run clipped at n). */
-static int run_above(const double *f, size_t n, size_t i, size_t run, double thr)
-{
-	for (size_t k = i; k < i + run && k < n; k++)
-		if (!(f[k] > thr))
-			return 0;
-	return 1;
-}
-
-/*
- * The 5 % window with crossings that must be followed (ignition) or
- * preceded (burnout) by min_run samples above the threshold, so that an
- * isolated glitch of one or two samples in the pre-ignition noise is not
- * taken for the ignition. min_run 1 is the plain rule.
- */
-static int burn_window(const double *t_s, const double *f_n, size_t n, double fraction,
-		       size_t min_run, double *ignition_s, double *burnout_s,
-		       double *window_impulse_ns, double *peak_n, double *peak_time_s)
-{
-	size_t ipk = 0, i, j;
-	double peak, thr, ign, bo;
-
-	if (n < 2)
-		return AD_ERR_NUMERIC;
-	for (i = 1; i < n; i++)
-		if (f_n[i] > f_n[ipk])
-			ipk = i;
-	peak = f_n[ipk];
-	if (!(peak > 0))
-		return AD_ERR_NUMERIC;
-	thr = fraction * peak;
-	if (min_run < 1)
-		min_run = 1;
-	/* first rise above the threshold (the peak's run always qualifies) */
-	for (i = 0; i < ipk && !(f_n[i] > thr && run_above(f_n, n, i, min_run, thr)); i++)
-		;
-	while (i == ipk && i > 0 && f_n[i - 1] > thr)
-		i--;	/* the peak's own run, shorter than min_run: its start */
-	ign = i == 0 ? t_s[0] : cross_time(t_s, f_n, i, thr);
-	/* last fall below it */
-	for (j = n - 1; j > ipk &&
-	     !(f_n[j] > thr && run_above(f_n, n, j + 1 >= min_run ? j + 1 - min_run : 0,
-					 min_run, thr));
-	     j--)
-		;
-	if (j == ipk)
-		while (j + 1 < n && f_n[j + 1] > thr)
-			j++;
-	bo = j == n - 1 ? t_s[n - 1] : cross_time(t_s, f_n, j + 1, thr);
-	if (ignition_s)
-		*ignition_s = ign;
-	if (burnout_s)
-		*burnout_s = bo;
-	if (window_impulse_ns)
-		*window_impulse_ns = thrust_integrate(t_s, f_n, n, ign, bo);
-	if (peak_n)
-		*peak_n = peak;
-	if (peak_time_s)
-		*peak_time_s = t_s[ipk];
-	return 0;
-}
-
-int thrust_burn_window(const double *t_s, const double *f_n, size_t n,
-		       double fraction, double *ignition_s, double *burnout_s,
-		       double *window_impulse_ns, double *peak_n, double *peak_time_s)
-{
-	return burn_window(t_s, f_n, n, fraction, 1, ignition_s, burnout_s,
-			   window_impulse_ns, peak_n, peak_time_s);
-}
-
-/* ---- class and designation -------------------------------------------- */
-
-int thrust_impulse_class(double impulse_ns, char *buf, size_t size,
-			 double *lower, double *upper)
-{
-	/* NAR Sporting Code: A is (1.25, 2.5] N s, each letter doubles; the
-	 * fractional A classes halve downwards from 1.25. */
-	static const double a_lower = 1.25;
-	double lo, hi;
-
-	if (!(impulse_ns > 0) || !isfinite(impulse_ns)) {
-		if (size)
-			buf[0] = '\0';
-		return AD_ERR_RANGE;
-	}
-	if (impulse_ns <= a_lower / 4) {
-		snprintf(buf, size, "1/8A");
-		lo = 0;
-		hi = a_lower / 4;
-	} else if (impulse_ns <= a_lower / 2) {
-		snprintf(buf, size, "1/4A");
-		lo = a_lower / 4;
-		hi = a_lower / 2;
-	} else if (impulse_ns <= a_lower) {
-		snprintf(buf, size, "1/2A");
-		lo = a_lower / 2;
-		hi = a_lower;
-	} else {
-		/* index = ceil(log2(I / 1.25)), corrected against exact powers of
-		 * two so that a boundary value lands in the lower class (upper
-		 * bound inclusive), whatever log2's rounding. */
-		int idx = (int)ceil(log2(impulse_ns / a_lower));
-		if (idx < 1)
-			idx = 1;
-		while (ldexp(a_lower, idx) < impulse_ns)
-			idx++;
-		while (idx > 1 && ldexp(a_lower, idx - 1) >= impulse_ns)
-			idx--;
-		if (idx > 26) {
-			if (size)
-				buf[0] = '\0';
-			return AD_ERR_RANGE;
-		}
-		snprintf(buf, size, "%c", 'A' + idx - 1);
-		lo = ldexp(a_lower, idx - 1);
-		hi = ldexp(a_lower, idx);
-	}
-	if (lower)
-		*lower = lo;
-	if (upper)
-		*upper = hi;
-	return 0;
-}
-
-void thrust_designation(const char *klass, double average_thrust_n, double delay_s,
-			char *buf, size_t size)
-{
-	/* Average thrust rounded half away from zero (64.5 N -> 65). */
-	long avg = lround(average_thrust_n);
-
-	if (delay_s == THRUST_DELAY_PLUGGED)
-		snprintf(buf, size, "%s%ld-P", klass, avg);
-	else if (delay_s >= 0)
-		snprintf(buf, size, "%s%ld-%ld", klass, avg, lround(delay_s));
-	else
-		snprintf(buf, size, "%s%ld", klass, avg);
 }
 
 /* ---- ringing ---------------------------------------------------------- */
@@ -767,49 +589,36 @@ static size_t lower_index(const double *t, size_t n, double x)
 	return lo;
 }
 
-/*
- * Start and end of the motor's thrust: the last zero crossing before the
- * ignition and the first one after burnout (interpolated), or the ends of
- * the record. The total impulse is the integral between them: the whole
- * curve, without the noise and residual offset of the rest of the record.
- */
-static void thrust_region(const double *t, const double *c, size_t n, double ign,
-			  double bo, double *start, double *end)
+/* True when f[i .. i+run-1] are all above thr (run clipped at n). */
+static int run_above(const double *f, size_t n, size_t i, size_t run, double thr)
 {
-	size_t i = lower_index(t, n, ign), j = lower_index(t, n, bo);
-
-	if (i >= n)
-		i = n - 1;
-	while (i > 0 && c[i - 1] > 0)
-		i--;
-	*start = i == 0 ? t[0] : cross_time(t, c, i, 0.0);
-	if (*start > ign)
-		*start = ign;
-	while (j < n && c[j] > 0)
-		j++;
-	*end = j >= n ? t[n - 1] : cross_time(t, c, j, 0.0);
-	if (*end < bo)
-		*end = bo;
+	for (size_t k = i; k < i + run && k < n; k++)
+		if (!(f[k] > thr))
+			return 0;
+	return 1;
 }
 
-int thrust_analyse(const double *t_s, const double *f_n, size_t n,
-		   const struct thrust_options *o, struct thrust_result *r,
-		   double *corrected_n, struct ad_error *err)
-{
-	double *c = NULL, *raw_c = NULL, *dts = NULL, *tmp = NULL;
-	double dt, thr_c, fmax_raw, base_lo, tare_t = 0, slope = 0;
-	double guard, ign, bo, start, end, lower = 0, upper = 0;
-	double u_base_lo = 0, u_base_hi = 0, t_lo = 0, t_hi = 0;
-	size_t i_c, j_c, pre_end = 0, pre_start = 0, n_uniform = 0;
-	struct level pre = { 0 }, post = { 0 };
-	int rc = 0, uniform;
+/* The state of one analysis, passed from step to step. */
+struct an {
+	const double *t, *f;
+	size_t n;
+	const struct thrust_options *o;
+	struct thrust_result *r;
+	double *c;			/* the corrected force */
+	double dt;
+	int uniform;
+	size_t run;			/* the crossing rule (curve_guard_run) */
+	size_t i_c, j_c;		/* coarse ignition, burnout */
+	size_t pre_start, pre_end;	/* tare window */
+	struct level pre, post;
+	double tare_t, slope, guard;
+	double u_base_lo, u_base_hi, t_lo, t_hi;
+	struct curve_stats st;
+};
 
-	memset(r, 0, sizeof(*r));
-	r->isp_s = NAN;
-	r->stand_frequency_hz = NAN;
-	r->noise_rms_n = NAN;
-	r->ring_snr_db = NAN;
-	r->ring_amplitude_n = NAN;
+static int check_input(const double *t_s, const double *f_n, size_t n,
+		       const struct thrust_options *o, struct ad_error *err)
+{
 	if (n < 3)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "need at least 3 samples to analyse, got %zu", n);
@@ -826,305 +635,521 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 		return ad_error_set(err, AD_ERR_ARG,
 				    "the mass-loss correction needs the propellant mass "
 				    "(--prop-mass KG)");
-	/* the corrected curve is built in the caller's array when given */
-	c = corrected_n ? corrected_n : malloc(n * sizeof(double));
-	raw_c = o->mass_loss ? malloc(n * sizeof(double)) : NULL;
-	dts = malloc((n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX) * sizeof(double));
-	if (!c || (o->mass_loss && !raw_c) || !dts) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto cleanup;
+	return 0;
+}
+
+/*
+ * Sample step: the mean of the steps shorter than 1.5 median steps (gaps
+ * excluded; the median alone misreads a logger whose integer millisecond
+ * stamps alternate 12, 13, 12 ms). Uniform when every step is within
+ * UNIFORM_TOL of it. The median comes from at most DT_SAMPLE_MAX steps
+ * spread over the record.
+ */
+static int sample_step(struct an *a, struct ad_error *err)
+{
+	size_t n = a->n, m = n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX, cnt = 0, nu = 0;
+	double *dts = malloc(m * sizeof(double)), med, sum = 0;
+
+	if (!dts)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t k = 0; k < m; k++) {
+		size_t i = 1 + (size_t)((double)k * (double)(n - 1) / (double)m);
+		dts[k] = a->t[i] - a->t[i - 1];
 	}
-	/*
-	 * Sample step: the mean of the steps shorter than 1.5 median steps
-	 * (gaps excluded; the median alone misreads a logger whose integer
-	 * millisecond stamps alternate 12, 13, 12 ms). Uniform when every step
-	 * is within UNIFORM_TOL of it. The median comes from at most
-	 * DT_SAMPLE_MAX steps spread over the record.
-	 */
-	{
-		size_t m = n - 1 < DT_SAMPLE_MAX ? n - 1 : DT_SAMPLE_MAX, cnt = 0;
-		double med, sum = 0;
-		for (size_t k = 0; k < m; k++) {
-			size_t i = 1 + (size_t)((double)k * (double)(n - 1) / (double)m);
-			dts[k] = t_s[i] - t_s[i - 1];
+	med = median_inplace(dts, m);
+	free(dts);
+	for (size_t i = 1; i < n; i++) {
+		double d = a->t[i] - a->t[i - 1];
+		if (d < 1.5 * med) {
+			sum += d;
+			cnt++;
 		}
-		med = median_inplace(dts, m);
-		for (size_t i = 1; i < n; i++) {
-			double d = t_s[i] - t_s[i - 1];
-			if (d < 1.5 * med) {
-				sum += d;
-				cnt++;
-			}
-		}
-		dt = sum / (double)cnt;
 	}
+	a->dt = sum / (double)cnt;
 	for (size_t i = 1; i < n; i++)
-		n_uniform += fabs(t_s[i] - t_s[i - 1] - dt) <= UNIFORM_TOL * dt;
-	uniform = n_uniform == n - 1;
-	r->samples = n;
-	r->rate_hz = 1.0 / dt;
-	r->uniform = uniform;
+		nu += fabs(a->t[i] - a->t[i - 1] - a->dt) <= UNIFORM_TOL * a->dt;
+	a->uniform = nu == n - 1;
+	a->r->samples = n;
+	a->r->rate_hz = 1.0 / a->dt;
+	a->r->uniform = a->uniform;
+	/* the noise guard only where the rise has samples enough for it */
+	a->run = curve_guard_run(a->r->rate_hz, a->o->motor_file);
+	a->r->crossing_run = a->run;
+	return 0;
+}
 
-	/* 1. coarse burn on the raw record: 5 % of the rise above the start
-	 * level, the start level being the median of the first half of what
-	 * precedes the first half-peak sample (a record that starts at
-	 * ignition has a start level of its first sample). */
-	{
-		size_t i_half;
-		fmax_raw = f_n[0];
-		for (size_t i = 1; i < n; i++)
-			if (f_n[i] > fmax_raw)
-				fmax_raw = f_n[i];
-		if (!(fmax_raw > f_n[0]) && !(fmax_raw > 0)) {
-			rc = ad_error_set(err, AD_ERR_NUMERIC,
-					  "no thrust in the record: the force never rises above "
-					  "its starting level");
-			goto cleanup;
-		}
-		for (i_half = 0; i_half < n && !(f_n[i_half] > 0.5 * (f_n[0] + fmax_raw));
-		     i_half++)
-			;
-		if (i_half / 2 >= 1) {
-			memcpy(c, f_n, (i_half / 2) * sizeof(double));
-			base_lo = median_inplace(c, i_half / 2);
-		} else {
-			base_lo = f_n[0];
-		}
-	}
-	{
-		/* a cell wired or calibrated the wrong way round reads the burn
-		 * as a dip: say so rather than analyse the noise */
-		double fmin_raw = f_n[0];
-		for (size_t i = 1; i < n; i++)
-			if (f_n[i] < fmin_raw)
-				fmin_raw = f_n[i];
-		if (base_lo - fmin_raw > 2.0 * (fmax_raw - base_lo)) {
-			rc = ad_error_set(err, AD_ERR_NUMERIC,
-					  "the force falls to %.6g N from its starting level of "
-					  "%.6g N and rises only to %.6g N: thrust must be "
-					  "positive (is the load cell or its calibration slope "
-					  "reversed?)", fmin_raw, base_lo, fmax_raw);
-			goto cleanup;
-		}
-	}
-	thr_c = base_lo + THRUST_BURN_FRACTION * (fmax_raw - base_lo);
-	for (i_c = 0; i_c < n && !(f_n[i_c] > thr_c && run_above(f_n, n, i_c, SPIKE_RUN, thr_c));
-	     i_c++)
-		;
-	if (i_c == n)
-		i_c = 0;
-	for (j_c = n - 1; j_c > i_c && !(f_n[j_c] > thr_c); j_c--)
-		;
+/*
+ * Step 1, coarse burn on the raw record: 5 % of the rise above the start
+ * level, the start level being the median of the first half of what
+ * precedes the first half-peak sample (a record that starts at ignition
+ * has a start level of its first sample). Refuses a reversed cell.
+ */
+static int coarse_burn(struct an *a, struct ad_error *err)
+{
+	const double *f = a->f;
+	size_t n = a->n, i_half;
+	double fmax = f[0], fmin = f[0], base, thr;
 
-	/* 2. tare window: before the coarse ignition, less a guard */
-	guard = fmax(WINDOW_GUARD_S, WINDOW_GUARD_SAMPLES * dt);
-	pre_end = lower_index(t_s, n, t_s[i_c] - guard);
-	if (pre_end < LEVEL_MIN_SAMPLES && i_c >= LEVEL_MIN_SAMPLES + 2)
-		pre_end = i_c - 2;	/* a short pre-trigger: a smaller guard */
-	if (o->tare_window_s > 0 && pre_end > 0)
-		pre_start = lower_index(t_s, n, t_s[pre_end - 1] - o->tare_window_s);
-	if (pre_end >= pre_start + LEVEL_MIN_SAMPLES) {
-		if (robust_level(t_s, f_n, pre_start, pre_end, &pre) != 0) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto cleanup;
-		}
-		r->tare_n = pre.mean;
-		r->noise_rms_n = pre.sigma;
-		r->tare_uncertainty_n = pre.u_mean;
-		r->tare_samples = pre.kept;
-		r->tare_outliers = pre.n - pre.kept;
-		r->tare_start_s = t_s[pre_start];
-		r->tare_end_s = t_s[pre_end - 1];
-		tare_t = pre.t_mid;
+	for (size_t i = 1; i < n; i++) {
+		fmax = f[i] > fmax ? f[i] : fmax;
+		fmin = f[i] < fmin ? f[i] : fmin;
+	}
+	if (!(fmax > f[0]) && !(fmax > 0))
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "no burn found: the force never rises above its starting "
+				    "level (%.6g N; its largest value is %.6g N)", f[0], fmax);
+	for (i_half = 0; i_half < n && !(f[i_half] > 0.5 * (f[0] + fmax)); i_half++)
+		;
+	if (i_half / 2 >= 1) {
+		memcpy(a->c, f, (i_half / 2) * sizeof(double));
+		base = median_inplace(a->c, i_half / 2);
+	} else {
+		base = f[0];
+	}
+	/* a cell wired or calibrated the wrong way round reads the burn as a
+	 * dip: say so rather than analyse the noise */
+	if (base - fmin > 2.0 * (fmax - base))
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "the force falls to %.6g N from its starting level of %.6g N "
+				    "and rises only to %.6g N: thrust must be positive (is the "
+				    "load cell or its calibration slope reversed?)", fmin, base,
+				    fmax);
+	thr = base + THRUST_BURN_FRACTION * (fmax - base);
+	for (a->i_c = 0; a->i_c < n && !(f[a->i_c] > thr && run_above(f, n, a->i_c, a->run, thr));
+	     a->i_c++)
+		;
+	if (a->i_c == n)
+		a->i_c = 0;
+	for (a->j_c = n - 1; a->j_c > a->i_c && !(f[a->j_c] > thr); a->j_c--)
+		;
+	return 0;
+}
+
+/* Step 2, the tare window: before the coarse ignition, less a guard. */
+static int tare(struct an *a, struct ad_error *err)
+{
+	struct thrust_result *r = a->r;
+	const double *t = a->t;
+	size_t n = a->n;
+
+	a->guard = fmax(WINDOW_GUARD_S, WINDOW_GUARD_SAMPLES * a->dt);
+	a->pre_end = lower_index(t, n, t[a->i_c] - a->guard);
+	if (a->pre_end < LEVEL_MIN_SAMPLES && a->i_c >= LEVEL_MIN_SAMPLES + 2)
+		a->pre_end = a->i_c - 2;	/* a short pre-trigger: a smaller guard */
+	if (a->o->tare_window_s > 0 && a->pre_end > 0)
+		a->pre_start = lower_index(t, n, t[a->pre_end - 1] - a->o->tare_window_s);
+	if (a->pre_end >= a->pre_start + LEVEL_MIN_SAMPLES) {
+		if (robust_level(t, a->f, a->pre_start, a->pre_end, &a->pre) != 0)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		r->tare_n = a->pre.mean;
+		r->noise_rms_n = a->pre.sigma;
+		r->tare_uncertainty_n = a->pre.u_mean;
+		r->tare_samples = a->pre.kept;
+		r->tare_outliers = a->pre.n - a->pre.kept;
+		r->tare_start_s = t[a->pre_start];
+		r->tare_end_s = t[a->pre_end - 1];
+		a->tare_t = a->pre.t_mid;
 	} else {
 		/* a curve that starts at ignition (.eng data, trimmed CSV) */
 		r->tare_n = 0;
 		r->tare_samples = 0;
-		pre_end = 0;
+		a->pre_end = 0;
 		ad_info(err, "fewer than %d samples before ignition: no tare subtracted",
 			LEVEL_MIN_SAMPLES);
 	}
-	u_base_lo = u_base_hi = r->tare_uncertainty_n;
+	a->u_base_lo = a->u_base_hi = r->tare_uncertainty_n;
+	return 0;
+}
 
-	/* 3. drift: a line through the pre and post levels */
-	if (o->drift_correction) {
-		size_t post_start = lower_index(t_s, n, t_s[j_c] + guard), post_end = n;
-		if (o->post_window_s > 0 && n > 0)
-			post_start = lower_index(t_s, n, t_s[n - 1] - o->post_window_s) > post_start
-				     ? lower_index(t_s, n, t_s[n - 1] - o->post_window_s)
-				     : post_start;
-		else if (post_start < n)
-			/* auto: the last half of what follows burnout (the tail-off
-			 * and the ring-down are in the first half) */
-			post_start += (n - post_start) / 2;
-		if (r->tare_samples == 0) {
-			rc = ad_error_set(err, AD_ERR_RANGE,
-					  "drift correction needs a pre-ignition window: the "
-					  "record has fewer than %d samples before ignition",
-					  LEVEL_MIN_SAMPLES);
-			goto cleanup;
-		}
-		if (post_start + LEVEL_MIN_SAMPLES > post_end) {
-			rc = ad_error_set(err, AD_ERR_RANGE,
-					  "drift correction needs a post-burn window: the record "
-					  "ends %.3g s after burnout, too short for %d samples "
-					  "after the tail", t_s[n - 1] - t_s[j_c],
-					  LEVEL_MIN_SAMPLES);
-			goto cleanup;
-		}
-		if (robust_level(t_s, f_n, post_start, post_end, &post) != 0) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto cleanup;
-		}
-		/* on a vertical stand the post level also holds the burnt
-		 * propellant's weight: that is not drift */
-		if (o->mass_loss)
-			post.mean += o->prop_mass_kg * AD_G0;
-		slope = (post.mean - pre.mean) / (post.t_mid - pre.t_mid);
-		r->drift_n_per_s = slope;
-		r->post_start_s = t_s[post_start];
-		r->post_end_s = t_s[post_end - 1];
-		u_base_hi = post.u_mean;
-		t_lo = pre.t_mid;
-		t_hi = post.t_mid;
-	}
-	for (size_t i = 0; i < n; i++)
-		c[i] = f_n[i] - (r->tare_n + slope * (t_s[i] - tare_t));
+/* Step 3, drift: a line through the pre and post levels. */
+static int drift(struct an *a, struct ad_error *err)
+{
+	const struct thrust_options *o = a->o;
+	const double *t = a->t;
+	size_t n = a->n, post_start = lower_index(t, n, t[a->j_c] + a->guard), post_end = n;
 
-	/* 4. mass loss: the cell sees the motor's weight fall by
-	 * m_prop g0 phi(t), phi = impulse delivered so far / total impulse
-	 * (propellant consumption proportional to impulse, i.e. a constant
-	 * effective exhaust velocity). phi depends on the true thrust, so the
-	 * correction is iterated to its fixed point. */
-	if (o->mass_loss) {
-		memcpy(raw_c, c, n * sizeof(double));
-		double w = o->prop_mass_kg * AD_G0;
-		tmp = malloc(n * sizeof(double));
-		if (!tmp) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto cleanup;
-		}
-		for (int it = 0; it < MASS_LOSS_ITERATIONS; it++) {
-			double i0, b0, tot, cum = 0;
-			if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &i0, &b0,
-					NULL, NULL, NULL) != 0)
-				break;
-			thrust_region(t_s, c, n, i0, b0, &start, &end);
-			tot = thrust_integrate(t_s, c, n, start, end);
-			if (!(tot > 0))
-				break;
-			for (size_t i = 0; i < n; i++) {
-				if (i > 0)
-					cum += segment_area(t_s, c, i, start, end);
-				tmp[i] = t_s[i] <= start ? 0 : t_s[i] >= end ? 1 : cum / tot;
-			}
-			for (size_t i = 0; i < n; i++)
-				c[i] = raw_c[i] + w * tmp[i];
-		}
-		r->mass_loss_n = w;
+	if (o->post_window_s > 0) {
+		size_t p = lower_index(t, n, t[n - 1] - o->post_window_s);
+		post_start = p > post_start ? p : post_start;
+	} else if (post_start < n) {
+		/* auto: the last half of what follows burnout (the tail-off and
+		 * the ring-down are in the first half) */
+		post_start += (n - post_start) / 2;
 	}
+	if (a->r->tare_samples == 0)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "drift correction needs a pre-ignition window: the record "
+				    "has fewer than %d samples before ignition", LEVEL_MIN_SAMPLES);
+	if (post_start + LEVEL_MIN_SAMPLES > post_end)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "drift correction needs a post-burn window: the record ends "
+				    "%.3g s after burnout, too short for %d samples after the tail",
+				    t[n - 1] - t[a->j_c], LEVEL_MIN_SAMPLES);
+	if (robust_level(t, a->f, post_start, post_end, &a->post) != 0)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	/* on a vertical stand the post level also holds the burnt
+	 * propellant's weight: that is not drift */
+	if (o->mass_loss)
+		a->post.mean += o->prop_mass_kg * AD_G0;
+	a->slope = (a->post.mean - a->pre.mean) / (a->post.t_mid - a->pre.t_mid);
+	a->r->drift_n_per_s = a->slope;
+	a->r->post_start_s = t[post_start];
+	a->r->post_end_s = t[post_end - 1];
+	a->u_base_hi = a->post.u_mean;
+	a->t_lo = a->pre.t_mid;
+	a->t_hi = a->post.t_mid;
+	return 0;
+}
 
-	/* 5. ringing on the corrected, unfiltered record */
-	if (uniform) {
-		double i0, pk;
-		if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &i0, NULL, NULL,
-				&pk, NULL) == 0) {
-			size_t ii = lower_index(t_s, n, i0);
-			r->stand_frequency_hz = find_ringing(c, n, r->rate_hz, pk, ii, pre_end,
-							     &r->ring_snr_db,
-							     &r->ring_amplitude_n, err);
-		}
-	}
+/*
+ * Step 4, mass loss: the cell sees the motor's weight fall by
+ * m_prop g0 phi(t), phi = impulse delivered so far / total impulse
+ * (propellant consumption proportional to impulse, i.e. a constant
+ * effective exhaust velocity). phi depends on the true thrust, so the
+ * correction is iterated to its fixed point.
+ */
+static int mass_loss(struct an *a, struct ad_error *err)
+{
+	double w = a->o->prop_mass_kg * AD_G0, *raw = malloc(a->n * sizeof(double));
+	double *phi = malloc(a->n * sizeof(double));
 
-	/* 6. the filter, only when asked for */
-	if (o->filter_kind != THRUST_FILTER_NONE) {
-		if (!uniform) {
-			rc = ad_error_set(err, AD_ERR_ARG,
-					  "--filter needs uniformly sampled data (steps vary "
-					  "by more than %.0f %% of %.6g s)", 100 * UNIFORM_TOL, dt);
-			goto cleanup;
-		}
-		if (o->filter_kind == THRUST_FILTER_LOWPASS)
-			rc = spectrum_lowpass(c, n, r->rate_hz, o->filter_hz, 0, err);
-		else
-			rc = spectrum_notch(c, n, r->rate_hz, o->filter_hz,
-					    o->notch_width_hz > 0 ? o->notch_width_hz
-								  : THRUST_NOTCH_WIDTH_HZ, err);
-		if (rc)
-			goto cleanup;
-		r->filtered = 1;
+	if (!raw || !phi) {
+		free(raw);
+		free(phi);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
+	memcpy(raw, a->c, a->n * sizeof(double));
+	for (int it = 0; it < MASS_LOSS_ITERATIONS; it++) {
+		struct curve_window cw;
+		double start, end;
+		if (curve_burn_window(a->t, a->c, a->n, THRUST_BURN_FRACTION, a->run, &cw, NULL))
+			break;
+		curve_thrust_region(a->t, a->c, a->n, cw.ignition_s, cw.burnout_s, &start, &end);
+		if (curve_impulse_fraction(a->t, a->c, a->n, start, end, phi) != 0)
+			break;
+		for (size_t i = 0; i < a->n; i++)
+			a->c[i] = raw[i] + w * phi[i];
+	}
+	a->r->mass_loss_n = w;
+	free(raw);
+	free(phi);
+	return 0;
+}
 
-	/* 7. the certification numbers */
-	if (burn_window(t_s, c, n, THRUST_BURN_FRACTION, SPIKE_RUN, &ign, &bo,
-			&r->window_impulse_ns, &r->peak_thrust_n, &r->peak_time_s) != 0) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "no thrust after the tare: the corrected force never "
-				  "rises above zero");
-		goto cleanup;
+/*
+ * Step 5, the stand's ringing on the corrected, unfiltered record: its
+ * damped frequency (find_ringing), and, for the compensation, its damping
+ * from the decay once the rise is over (stand_ring_damping): from the
+ * first sample at RING_RISE_FRACTION of the largest force in the
+ * RING_RISE_WINDOW_S after ignition, RING_SETTLE_PERIODS periods later,
+ * to burnout.
+ */
+static void ringing(struct an *a, struct ad_error *err)
+{
+	struct thrust_result *r = a->r;
+	struct curve_window cw;
+	struct stand_fit fit;
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+	size_t ii, i1, k, end;
+	double top = 0;
+
+	if (!a->uniform ||
+	    curve_burn_window(a->t, a->c, a->n, THRUST_BURN_FRACTION, a->run, &cw, NULL) != 0)
+		return;
+	ii = lower_index(a->t, a->n, cw.ignition_s);
+	r->stand_frequency_hz = find_ringing(a->c, a->n, r->rate_hz, cw.peak_n, ii, a->pre_end,
+					     &r->ring_snr_db, &r->ring_amplitude_n, err);
+	if (isnan(r->stand_frequency_hz) || a->o->compensation == THRUST_COMP_NONE)
+		return;
+	i1 = lower_index(a->t, a->n, cw.ignition_s + RING_RISE_WINDOW_S);
+	for (k = ii; k < i1 && k < a->n; k++)
+		top = a->c[k] > top ? a->c[k] : top;
+	for (k = ii; k < a->n && !(a->c[k] >= RING_RISE_FRACTION * top); k++)
+		;
+	k += (size_t)(RING_SETTLE_PERIODS * r->rate_hz / r->stand_frequency_hz);
+	end = lower_index(a->t, a->n, cw.burnout_s);
+	if (stand_ring_damping(a->c, a->n, r->rate_hz, r->stand_frequency_hz, k, end, &fit,
+			       &e2) != 0) {
+		ad_info(err, "ringing: its damping could not be measured: %s", e2.msg);
+		return;
 	}
-	r->ignition_time_s = ign;
-	r->burnout_time_s = bo;
-	r->burn_time_s = bo - ign;
-	if (!(r->burn_time_s > 0)) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "the thrust is above 5 %% of its peak for no measurable time "
-				  "(a single spike?)");
-		goto cleanup;
+	r->ring_damping_ratio = fit.model.damping_ratio;
+	r->ring_natural_hz = r->stand_frequency_hz /
+			     sqrt(1 - fit.model.damping_ratio * fit.model.damping_ratio);
+	ad_info(err, "ringing: damping ratio %.4g (+- %.2g) from its decay over %.3f s",
+		fit.model.damping_ratio, fit.damping_ratio_stderr,
+		(double)(fit.end - fit.start) * a->dt);
+}
+
+/*
+ * Step 5b, the stand's dynamics taken out (stand_compensate): with the
+ * rig's f_n and zeta when given, else with the ringing detected. When
+ * neither is there, or the sampling cannot resolve the stand, the curve
+ * keeps the stand's response and a warning says why.
+ */
+static int compensate(struct an *a, double *uncompensated, struct ad_error *err)
+{
+	const struct thrust_options *o = a->o;
+	struct thrust_result *r = a->r;
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+	struct stand_model m;
+	double fc;
+	int rc;
+
+	for (size_t i = 0; i < a->n; i++)
+		r->peak_raw_n = i == 0 || a->c[i] > r->peak_raw_n ? a->c[i] : r->peak_raw_n;
+	if (uncompensated)
+		memcpy(uncompensated, a->c, a->n * sizeof(double));
+	ad_strlcpy(r->comp_source, "none", sizeof(r->comp_source));
+	if (o->compensation == THRUST_COMP_NONE)
+		return 0;
+	if (o->stand_fn_hz > 0) {
+		m.natural_frequency_hz = o->stand_fn_hz;
+		m.damping_ratio = o->stand_zeta;
+	} else if (isfinite(r->ring_natural_hz)) {
+		m.natural_frequency_hz = r->ring_natural_hz;
+		m.damping_ratio = r->ring_damping_ratio;
+	} else {
+		ad_warn(err, "stand compensation: %s: the curve keeps the stand's response",
+			isfinite(r->stand_frequency_hz)
+				? "the ringing's damping could not be measured"
+				: "no stand frequency in the rig and no ringing in the record");
+		return 0;
 	}
-	thrust_region(t_s, c, n, ign, bo, &start, &end);
-	r->thrust_start_s = start;
-	r->thrust_end_s = end;
-	r->total_impulse_ns = thrust_integrate(t_s, c, n, start, end);
-	r->average_thrust_n = r->window_impulse_ns / r->burn_time_s;
-	if (thrust_impulse_class(r->total_impulse_ns, r->impulse_class,
-				 sizeof(r->impulse_class), &lower, &upper) != 0) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "total impulse %.6g N s has no impulse class",
-				  r->total_impulse_ns);
-		goto cleanup;
+	if (!a->uniform) {
+		ad_warn(err, "stand compensation needs uniform sampling: the curve keeps the "
+			"stand's response");
+		return 0;
 	}
-	r->class_lower_ns = lower;
-	r->class_upper_ns = upper;
-	r->percent_of_class = 100.0 * (r->total_impulse_ns - lower) / (upper - lower);
-	thrust_designation(r->impulse_class, r->average_thrust_n, o->delay_s,
-			   r->designation, sizeof(r->designation));
+	rc = stand_compensate(a->c, a->n, r->rate_hz, &m, o->comp_lowpass_hz, a->c, &fc, &e2);
+	if (rc && o->comp_lowpass_hz > 0)
+		return ad_error_set(err, rc, "%s", e2.msg);
+	if (rc) {
+		ad_warn(err, "stand compensation not applied: %s", e2.msg);
+		return 0;
+	}
+	if (o->stand_fn_hz > 0 && isfinite(r->stand_frequency_hz)) {
+		double fd = m.natural_frequency_hz * sqrt(1 - m.damping_ratio * m.damping_ratio);
+		if (fabs(fd - r->stand_frequency_hz) > THRUST_COMP_DISAGREE_REL * fd)
+			ad_warn(err, "the rig's stand rings at %.4g Hz (f_n %.4g Hz, zeta %.3g) but "
+				"this record rings at %.4g Hz: the rig's values are used (a tap "
+				"on the stand with the motor mounted measures what it fires "
+				"with)", fd, m.natural_frequency_hz, m.damping_ratio,
+				r->stand_frequency_hz);
+	}
+	r->compensated = 1;
+	ad_strlcpy(r->comp_source, o->stand_fn_hz > 0 ? "rig" : "detected",
+		   sizeof(r->comp_source));
+	r->comp_frequency_hz = m.natural_frequency_hz;
+	r->comp_damping_ratio = m.damping_ratio;
+	r->comp_lowpass_hz = fc;
+	r->comp_noise_gain = stand_noise_gain(&m, fc, r->rate_hz);
+	if (r->tare_samples > 0) {
+		struct level lv;
+		if (robust_level(a->t, a->c, a->pre_start, a->pre_end, &lv) == 0)
+			r->comp_noise_rms_n = lv.sigma;
+	}
+	return 0;
+}
+
+/* Step 6, the filter, only when asked for. */
+static int filter(struct an *a, struct ad_error *err)
+{
+	const struct thrust_options *o = a->o;
+	int rc;
+
+	if (o->filter_kind == THRUST_FILTER_NONE)
+		return 0;
+	if (!a->uniform)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "--filter needs uniformly sampled data (steps vary by more "
+				    "than %.0f %% of %.6g s)", 100 * UNIFORM_TOL, a->dt);
+	if (o->filter_kind == THRUST_FILTER_LOWPASS)
+		rc = spectrum_lowpass(a->c, a->n, a->r->rate_hz, o->filter_hz, 0, err);
+	else
+		rc = spectrum_notch(a->c, a->n, a->r->rate_hz, o->filter_hz,
+				    o->notch_width_hz > 0 ? o->notch_width_hz
+							  : THRUST_NOTCH_WIDTH_HZ, err);
+	if (rc)
+		return rc;
+	a->r->filtered = 1;
+	return 0;
+}
+
+/*
+ * Step 7, the certification numbers (analysis/curve.h), after making sure
+ * there is a burn: with a tare window the peak must stand
+ * THRUST_MIN_BURN_SNR noise deviations above the zero.
+ */
+static int certify(struct an *a, struct ad_error *err)
+{
+	const struct thrust_options *o = a->o;
+	struct thrust_result *r = a->r;
+	struct curve_stats *st = &a->st;
+	double peak = a->c[0];
+	int rc;
+
+	for (size_t i = 1; i < a->n; i++)
+		peak = a->c[i] > peak ? a->c[i] : peak;
+	if (r->tare_samples > 0 && !(peak > THRUST_MIN_BURN_SNR * r->noise_rms_n))
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "no burn found: the corrected force peaks at %.4g N, below "
+				    "the %.4g N threshold (%g x the %.3g N rms noise of the tare "
+				    "window)", peak, THRUST_MIN_BURN_SNR * r->noise_rms_n,
+				    THRUST_MIN_BURN_SNR, r->noise_rms_n);
+	if ((rc = curve_stats(a->t, a->c, a->n, a->run, st, err)) != 0)
+		return rc;
+	r->ignition_time_s = st->w.ignition_s;
+	r->burnout_time_s = st->w.burnout_s;
+	r->burn_time_s = st->burn_time_s;
+	r->window_impulse_ns = st->w.window_impulse_ns;
+	r->peak_thrust_n = st->peak_thrust_n;
+	r->peak_time_s = st->w.peak_time_s;
+	r->thrust_start_s = st->thrust_start_s;
+	r->thrust_end_s = st->thrust_end_s;
+	r->total_impulse_ns = st->total_impulse_ns;
+	r->average_thrust_n = st->average_thrust_n;
+	memcpy(r->impulse_class, st->impulse_class, sizeof(r->impulse_class));
+	r->class_lower_ns = st->class_lower_ns;
+	r->class_upper_ns = st->class_upper_ns;
+	r->percent_of_class = st->percent_of_class;
+	curve_designation(r->impulse_class, r->average_thrust_n, o->delay_s, r->designation,
+			  sizeof(r->designation));
 	if (o->prop_mass_kg > 0)
 		r->isp_s = r->total_impulse_ns / (o->prop_mass_kg * AD_G0);
+	r->complete = !curve_cut_off(a->t, a->c, a->n, st, r->end_reason,
+				     sizeof(r->end_reason));
+	if (!r->complete)
+		ad_warn(err, "%s", r->end_reason);
+	return 0;
+}
 
-	/*
-	 * Uncertainty of the total impulse (k = 1), three independent parts
-	 * (GUM, JCGM 100:2008, eq. 10 with unit sensitivities):
-	 *  - calibration: the slope's relative uncertainty scales the impulse;
-	 *  - noise: N independent samples of rms sigma in a trapezoid sum of
-	 *    step dt give sigma dt sqrt(N);
-	 *  - baseline: the integral of a baseline error e(t) over the region
-	 *    is T e(t_mid); e(t_mid) interpolates the pre (and post) level
-	 *    errors linearly.
-	 */
-	{
-		size_t a = lower_index(t_s, n, start), b = lower_index(t_s, n, end);
-		double T = end - start, lam = 0, u_base;
-		r->window_samples = b > a ? b - a : 0;
-		r->u_cal_ns = o->cal_rel_uncertainty * r->total_impulse_ns;
-		r->u_noise_ns = isfinite(r->noise_rms_n)
-				? r->noise_rms_n * dt * sqrt((double)r->window_samples) : 0;
-		if (o->drift_correction && t_hi > t_lo) {
-			lam = (0.5 * (start + end) - t_lo) / (t_hi - t_lo);
-			u_base = hypot((1 - lam) * u_base_lo, lam * u_base_hi);
-		} else {
-			u_base = u_base_lo;
-		}
-		r->u_tare_ns = T * u_base;
-		r->impulse_uncertainty_ns = sqrt(r->u_cal_ns * r->u_cal_ns +
-						 r->u_noise_ns * r->u_noise_ns +
-						 r->u_tare_ns * r->u_tare_ns);
+/*
+ * Uncertainty of the total impulse (k = 1), three independent parts
+ * (GUM, JCGM 100:2008, eq. 10 with unit sensitivities):
+ *  - calibration: the slope's relative uncertainty scales the impulse;
+ *  - noise: N independent samples of rms sigma in a trapezoid sum of
+ *    step dt give sigma dt sqrt(N);
+ *  - baseline: the integral of a baseline error e(t) over the region is
+ *    T e(t_mid); e(t_mid) interpolates the pre (and post) level errors
+ *    linearly.
+ */
+static void uncertainty(struct an *a)
+{
+	struct thrust_result *r = a->r;
+	double start = r->thrust_start_s, end = r->thrust_end_s;
+	size_t i0 = lower_index(a->t, a->n, start), i1 = lower_index(a->t, a->n, end);
+	double T = end - start, lam, u_base;
+
+	r->window_samples = i1 > i0 ? i1 - i0 : 0;
+	r->u_cal_ns = a->o->cal_rel_uncertainty * r->total_impulse_ns;
+	r->u_noise_ns = isfinite(r->noise_rms_n)
+			? r->noise_rms_n * a->dt * sqrt((double)r->window_samples) : 0;
+	if (a->o->drift_correction && a->t_hi > a->t_lo) {
+		lam = (0.5 * (start + end) - a->t_lo) / (a->t_hi - a->t_lo);
+		u_base = hypot((1 - lam) * a->u_base_lo, lam * a->u_base_hi);
+	} else {
+		u_base = a->u_base_lo;
 	}
-cleanup:
-	if (c != corrected_n)
-		free(c);
-	free(raw_c);
-	free(dts);
-	free(tmp);
+	r->u_tare_ns = T * u_base;
+	r->impulse_uncertainty_ns = sqrt(r->u_cal_ns * r->u_cal_ns + r->u_noise_ns * r->u_noise_ns +
+					 r->u_tare_ns * r->u_tare_ns);
+}
+
+static void result_init(struct thrust_result *r)
+{
+	memset(r, 0, sizeof(*r));
+	r->isp_s = NAN;
+	r->stand_frequency_hz = NAN;
+	r->noise_rms_n = NAN;
+	r->ring_snr_db = NAN;
+	r->ring_amplitude_n = NAN;
+	r->comp_frequency_hz = NAN;
+	r->comp_damping_ratio = NAN;
+	r->comp_lowpass_hz = NAN;
+	r->comp_noise_gain = NAN;
+	r->comp_noise_rms_n = NAN;
+	r->ring_damping_ratio = NAN;
+	r->ring_natural_hz = NAN;
+	r->complete = 1;
+	ad_strlcpy(r->comp_source, "none", sizeof(r->comp_source));
+}
+
+int thrust_analyse_curves(const double *t_s, const double *f_n, size_t n,
+			  const struct thrust_options *o, struct thrust_result *r,
+			  double *corrected_n, double *uncompensated_n, struct ad_error *err)
+{
+	struct an a = { .t = t_s, .f = f_n, .n = n, .o = o, .r = r };
+	int rc;
+
+	result_init(r);
+	if ((rc = check_input(t_s, f_n, n, o, err)) != 0)
+		return rc;
+	/* the corrected curve is built in the caller's array when given */
+	a.c = corrected_n ? corrected_n : malloc(n * sizeof(double));
+	if (!a.c)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if ((rc = sample_step(&a, err)) || (rc = coarse_burn(&a, err)) || (rc = tare(&a, err)) ||
+	    (o->drift_correction && (rc = drift(&a, err))))
+		goto out;
+	for (size_t i = 0; i < n; i++)
+		a.c[i] = f_n[i] - (r->tare_n + a.slope * (t_s[i] - a.tare_t));
+	if (o->mass_loss && (rc = mass_loss(&a, err)))
+		goto out;
+	ringing(&a, err);
+	if ((rc = compensate(&a, uncompensated_n, err)) || (rc = filter(&a, err)) ||
+	    (rc = certify(&a, err)))
+		goto out;
+	uncertainty(&a);
+out:
+	if (a.c != corrected_n)
+		free(a.c);
 	return rc;
+}
+
+int thrust_analyse(const double *t_s, const double *f_n, size_t n,
+		   const struct thrust_options *o, struct thrust_result *r,
+		   double *corrected_n, struct ad_error *err)
+{
+	return thrust_analyse_curves(t_s, f_n, n, o, r, corrected_n, NULL, err);
+}
+
+void thrust_curve_stats(const struct thrust_result *r, struct curve_stats *st)
+{
+	memset(st, 0, sizeof(*st));
+	st->w.ignition_s = r->ignition_time_s;
+	st->w.burnout_s = r->burnout_time_s;
+	st->w.burn_time_s = r->burn_time_s;
+	st->w.window_impulse_ns = r->window_impulse_ns;
+	st->w.peak_n = r->peak_thrust_n;
+	st->w.peak_time_s = r->peak_time_s;
+	st->w.threshold_n = THRUST_BURN_FRACTION * r->peak_thrust_n;
+	st->w.ends_in_burn = !r->complete && strstr(r->end_reason, "ends during") != NULL;
+	st->w.starts_in_burn = !r->complete && strstr(r->end_reason, "starts during") != NULL;
+	st->total_impulse_ns = r->total_impulse_ns;
+	st->thrust_start_s = r->thrust_start_s;
+	st->thrust_end_s = r->thrust_end_s;
+	st->burn_time_s = r->burn_time_s;
+	st->average_thrust_n = r->average_thrust_n;
+	st->peak_thrust_n = r->peak_thrust_n;
+	memcpy(st->impulse_class, r->impulse_class, sizeof(st->impulse_class));
+	st->class_lower_ns = r->class_lower_ns;
+	st->class_upper_ns = r->class_upper_ns;
+	st->percent_of_class = r->percent_of_class;
+}
+
+int thrust_export(const double *t_s, const double *corrected_n, size_t n,
+		  const struct thrust_result *r, size_t max_points, struct motor_curve *out,
+		  struct curve_export_report *rep, struct ad_error *err)
+{
+	struct curve_export_opts eo = { 0 };
+	struct curve_stats st;
+
+	thrust_curve_stats(r, &st);
+	eo.max_points = max_points;
+	eo.impulse_uncertainty_ns = r->impulse_uncertainty_ns;
+	eo.noise_rms_n = isfinite(r->comp_noise_rms_n) ? r->comp_noise_rms_n
+			 : isfinite(r->noise_rms_n)	? r->noise_rms_n
+							: 0;
+	return curve_export(t_s, corrected_n, n, &st, &eo, out, rep, err);
 }
