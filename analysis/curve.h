@@ -185,7 +185,9 @@ struct curve_export_report {
  * last point the zero at thrust_end_s (one sample step later when the
  * record ends in the burn). Points where the curve bends: a
  * Douglas-Peucker split on the vertical distance, never on a deviation
- * below four noise standard deviations; values by a least-squares fit of
+ * that the noise could make (sqrt(2 ln N) + 1 standard deviations of N
+ * samples, from a chord between noisy ends), each point moved to the
+ * bend nearby; values by a least-squares fit of
  * the piecewise-linear curve to every dense sample, constrained to the
  * reported total impulse, the peak point pinned to the reported peak,
  * rounded as a RASP file holds them. Rules (else AD_ERR_NUMERIC naming

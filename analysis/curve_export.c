@@ -150,9 +150,12 @@ cleanup:
 
 /* ---- curve_export ------------------------------------------------------ */
 
-/* A point is never placed on a deviation below this many noise standard
- * deviations: the largest of 10^4 Gaussian samples is about 4 sigma. */
-#define EXPORT_NOISE_K 4.0
+/* A point is never placed on a deviation that noise could make: the
+ * largest of N Gaussian samples is about sqrt(2 ln N) standard
+ * deviations; one more keeps the chance of a noise point below 0.1 %
+ * (the deviation is from a chord between two noisy samples: sqrt 2 of
+ * the smoothed curve's noise). */
+#define EXPORT_NOISE_MARGIN 1.0
 /* ... nor below this fraction of the peak (a noise-free curve). */
 #define EXPORT_MIN_DEV_REL 1e-4
 /* The fewest points that keep every rule are searched this far. */
@@ -160,11 +163,23 @@ cleanup:
 /* Bound iterations of the least-squares fit (values clamped to 0..peak). */
 #define EXPORT_FIT_PASSES 8
 
+/* Points are chosen on the curve smoothed by a moving average over this
+ * time (centred; none on a record sparser than two samples in it): the
+ * noise of a chord's end points would otherwise decide where the next
+ * point goes. */
+#define EXPORT_SMOOTH_S 1e-3
+/* On a noisy curve a point chosen by the split moves to the bend within
+ * this time around it, at least 3 samples beyond the smoothing's
+ * half-width (snap_bend). */
+#define EXPORT_SNAP_S 10e-3
+#define EXPORT_SNAP_MIN 3
+
 /* The working curve: the origin, the dense samples of the region, the
- * closing zero; times from the export's origin. */
+ * closing zero; times from the export's origin. s is f smoothed for the
+ * choice of points, over 2 h + 1 samples. */
 struct work {
-	double *t, *f;
-	size_t m, ipk;
+	double *t, *f, *s;
+	size_t m, ipk, h;
 	double peak;
 };
 
@@ -177,7 +192,8 @@ static int work_build(const double *t, const double *f, size_t n,
 
 	w->t = malloc((n + 3) * sizeof(double));
 	w->f = malloc((n + 3) * sizeof(double));
-	if (!w->t || !w->f)
+	w->s = malloc((n + 3) * sizeof(double));
+	if (!w->t || !w->f || !w->s)
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	/* a record that starts (ends) during the burn: the origin (closing
 	 * zero) one sample step before (after) it */
@@ -201,7 +217,73 @@ static int work_build(const double *t, const double *f, size_t n,
 	if (k < 3 || !(w->peak > 0))
 		return ad_error_set(err, AD_ERR_NUMERIC, "no burn found: nothing to export in "
 				    "%.6g .. %.6g s", st->thrust_start_s, end);
+	/* the moving average (prefix sums), symmetric and so shorter near the
+	 * ends (a symmetric average leaves a straight segment straight) */
+	w->h = (size_t)floor(0.5 * EXPORT_SMOOTH_S * (double)(k - 1) / w->t[k - 1]);
+	{
+		double *cum = malloc((k + 1) * sizeof(double));
+		if (!cum)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		cum[0] = 0;
+		for (size_t i = 0; i < k; i++)
+			cum[i + 1] = cum[i] + w->f[i];
+		for (size_t i = 0; i < k; i++) {
+			size_t hw = w->h < i ? w->h : i;
+			hw = hw < k - 1 - i ? hw : k - 1 - i;
+			w->s[i] = (cum[i + hw + 1] - cum[i - hw]) / (double)(2 * hw + 1);
+		}
+		free(cum);
+	}
 	return 0;
+}
+
+/* Sum of squares of s minus the chord from sample a to sample b over a..b. */
+static double chord_sse(const struct work *w, size_t a, size_t b)
+{
+	double m = (w->s[b] - w->s[a]) / (w->t[b] - w->t[a]), sum = 0;
+
+	for (size_t i = a + 1; i < b; i++) {
+		double r = w->s[i] - w->s[a] - m * (w->t[i] - w->t[a]);
+		sum += r * r;
+	}
+	return sum;
+}
+
+/*
+ * The bend near the point j that the split chose inside (a, b): the
+ * farthest point from a chord is the bend exactly on a polyline, but on
+ * a noisy curve it can land a sample or two beside a steep bend (along
+ * the shallow side the distance changes slowly), and the chord to it
+ * then misses the bend by the steep slope times the offset, which costs
+ * another point. So the point moves, within EXPORT_SNAP_S, to where two
+ * chords over twice that on each side fit the smoothed curve best: the
+ * bend itself, where both chords lie on the curve.
+ */
+static size_t snap_bend(const struct work *w, size_t a, size_t b, size_t j)
+{
+	size_t r = (size_t)(EXPORT_SNAP_S * (double)(w->m - 1) / w->t[w->m - 1]);
+	size_t lo, hi, best_j = j, wa, wb;
+	double best;
+
+	if (r < w->h + EXPORT_SNAP_MIN)
+		r = w->h + EXPORT_SNAP_MIN;
+	lo = j > a + r ? j - r : a + 1;
+	hi = j + r < b ? j + r : b - 1;
+	wa = j > a + 2 * r ? j - 2 * r : a;
+	wb = j + 2 * r < b ? j + 2 * r : b;
+	best = chord_sse(w, wa, j) + chord_sse(w, j, wb);
+
+	for (size_t k = lo; k <= hi; k++) {
+		double e;
+		if (k <= wa || k >= wb)
+			continue;
+		e = chord_sse(w, wa, k) + chord_sse(w, k, wb);
+		if (e < best) {
+			best = e;
+			best_j = k;
+		}
+	}
+	return best_j;
 }
 
 struct seg {
@@ -212,12 +294,13 @@ struct seg {
 static void seg_far(const struct work *w, struct seg *s)
 {
 	double dt = w->t[s->b] - w->t[s->a];
+	const double *y = w->s;
 
 	s->d = -1;
 	s->far = s->a;
 	for (size_t j = s->a + 1; j < s->b; j++) {
-		double c = w->f[s->a] + (w->f[s->b] - w->f[s->a]) * (w->t[j] - w->t[s->a]) / dt;
-		double d = fabs(w->f[j] - c);
+		double c = y[s->a] + (y[s->b] - y[s->a]) * (w->t[j] - w->t[s->a]) / dt;
+		double d = fabs(y[j] - c);
 		if (d > s->d) {
 			s->d = d;
 			s->far = j;
@@ -227,12 +310,16 @@ static void seg_far(const struct work *w, struct seg *s)
 
 /*
  * The order in which points join the export: the peak, the closing zero,
- * then Douglas-Peucker's farthest point of the worst segment, while its
- * distance exceeds tol (Douglas & Peucker, Canadian Cartographer 10(2),
- * 1973, on the vertical distance). The first K of order are the K most
- * significant bends; the curve's features come before its noise.
+ * then Douglas-Peucker's farthest point of the worst segment of the
+ * smoothed curve, while its distance exceeds tol (Douglas & Peucker,
+ * Canadian Cartographer 10(2), 1973, on the vertical distance), moved to
+ * the bend nearby on a noisy curve (snap_bend). The first K of order are
+ * the K most significant bends; the curve's features come before its
+ * noise. (Adding instead the point farthest from the least-squares fit
+ * was tried: on polylines it lands beside the corners and needs more
+ * points for the same departure.)
  */
-static int dp_order(const struct work *w, size_t kmax, double tol, size_t *order,
+static int dp_order(const struct work *w, size_t kmax, double tol, int noisy, size_t *order,
 		    size_t *n_order)
 {
 	struct seg *sg = malloc((kmax + 2) * sizeof(*sg));
@@ -253,6 +340,8 @@ static int dp_order(const struct work *w, size_t kmax, double tol, size_t *order
 				best = i;
 		if (!(sg[best].d > tol))
 			break;
+		if (noisy)
+			sg[best].far = snap_bend(w, sg[best].a, sg[best].b, sg[best].far);
 		order[no++] = sg[best].far;
 		sg[ns] = (struct seg){ sg[best].far, sg[best].b, 0, 0 };
 		sg[best].b = sg[best].far;
@@ -286,8 +375,8 @@ static void tri_solve(const double *d, const double *o, const double *r, size_t 
 /* The least-squares system of the piecewise-linear curve through knots
  * tau[0..nk) fitted to every working sample, each weighted by its share
  * of the time axis (the discrete L2 norm of the difference). */
-static void fit_system(const struct work *w, const double *tau, size_t nk, double *d,
-		       double *o, double *r)
+static void fit_system(const struct work *w, const double *y, const double *tau, size_t nk,
+		       double *d, double *o, double *r)
 {
 	size_t k = 0;
 
@@ -307,20 +396,20 @@ static void fit_system(const struct work *w, const double *tau, size_t nk, doubl
 		d[k] += wt * a * a;
 		d[k + 1] += wt * b * b;
 		o[k] += wt * a * b;
-		r[k] += wt * a * w->f[j];
-		r[k + 1] += wt * b * w->f[j];
+		r[k] += wt * a * y[j];
+		r[k + 1] += wt * b * y[j];
 	}
 }
 
 /*
- * Knot values: least squares to the dense samples with the total impulse
+ * Knot values: least squares to the samples y with the total impulse
  * sum_k v_k (tau_{k+1} - tau_{k-1}) / 2 = target (a Lagrange multiplier:
  * v = u + mu w with A u = r, A w = c), v fixed at 0 at both ends and at
  * the peak at knot kp; values that leave 0 .. peak are fixed at the bound
  * and the fit repeated. v has nk values.
  */
-static int fit_values(const struct work *w, const double *tau, size_t nk, size_t kp,
-		      double target, double *v)
+static int fit_values(const struct work *w, const double *y, const double *tau, size_t nk,
+		      size_t kp, double target, double *v)
 {
 	double *buf = malloc(10 * nk * sizeof(double));
 	double *d0, *o0, *r0, *d, *o, *r, *c, *u, *x, *sc;
@@ -333,7 +422,7 @@ static int fit_values(const struct work *w, const double *tau, size_t nk, size_t
 	}
 	d0 = buf, o0 = d0 + nk, r0 = o0 + nk, d = r0 + nk, o = d + nk, r = o + nk;
 	c = r + nk, u = c + nk, x = u + nk, sc = x + nk;
-	fit_system(w, tau, nk, d0, o0, r0);
+	fit_system(w, y, tau, nk, d0, o0, r0);
 	memset(v, 0, nk * sizeof(double));
 	fixed[0] = fixed[nk - 1] = fixed[kp] = 1;
 	v[kp] = w->peak;
@@ -442,7 +531,7 @@ static int export_points(const struct work *w, const size_t *order, size_t K,
 		rc = AD_ERR_NUMERIC;	/* the origin, the peak and the end at least */
 		goto out;
 	}
-	if ((rc = fit_values(w, tau, nk, kp, target_ns, v)) != 0)
+	if ((rc = fit_values(w, w->f, tau, nk, kp, target_ns, v)) != 0)
 		goto out;
 	cand->t_s = malloc((nk - 1) * sizeof(double));
 	cand->f_n = malloc((nk - 1) * sizeof(double));
@@ -547,14 +636,18 @@ int curve_export(const double *t_s, const double *f_n, size_t n,
 		return ad_error_set(err, AD_ERR_NUMERIC, "no burn found: nothing to export");
 	if ((rc = work_build(t_s, f_n, n, rep_st, &w, err)) != 0)
 		goto out;
-	tol = fmax(EXPORT_NOISE_K * (o ? o->noise_rms_n : 0), EXPORT_MIN_DEV_REL * w.peak);
+	/* the noise of the smoothed curve, and of a sample against the chord
+	 * between two noisy ends (up to sqrt 2 of it) */
+	tol = (sqrt(2 * log((double)w.m)) + EXPORT_NOISE_MARGIN) * (o ? o->noise_rms_n : 0) *
+	      sqrt(2.0 / (double)(2 * w.h + 1));
+	tol = fmax(tol, EXPORT_MIN_DEV_REL * w.peak);
 	imp_tol = fmax(CURVE_EXPORT_IMPULSE_REL,
 		       o ? o->impulse_uncertainty_ns / rep_st->total_impulse_ns : 0);
 	kmax = max_points + (max_points > EXPORT_SEARCH_EXTRA ? max_points : EXPORT_SEARCH_EXTRA);
 	if (kmax > w.m - 1)
 		kmax = w.m - 1;
 	order = malloc((kmax + 2) * sizeof(size_t));
-	if (!order || dp_order(&w, kmax, tol, order, &n_order) != 0) {
+	if (!order || dp_order(&w, kmax, tol, o && o->noise_rms_n > 0, order, &n_order) != 0) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		goto out;
 	}
@@ -609,6 +702,7 @@ out:
 	free(order);
 	free(w.t);
 	free(w.f);
+	free(w.s);
 	return rc;
 }
 

@@ -106,15 +106,19 @@ int stand_tap_test(const double *x, size_t n, double rate_hz, struct stand_fit *
 /*
  * The stand from the fire itself: the ringing that the ignition's rise
  * excites, at the damped frequency damped_hz the ringing detector found,
- * is a free decay once the rise is over. Its envelope's decay rate is
- * the fit of oscill_analyse to the ringing alone (c minus its zero-phase
- * low-pass at damped_hz / 2) over [i_start, i_end) (at most
- * STAND_RING_MAX_S): zeta and f_n follow as in stand_tap_test.
- * AD_ERR_NUMERIC when the ringing decays too fast or too little to fit.
+ * is a free decay between the corners of the curve. The ringing alone is
+ * c minus its zero-phase low-pass at damped_hz / 2; its envelope, the rms
+ * of each period from i_start to i_end (at most STAND_RING_MAX_S), gives
+ * the longest stretch where it decays from a maximum without being
+ * excited again, above three times the noise floor (the same rms over
+ * [0, i_quiet), the quiet record before ignition; 0: no floor). That
+ * stretch is fitted by oscill_analyse: its decay rate is the envelope's,
+ * and zeta and f_n follow as in stand_tap_test. AD_ERR_NUMERIC when no
+ * stretch of 4 cycles exists or the fit lands off the ringing.
  */
-#define STAND_RING_MAX_S 0.6
+#define STAND_RING_MAX_S 1.0
 int stand_ring_damping(const double *c, size_t n, double rate_hz, double damped_hz,
-		       size_t i_start, size_t i_end, struct stand_fit *fit,
+		       size_t i_start, size_t i_end, size_t i_quiet, struct stand_fit *fit,
 		       struct ad_error *err);
 
 #endif

@@ -87,11 +87,8 @@
 /* A burn stands this many noise deviations (of the tare window) above
  * the zero: the largest of 10^6 Gaussian samples is about 5 sigma. */
 #define THRUST_MIN_BURN_SNR 10.0
-/* The ringing's decay starts RING_SETTLE_PERIODS periods after the rise,
- * which ends at RING_RISE_FRACTION of the largest force within
- * RING_RISE_WINDOW_S of ignition. */
-#define RING_RISE_FRACTION 0.8
-#define RING_RISE_WINDOW_S 0.2
+/* The ringing's decay is searched from RING_SETTLE_PERIODS periods after
+ * ignition (stand_ring_damping). */
 #define RING_SETTLE_PERIODS 2.0
 /* Fixed-point iterations of the mass-loss correction (converges in 2-3). */
 #define MASS_LOSS_ITERATIONS 5
@@ -714,6 +711,22 @@ static int coarse_burn(struct an *a, struct ad_error *err)
 				    "and rises only to %.6g N: thrust must be positive (is the "
 				    "load cell or its calibration slope reversed?)", fmin, base,
 				    fmax);
+	if (a->run > 1) {
+		/* a dense record's noise from its sample-to-sample differences:
+		 * white noise of sigma differs by sigma sqrt 2 from sample to
+		 * sample, and the median of the differences ignores the burn's
+		 * few steep ones */
+		double sd;
+		for (size_t i = 0; i + 1 < n; i++)
+			a->c[i] = fabs(f[i + 1] - f[i]);
+		sd = MAD_TO_SIGMA * median_inplace(a->c, n - 1) / sqrt(2.0);
+		if (!(fmax - base > THRUST_MIN_BURN_SNR * sd))
+			return ad_error_set(err, AD_ERR_NUMERIC,
+					    "no burn found: the force peaks at %.4g N, %.3g N above "
+					    "its starting level of %.4g N, below the %.3g N threshold "
+					    "(%g x its %.3g N rms noise)", fmax, fmax - base, base,
+					    THRUST_MIN_BURN_SNR * sd, THRUST_MIN_BURN_SNR, sd);
+	}
 	thr = base + THRUST_BURN_FRACTION * (fmax - base);
 	for (a->i_c = 0; a->i_c < n && !(f[a->i_c] > thr && run_above(f, n, a->i_c, a->run, thr));
 	     a->i_c++)
@@ -839,10 +852,10 @@ static int mass_loss(struct an *a, struct ad_error *err)
 /*
  * Step 5, the stand's ringing on the corrected, unfiltered record: its
  * damped frequency (find_ringing), and, for the compensation, its damping
- * from the decay once the rise is over (stand_ring_damping): from the
- * first sample at RING_RISE_FRACTION of the largest force in the
- * RING_RISE_WINDOW_S after ignition, RING_SETTLE_PERIODS periods later,
- * to burnout.
+ * from its decay (stand_ring_damping) between RING_SETTLE_PERIODS
+ * periods after ignition (the edge of the rise leaves that long a
+ * transient in the ringing's residual) and burnout, the noise floor from
+ * the tare window.
  */
 static void ringing(struct an *a, struct ad_error *err)
 {
@@ -850,8 +863,7 @@ static void ringing(struct an *a, struct ad_error *err)
 	struct curve_window cw;
 	struct stand_fit fit;
 	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-	size_t ii, i1, k, end;
-	double top = 0;
+	size_t ii, i0, end;
 
 	if (!a->uniform ||
 	    curve_burn_window(a->t, a->c, a->n, THRUST_BURN_FRACTION, a->run, &cw, NULL) != 0)
@@ -861,24 +873,19 @@ static void ringing(struct an *a, struct ad_error *err)
 					     &r->ring_snr_db, &r->ring_amplitude_n, err);
 	if (isnan(r->stand_frequency_hz) || a->o->compensation == THRUST_COMP_NONE)
 		return;
-	i1 = lower_index(a->t, a->n, cw.ignition_s + RING_RISE_WINDOW_S);
-	for (k = ii; k < i1 && k < a->n; k++)
-		top = a->c[k] > top ? a->c[k] : top;
-	for (k = ii; k < a->n && !(a->c[k] >= RING_RISE_FRACTION * top); k++)
-		;
-	k += (size_t)(RING_SETTLE_PERIODS * r->rate_hz / r->stand_frequency_hz);
+	i0 = ii + (size_t)(RING_SETTLE_PERIODS * r->rate_hz / r->stand_frequency_hz);
 	end = lower_index(a->t, a->n, cw.burnout_s);
-	if (stand_ring_damping(a->c, a->n, r->rate_hz, r->stand_frequency_hz, k, end, &fit,
-			       &e2) != 0) {
+	if (stand_ring_damping(a->c, a->n, r->rate_hz, r->stand_frequency_hz, i0, end,
+			       a->pre_end, &fit, &e2) != 0) {
 		ad_info(err, "ringing: its damping could not be measured: %s", e2.msg);
 		return;
 	}
 	r->ring_damping_ratio = fit.model.damping_ratio;
 	r->ring_natural_hz = r->stand_frequency_hz /
 			     sqrt(1 - fit.model.damping_ratio * fit.model.damping_ratio);
-	ad_info(err, "ringing: damping ratio %.4g (+- %.2g) from its decay over %.3f s",
-		fit.model.damping_ratio, fit.damping_ratio_stderr,
-		(double)(fit.end - fit.start) * a->dt);
+	ad_info(err, "ringing: damping ratio %.4g (+- %.2g) from its decay over %.4f .. %.4f s "
+		"(%.1f dB)", fit.model.damping_ratio, fit.damping_ratio_stderr, a->t[fit.start],
+		a->t[fit.end - 1], fit.snr_db);
 }
 
 /*
