@@ -21,12 +21,16 @@
 
 #include "common/err.h"
 
-/* The low-pass cut-off when none is given: 3 f_n, the top of the usual
- * 1.5-3 f_n compromise (measured in docs/analysis.md: on the G80T through
- * a 90 Hz, zeta 0.02 stand the largest error of the compensated curve
- * against the motor's falls from 6.1 % of the peak at 1.5 f_n to 2.3 %
- * at 3 f_n, the noise rising from 0.23 to 1.4 times the record's). */
-#define STAND_LOWPASS_REL 3.0
+/* The low-pass cut-off when none is given: 2.5 f_n, inside the usual
+ * 1.5-3 f_n compromise. The compensated curve is the motor's curve
+ * low-passed (the inversion is exact), plus the record's noise times
+ * stand_noise_gain: a higher cut-off keeps the corners of the curve
+ * sharper, a lower one the noise smaller. Measured (docs/analysis.md):
+ * the G80T through a 90 Hz, zeta 0.02 stand, 0.1 N rms noise, largest
+ * error of the compensated curve 2.6 / 2.0 / 1.5 / 1.2 % of the peak at
+ * 1.5 / 2 / 2.5 / 3 f_n, white-noise gain 0.23 / 0.45 / 0.81 / 1.30;
+ * with 1 N rms noise the peak's error is 0.2 / 0.8 / 2.0 / 3.6 %. */
+#define STAND_LOWPASS_REL 2.5
 /* The low-pass stays below this fraction of the sample rate. */
 #define STAND_LOWPASS_MAX_RATE_REL 0.4
 /* The stand must be resolved: f_n at most this fraction of the rate. */
