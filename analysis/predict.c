@@ -15,7 +15,7 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 
-#include "analysis/thrust.h"
+#include "analysis/curve.h"
 #include "common/util.h"
 
 #define LN2 0.69314718055994530942
@@ -689,8 +689,9 @@ int predict_caporaso(double F, double m, double m_b, double k, double t_b, doubl
 /* ---- a thrust curve reduced to the closed form's motor ---- */
 
 /*
- * The window is thrust_burn_window()'s (analysis/thrust.h), the one
- * `aerodaq thrust` reports, on the curve with its implied (0,0) start.
+ * The window and impulses are the curve module's (curve_stats,
+ * analysis/curve.h), the ones `aerodaq thrust` reports, on the curve with
+ * its implied (0,0) start.
  */
 int predict_curve_average(const double *t_s, const double *f_n, size_t n,
 			  double *average_thrust_n, double *burn_time_s,
@@ -698,6 +699,7 @@ int predict_curve_average(const double *t_s, const double *f_n, size_t n,
 			  struct ad_error *err)
 {
 	double *x = NULL, *y = NULL, peak = 0.0, t_on, t_off, win, imp;
+	struct curve_stats st;
 	size_t m = n + 1;
 	int rc = 0;
 
@@ -722,12 +724,15 @@ int predict_curve_average(const double *t_s, const double *f_n, size_t n,
 		y[i + 1] = f_n[i];
 		peak = fmax(peak, f_n[i]);
 	}
-	if (!(peak > 0.0) || thrust_burn_window(x, y, m, THRUST_BURN_FRACTION, &t_on, &t_off,
-						&win, NULL, NULL) != 0 || !(t_off > t_on)) {
+	/* the curve module's numbers of a motor curve (analysis/curve.h) */
+	if (!(peak > 0.0) || curve_stats(x, y, m, 1, &st, NULL) != 0) {
 		rc = ad_error_set(err, AD_ERR_FORMAT, "the thrust curve has no thrust");
 		goto out;
 	}
-	imp = thrust_integrate(x, y, m, 0.0, x[m - 1]);
+	t_on = st.w.ignition_s;
+	t_off = st.w.burnout_s;
+	win = st.w.window_impulse_ns;
+	imp = st.total_impulse_ns;
 	if (average_thrust_n)
 		*average_thrust_n = win / (t_off - t_on);
 	if (burn_time_s)

@@ -208,7 +208,7 @@ int predict_caporaso(double thrust, double avg_mass, double burnout_mass, double
  * (0,0) point implied before the first), by the definitions of
  * reference/static-test.md that `aerodaq thrust` uses: burn time from
  * the first rise above to the last fall below 5 % of peak
- * (THRUST_BURN_FRACTION, interpolated on the linear segments), average
+ * (curve_stats of analysis/curve.h, interpolated on the segments), average
  * thrust = impulse inside that window / burn time. Any output pointer may
  * be NULL. A curve without points, with non-increasing times, negative
  * or no thrust: AD_ERR_FORMAT.
