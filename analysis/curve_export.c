@@ -354,7 +354,7 @@ static int dp_order(const struct work *w, size_t kmax, double tol, int noisy, si
 	return 0;
 }
 
-/* Solves the symmetric tridiagonal system (d diagonal, o[i] = A[i][i+1])
+/* Solves the symmetric tridiagonal equations, d diagonal, o[i] = A[i][i+1],
  * by Thomas' algorithm (no pivoting: the system is positive definite). */
 static void tri_solve(const double *d, const double *o, const double *r, size_t n, double *x,
 		      double *cp)
