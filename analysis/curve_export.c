@@ -572,8 +572,8 @@ static int export_rules(const struct motor_curve *cand, const struct curve_stats
 	e_imp = (st->total_impulse_ns - rep->total_impulse_ns) / rep->total_impulse_ns;
 	e_burn = (st->burn_time_s - rep->burn_time_s) / rep->burn_time_s;
 	if (strcmp(st->impulse_class, rep->impulse_class) != 0) {
-		snprintf(why, size, "would change the impulse class: %.6g N s is %s, the "
-			 "measured %.6g N s is %s", st->total_impulse_ns, st->impulse_class,
+		snprintf(why, size, "would change the impulse class: %.9g N s is %s, the "
+			 "measured %.9g N s is %s", st->total_impulse_ns, st->impulse_class,
 			 rep->total_impulse_ns, rep->impulse_class);
 		return 1;
 	}
