@@ -1024,6 +1024,7 @@ static int certify(struct an *a, struct ad_error *err)
 			  sizeof(r->designation));
 	if (o->prop_mass_kg > 0)
 		r->isp_s = r->total_impulse_ns / (o->prop_mass_kg * AD_G0);
+	r->curve = *st;
 	r->complete = !curve_cut_off(a->t, a->c, a->n, st, r->end_reason,
 				     sizeof(r->end_reason));
 	if (!r->complete)
@@ -1121,42 +1122,16 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 	return thrust_analyse_curves(t_s, f_n, n, o, r, corrected_n, NULL, err);
 }
 
-void thrust_curve_stats(const struct thrust_result *r, struct curve_stats *st)
-{
-	memset(st, 0, sizeof(*st));
-	st->w.ignition_s = r->ignition_time_s;
-	st->w.burnout_s = r->burnout_time_s;
-	st->w.burn_time_s = r->burn_time_s;
-	st->w.window_impulse_ns = r->window_impulse_ns;
-	st->w.peak_n = r->peak_thrust_n;
-	st->w.peak_time_s = r->peak_time_s;
-	st->w.threshold_n = THRUST_BURN_FRACTION * r->peak_thrust_n;
-	st->w.ends_in_burn = !r->complete && strstr(r->end_reason, "ends during") != NULL;
-	st->w.starts_in_burn = !r->complete && strstr(r->end_reason, "starts during") != NULL;
-	st->total_impulse_ns = r->total_impulse_ns;
-	st->thrust_start_s = r->thrust_start_s;
-	st->thrust_end_s = r->thrust_end_s;
-	st->burn_time_s = r->burn_time_s;
-	st->average_thrust_n = r->average_thrust_n;
-	st->peak_thrust_n = r->peak_thrust_n;
-	memcpy(st->impulse_class, r->impulse_class, sizeof(st->impulse_class));
-	st->class_lower_ns = r->class_lower_ns;
-	st->class_upper_ns = r->class_upper_ns;
-	st->percent_of_class = r->percent_of_class;
-}
-
 int thrust_export(const double *t_s, const double *corrected_n, size_t n,
 		  const struct thrust_result *r, size_t max_points, struct motor_curve *out,
 		  struct curve_export_report *rep, struct ad_error *err)
 {
 	struct curve_export_opts eo = { 0 };
-	struct curve_stats st;
 
-	thrust_curve_stats(r, &st);
 	eo.max_points = max_points;
 	eo.impulse_uncertainty_ns = r->impulse_uncertainty_ns;
 	eo.noise_rms_n = isfinite(r->comp_noise_rms_n) ? r->comp_noise_rms_n
 			 : isfinite(r->noise_rms_n)	? r->noise_rms_n
 							: 0;
-	return curve_export(t_s, corrected_n, n, &st, &eo, out, rep, err);
+	return curve_export(t_s, corrected_n, n, &r->curve, &eo, out, rep, err);
 }

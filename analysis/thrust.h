@@ -97,6 +97,7 @@ struct thrust_result {
 	/* whether the record holds the whole burn */
 	int complete;
 	char end_reason[320];		/* why not ("" when complete) */
+	struct curve_stats curve;	/* the curve module's numbers (the same as above) */
 };
 
 /* Notch width when none is given (Hz). */
@@ -131,9 +132,6 @@ int thrust_analyse(const double *t_s, const double *f_n, size_t n,
 int thrust_analyse_curves(const double *t_s, const double *f_n, size_t n,
 			  const struct thrust_options *o, struct thrust_result *r,
 			  double *corrected_n, double *uncompensated_n, struct ad_error *err);
-
-/* The numbers of r as the curve module's (for curve_export). */
-void thrust_curve_stats(const struct thrust_result *r, struct curve_stats *st);
 
 /*
  * The export of an analysed record (curve_export): the corrected curve
