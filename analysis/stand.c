@@ -379,6 +379,51 @@ static void ring_stretch(const double *env, size_t nb, double floor_rms, size_t 
 	*b1 = best1;
 }
 
+/*
+ * The ringing alone over what stand_ring_damping looks at: c minus its
+ * zero-phase low-pass at RING_RESIDUAL_REL x fd, computed on
+ * [*lo, hi) only (the decay's nb periods from i_start, the quiet stretch
+ * of as many samples before i_quiet, each with the filter's margin), and
+ * env[k] the rms of period k from i_start, *floor_rms that of the quiet
+ * stretch (0 without one). *res (malloc'd) holds samples *lo .. hi.
+ */
+static int ring_envelope(const double *c, size_t n, double rate_hz, double fd, size_t i_start,
+			 size_t per, size_t nb, size_t i_quiet, double **res, size_t *lo,
+			 double *env, double *floor_rms, struct ad_error *err)
+{
+	size_t len = nb * per, pad = pad_len(n, rate_hz, RING_RESIDUAL_REL * fd) + per;
+	size_t q0 = i_quiet > len ? i_quiet - len : 0, first = q0 < i_start ? q0 : i_start;
+	size_t hi = i_start + len + pad < n ? i_start + len + pad : n, m;
+	double *r;
+	int rc;
+
+	*lo = first > pad ? first - pad : 0;
+	m = hi - *lo;
+	r = *res = malloc(m * sizeof(double));
+	if (!r)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	memcpy(r, c + *lo, m * sizeof(double));
+	if ((rc = stand_lowpass(r, m, rate_hz, RING_RESIDUAL_REL * fd, err)) != 0)
+		return rc;
+	for (size_t i = 0; i < m; i++)
+		r[i] = c[*lo + i] - r[i];
+	for (size_t k = 0; k < nb; k++) {
+		double ss = 0;
+		for (size_t i = i_start + k * per; i < i_start + (k + 1) * per; i++)
+			ss += r[i - *lo] * r[i - *lo];
+		env[k] = sqrt(ss / (double)per);
+	}
+	*floor_rms = 0;
+	if (i_quiet >= q0 + 2 * per) {
+		double ss = 0;
+		size_t a = q0 == 0 ? per : q0;	/* past the record's start */
+		for (size_t i = a; i < i_quiet; i++)
+			ss += r[i - *lo] * r[i - *lo];
+		*floor_rms = sqrt(ss / (double)(i_quiet - a));
+	}
+	return 0;
+}
+
 int stand_ring_damping(const double *c, size_t n, double rate_hz, double damped_hz,
 		       size_t i_start, size_t i_end, size_t i_quiet, struct stand_fit *fit,
 		       struct ad_error *err)
@@ -386,7 +431,7 @@ int stand_ring_damping(const double *c, size_t n, double rate_hz, double damped_
 	struct oscill_opts o = { 0 };
 	struct oscill_result r;
 	double *res = NULL, *env = NULL, floor_rms = 0;
-	size_t per, nb, b0, b1, max_n = (size_t)(STAND_RING_MAX_S * rate_hz);
+	size_t per, nb, b0, b1, lo = 0, max_n = (size_t)(STAND_RING_MAX_S * rate_hz);
 	int rc;
 
 	memset(fit, 0, sizeof(*fit));
@@ -400,30 +445,13 @@ int stand_ring_damping(const double *c, size_t n, double rate_hz, double damped_
 				    "ringing at %.4g Hz: too short a record after ignition to "
 				    "see it decay", damped_hz);
 	nb = (i_end - i_start) / per;
-	res = malloc(n * sizeof(double));
 	env = malloc(nb * sizeof(double));
-	if (!res || !env) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if (!env)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	rc = ring_envelope(c, n, rate_hz, damped_hz, i_start, per, nb, i_quiet, &res, &lo, env,
+			   &floor_rms, err);
+	if (rc)
 		goto out;
-	}
-	memcpy(res, c, n * sizeof(double));
-	if ((rc = stand_lowpass(res, n, rate_hz, RING_RESIDUAL_REL * damped_hz, err)) != 0)
-		goto out;
-	for (size_t i = 0; i < n; i++)
-		res[i] = c[i] - res[i];
-	for (size_t k = 0; k < nb; k++) {
-		double ss = 0;
-		for (size_t i = i_start + k * per; i < i_start + (k + 1) * per; i++)
-			ss += res[i] * res[i];
-		env[k] = sqrt(ss / (double)per);
-	}
-	if (i_quiet >= per) {
-		double ss = 0;
-		size_t q0 = i_quiet > 2 * per ? per : 0;	/* past the filter's start */
-		for (size_t i = q0; i < i_quiet; i++)
-			ss += res[i] * res[i];
-		floor_rms = sqrt(ss / (double)(i_quiet - q0));
-	}
 	ring_stretch(env, nb, floor_rms, &b0, &b1);
 	if (b1 - b0 < RING_MIN_BLOCKS) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC,
@@ -433,7 +461,7 @@ int stand_ring_damping(const double *c, size_t n, double rate_hz, double damped_
 	}
 	o.fmin_hz = (1 - RING_BAND_REL) * damped_hz;
 	o.fmax_hz = (1 + RING_BAND_REL) * damped_hz;
-	rc = oscill_analyse(res + i_start + b0 * per, (b1 - b0) * per, rate_hz, &o, &r, err);
+	rc = oscill_analyse(res + (i_start - lo) + b0 * per, (b1 - b0) * per, rate_hz, &o, &r, err);
 	if (!rc)
 		rc = fit_from_decay(&r, fit, err);
 	if (!rc && fabs(fit->damped_frequency_hz - damped_hz) > RING_BAND_REL * damped_hz)
