@@ -185,6 +185,35 @@ cleanup:
 	return rc;
 }
 
+int curve_export(const double *t, const double *f, size_t n, double start_s, double end_s,
+		 size_t max_points, double rel_tol, struct motor_curve *out, struct ad_error *err)
+{
+	size_t cap = n + 2, k = 0;
+	double *ct = malloc(cap * sizeof(double)), *cf = malloc(cap * sizeof(double));
+	int rc;
+
+	if (!ct || !cf) {
+		free(ct);
+		free(cf);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
+	ct[k] = 0;
+	cf[k++] = 0;
+	for (size_t i = 0; i < n; i++)
+		if (t[i] > start_s && t[i] < end_s) {
+			ct[k] = t[i] - start_s;
+			cf[k++] = f[i] > 0 ? f[i] : 0;
+		}
+	if (end_s - start_s > ct[k - 1]) {
+		ct[k] = end_s - start_s;
+		cf[k++] = 0;
+	}
+	rc = curve_reduce(ct, cf, k, max_points, rel_tol, out, err);
+	free(ct);
+	free(cf);
+	return rc;
+}
+
 int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err)
 {
 	struct motor_stats st;

@@ -27,6 +27,16 @@ int curve_motor_stats(const struct motor_curve *m, struct motor_stats *st,
 int curve_reduce(const double *t, const double *f, size_t n, size_t max_points,
 		 double rel_tol, struct motor_curve *out, struct ad_error *err);
 
+/*
+ * The exported curve of a static test: the corrected thrust f (n samples
+ * at t) strictly between start_s and end_s (the total-impulse region's
+ * zero crossings, analysis/thrust.h), time from start_s, negative thrust
+ * as 0, exact zeros at both ends, reduced by curve_reduce to max_points
+ * within rel_tol. Fills out->n/t_s/f_n (allocated).
+ */
+int curve_export(const double *t, const double *f, size_t n, double start_s, double end_s,
+		 size_t max_points, double rel_tol, struct motor_curve *out, struct ad_error *err);
+
 /* motor_write_rse with the statistics of curve_motor_stats. */
 int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err);
 

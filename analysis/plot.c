@@ -57,25 +57,100 @@ static char *path_join(const char *dir, const char *name)
 	return p;
 }
 
+/* The terminal for out_image's extension, or -1. */
+static int plot_terminal_of(const char *out_image)
+{
+	const char *slash, *base, *dot;
+
+	if (!out_image || !*out_image)
+		return -1;
+	slash = strrchr(out_image, '/');
+	base = slash ? slash + 1 : out_image;
+	dot = strrchr(base, '.');
+	if (!dot || dot == base)
+		return -1;
+	for (size_t i = 0; i < AD_ARRAY_SIZE(plot_terminals); i++)
+		if (strcasecmp(dot, plot_terminals[i].ext) == 0)
+			return (int)i;
+	return -1;
+}
+
+int plot_name_check(const char *out_image, struct ad_error *err)
+{
+	if (!out_image || !*out_image)
+		return ad_error_set(err, AD_ERR_ARG, "plot: no output file given");
+	if (plot_terminal_of(out_image) < 0)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "plot: %s: expected an image name ending in .png, .svg, "
+				    ".pdf or .txt", out_image);
+	return 0;
+}
+
+size_t plot_envelope(const double *t, const double *y, size_t n, size_t max_rows, double *rows)
+{
+	size_t nr = 0, buckets = max_rows / 2 ? max_rows / 2 : 1;
+
+	if (n <= max_rows) {
+		for (size_t i = 0; i < n; i++, nr++) {
+			rows[2 * nr] = t[i];
+			rows[2 * nr + 1] = y[i];
+		}
+		return nr;
+	}
+	for (size_t b = 0; b < buckets; b++) {
+		size_t a = b * n / buckets, e = (b + 1) * n / buckets, imin = a, imax = a;
+		for (size_t i = a; i < e; i++) {
+			if (y[i] < y[imin])
+				imin = i;
+			if (y[i] > y[imax])
+				imax = i;
+		}
+		/* the two in time order; one row when they are the same sample */
+		size_t first = imin < imax ? imin : imax, second = imin < imax ? imax : imin;
+		rows[2 * nr] = t[first];
+		rows[2 * nr++ + 1] = y[first];
+		if (second != first) {
+			rows[2 * nr] = t[second];
+			rows[2 * nr++ + 1] = y[second];
+		}
+	}
+	return nr;
+}
+
+const char *plot_quote(char *buf, size_t size, const char *s)
+{
+	size_t n = 0;
+
+	if (size < 3) {
+		if (size)
+			buf[0] = '\0';
+		return buf;
+	}
+	buf[n++] = '\'';
+	/* each step writes at most 2 and leaves room for the closing quote */
+	for (; s && *s && n + 3 < size; s++) {
+		if (*s == '\'')
+			buf[n++] = '\'';	/* '' is a quote inside '...' */
+		buf[n++] = *s == '\n' || *s == '\r' ? ' ' : *s;
+	}
+	buf[n++] = '\'';
+	buf[n] = '\0';
+	return buf;
+}
+
 int plot_new(const char *out_image, struct plot **out, struct ad_error *err)
 {
 	const char *slash, *base, *dot;
 	struct plot *p;
-	size_t i;
+	int i, rc;
 
 	*out = NULL;
-	if (!out_image || !*out_image)
-		return ad_error_set(err, AD_ERR_ARG, "plot: no output file given");
+	if ((rc = plot_name_check(out_image, err)))
+		return rc;
+	i = plot_terminal_of(out_image);
 	slash = strrchr(out_image, '/');
 	base = slash ? slash + 1 : out_image;
 	dot = strrchr(base, '.');
-	for (i = 0; dot && i < AD_ARRAY_SIZE(plot_terminals); i++)
-		if (strcasecmp(dot, plot_terminals[i].ext) == 0)
-			break;
-	if (!dot || dot == base || i == AD_ARRAY_SIZE(plot_terminals))
-		return ad_error_set(err, AD_ERR_ARG,
-				    "plot: %s: expected an image name ending in .png, .svg, "
-				    ".pdf or .txt", out_image);
 	p = calloc(1, sizeof(*p));
 	if (!p)
 		return ad_error_set(err, AD_ERR_NOMEM, "plot: out of memory");

@@ -17,6 +17,8 @@
 #define AD_GF_N (AD_G0 / 1000.0)
 #define AD_FT_M 0.3048			/* international foot (exact) */
 #define AD_PI 3.14159265358979323846
+/* Degrees in a radian (an angle in rad times this is in deg). */
+#define AD_DEG_PER_RAD (180.0 / AD_PI)
 
 #define AD_ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
 

@@ -141,3 +141,44 @@ TEST(gnuplot_error_reported)
 	CHECK(strstr(err.msg, "no-such-file") != NULL);
 	plot_free(p);
 }
+
+/* The --plot value check says what plot_new would say, before any work. */
+TEST(name_check_before_work)
+{
+	struct ad_error err = TEST_ERROR;
+	CHECK_INT(plot_name_check("dir/curve.PNG", &err), 0);
+	CHECK_INT(plot_name_check("a.svg", &err), 0);
+	CHECK_INT(plot_name_check("curve.jpeg", &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, ".png, .svg, .pdf or .txt") != NULL);
+	CHECK_INT(plot_name_check(".png", &err), AD_ERR_ARG);
+	CHECK_INT(plot_name_check("dir.png/x", &err), AD_ERR_ARG);
+	CHECK_INT(plot_name_check("", &err), AD_ERR_ARG);
+}
+
+/* A hostile title stays one string: gnuplot's own parser is the judge. */
+TEST(quote_keeps_a_title_one_string)
+{
+	char q[64], img[512], pwned[512], *gp;
+	struct plot *p;
+	struct ad_error err = TEST_ERROR;
+	CHECK(strcmp(plot_quote(q, sizeof(q), "it's"), "'it''s'") == 0);
+	CHECK(strcmp(plot_quote(q, sizeof(q), "a\nb"), "'a b'") == 0);
+	CHECK(strcmp(plot_quote(q, sizeof(q), ""), "''") == 0);
+	/* truncated, still closed, never half a doubled quote */
+	CHECK(strcmp(plot_quote(q, 6, "''''"), "''''") == 0);
+	CHECK(strcmp(plot_quote(q, 5, "abcdef"), "'a'") == 0);
+	if (!plot_gnuplot_available()) {
+		test_skip("gnuplot not on PATH (scripts/deps.sh runtime)");
+		return;
+	}
+	snprintf(img, sizeof(img), "%s/quoted.txt", test_tmpdir());
+	CHECK_INT(plot_new(img, &p, &err), 0);
+	plot_cmd(p, "set title %s", plot_quote(q, sizeof(q), "x'; system 'touch pwned'; '"));
+	plot_cmd(p, "plot sin(x) notitle");
+	CHECK_INT(plot_render(p, &err), 0);
+	plot_free(p);
+	gp = slurp(img);
+	CHECK(gp && strstr(gp, "system 'touch pwned'") != NULL);
+	snprintf(pwned, sizeof(pwned), "%s/pwned", test_tmpdir());	/* gnuplot runs there */
+	CHECK(access(pwned, F_OK) != 0);
+}
