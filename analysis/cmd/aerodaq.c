@@ -39,7 +39,7 @@ static int run_help(int argc, char **argv)
 		print_usage(stderr);
 		return 2;
 	}
-	cmd->help(stdout);
+	cli_help(cmd->spec, stdout);
 	return 0;
 }
 
@@ -66,11 +66,21 @@ int main(int argc, char **argv)
 	}
 	cli_set_command(cmd->name);
 	cli_install_log(0);
-	/* --help anywhere before "--" prints the command's help. */
+	/* --help anywhere before "--" prints the command's help (from its table). */
 	for (int i = 2; i < argc && strcmp(argv[i], "--") != 0; i++)
 		if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-			cmd->help(stdout);
+			cli_help(cmd->spec, stdout);
 			return 0;
 		}
+	/* The manual page's SYNOPSIS from the same table (tests/cli/test_options.sh). */
+	if (argc == 3 && strcmp(argv[2], "--synopsis") == 0) {
+		cli_synopsis(cmd->spec, stdout);
+		return 0;
+	}
+	/* Its options and their old spellings, for docs/options.md (the same test). */
+	if (argc == 3 && strcmp(argv[2], "--option-list") == 0) {
+		cli_option_list(cmd->spec, stdout);
+		return 0;
+	}
 	return cmd->main(argc - 1, argv + 1);
 }

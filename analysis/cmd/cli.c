@@ -1,10 +1,12 @@
 #include "analysis/cmd/cli.h"
 
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/plot.h"
 #include "common/log.h"
 #include "common/util.h"
 
@@ -45,61 +47,53 @@ const char *cli_command(void)
 	return command_name;
 }
 
-void cli_die(int status, const char *fmt, ...)
-{
-	va_list ap;
+/* ---- messages -------------------------------------------------------- */
 
+static void vsay(const char *what, const char *fmt, va_list ap)
+{
 	fflush(stdout);
-	fprintf(stderr, "%s: ", command_name);
-	va_start(ap, fmt);
+	fprintf(stderr, "%s: %s", command_name, what);
 	vfprintf(stderr, fmt, ap);
-	va_end(ap);
 	fputc('\n', stderr);
-	exit(status);
 }
 
-void cli_die_err(const struct ad_error *err)
-{
-	cli_die(ad_exit_status(err->code), "%s",
-		err->msg[0] ? err->msg : ad_strerror(err->code));
-}
-
-void cli_usage_error(const char *fmt, ...)
+int cli_usage(const char *fmt, ...)
 {
 	va_list ap;
 
-	fflush(stdout);
-	fprintf(stderr, "%s: ", command_name);
 	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
+	vsay("", fmt, ap);
 	va_end(ap);
-	fprintf(stderr, "\nTry '%s --help'.\n", command_name);
-	exit(2);
+	fprintf(stderr, "Try '%s --help'.\n", command_name);
+	return 2;
 }
 
-double cli_double(const char *opt, const char *value, double min, double max)
+int cli_fail(int status, const char *fmt, ...)
 {
-	double v;
+	va_list ap;
 
-	if (ad_parse_double(value, &v) != 0)
-		cli_usage_error("%s: expected a number, got '%s'", opt, value);
-	if (v < min || v > max)
-		cli_usage_error("%s: %s is out of range [%g, %g]", opt, value,
-				min, max);
-	return v;
+	va_start(ap, fmt);
+	vsay("", fmt, ap);
+	va_end(ap);
+	return status;
 }
 
-long cli_long(const char *opt, const char *value, long min, long max)
+int cli_fail_err(const struct ad_error *err)
 {
-	long v;
-
-	if (ad_parse_long(value, &v) != 0)
-		cli_usage_error("%s: expected an integer, got '%s'", opt, value);
-	if (v < min || v > max)
-		cli_usage_error("%s: %s is out of range [%ld, %ld]", opt, value,
-				min, max);
-	return v;
+	return cli_fail(ad_exit_status(err->code), "%s",
+			err->msg[0] ? err->msg : ad_strerror(err->code));
 }
+
+void cli_note(const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsay("note: ", fmt, ap);
+	va_end(ap);
+}
+
+/* ---- the log sink ----------------------------------------------------- */
 
 static void cli_log(enum ad_log_level level, const char *msg, void *user)
 {
@@ -126,4 +120,145 @@ void cli_install_log(int verbose)
 struct ad_log *cli_log_sink(void)
 {
 	return &program_log;
+}
+
+/* ---- JSON -------------------------------------------------------------- */
+
+cJSON *cli_json_num(cJSON *o, const char *key, double v)
+{
+	if (isfinite(v))
+		return cJSON_AddNumberToObject(o, key, v);
+	return cJSON_AddNullToObject(o, key);
+}
+
+cJSON *cli_json_str(cJSON *o, const char *key, const char *v)
+{
+	if (v && *v)
+		return cJSON_AddStringToObject(o, key, v);
+	return cJSON_AddNullToObject(o, key);
+}
+
+cJSON *cli_json_id(cJSON *o, const char *key, int64_t id)
+{
+	if (id)
+		return cJSON_AddNumberToObject(o, key, (double)id);
+	return cJSON_AddNullToObject(o, key);
+}
+
+int cli_json_print(cJSON *o, int pretty)
+{
+	char *s = o ? (pretty ? cJSON_Print(o) : cJSON_PrintUnformatted(o)) : NULL;
+
+	cJSON_Delete(o);
+	if (!s)
+		return cli_fail(1, "out of memory printing JSON");
+	fputs(s, stdout);
+	fputc('\n', stdout);
+	free(s);
+	return 0;
+}
+
+/* ---- plots ------------------------------------------------------------- */
+
+int cli_plot_finish(int rc, const struct ad_error *err)
+{
+	if (rc == 0)
+		return 0;
+	fflush(stdout);
+	cli_warn("no plot: %s", err->msg[0] ? err->msg : ad_strerror(rc));
+	return CLI_PLOT_FAILED;
+}
+
+int cli_parse_plot(const char *value, void *target, char *expected, size_t size)
+{
+	if (plot_name_check(value, NULL) != 0) {
+		snprintf(expected, size, "an image name ending in .png, .svg, .pdf or .txt");
+		return -1;
+	}
+	*(const char **)target = value;
+	return 0;
+}
+
+/* ---- values ------------------------------------------------------------ */
+
+int cli_parse_time_unit(const char *v, void *target, char *expected, size_t size)
+{
+	double f;
+
+	snprintf(expected, size, "s, ms or us");
+	if (ad_time_unit_factor(v, &f) != 0)
+		return -1;
+	*(const char **)target = v;
+	return 0;
+}
+
+int cli_parse_force_unit(const char *v, void *target, char *expected, size_t size)
+{
+	double f;
+
+	snprintf(expected, size, "N, kN, lbf, kgf or gf");
+	if (ad_force_unit_factor(v, &f) != 0)
+		return -1;
+	*(const char **)target = v;
+	return 0;
+}
+
+/* ---- the database ------------------------------------------------------ */
+
+int cli_store_open(const char *db, struct store **st)
+{
+	struct ad_error err = CLI_ERROR;
+
+	*st = NULL;
+	if (store_open(db, st, &err) != 0)
+		return cli_fail_err(&err);
+	return 0;
+}
+
+/* ---- signals ---------------------------------------------------------- */
+
+void cli_catch_signals(void (*handler)(int), const int *sigs, size_t n)
+{
+	struct sigaction sa;
+
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = handler;
+	sigemptyset(&sa.sa_mask);
+	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
+	for (size_t i = 0; i < n; i++)
+		sigaction(sigs[i], &sa, NULL);
+}
+
+/* ---- the command line ---------------------------------------------------- */
+
+/* Characters a POSIX shell takes literally in a word. */
+static int shell_plain(const char *s)
+{
+	if (!*s)
+		return 0;
+	for (; *s; s++)
+		if (!strchr("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
+			    "_@%+=:,./-", *s))
+			return 0;
+	return 1;
+}
+
+void cli_command_line(int argc, char **argv, char *buf, size_t size)
+{
+	size_t n = (size_t)snprintf(buf, size, "aerodaq");
+
+	for (int i = 0; i < argc && n + 1 < size; i++) {
+		const char *a = argv[i];
+		if (shell_plain(a)) {
+			n += (size_t)snprintf(buf + n, size - n, " %s", a);
+			continue;
+		}
+		/* 'it'\''s': a single quote ends the quoting, is escaped, reopens it */
+		n += (size_t)snprintf(buf + n, size - n, " '");
+		for (; *a && n + 5 < size; a++)
+			n += (size_t)(*a == '\'' ? snprintf(buf + n, size - n, "'\\''")
+						: snprintf(buf + n, size - n, "%c", *a));
+		if (n + 1 < size)
+			n += (size_t)snprintf(buf + n, size - n, "'");
+	}
 }

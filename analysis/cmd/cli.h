@@ -1,29 +1,35 @@
 /*
- * cli.h - what every aerodaq command shares (STYLE.md §8): registration
- * in the front end's flat dispatch, fatal-error helpers with the exit
- * status convention (0 ok, 1 failure, 2 usage or bad input), and strict
- * option-value parsing.
+ * cli.h - what every aerodaq command shares (STYLE.md §8): its entry in
+ * the front end's flat dispatch, the messages and exit statuses (0 ok,
+ * 1 failure, 2 usage or bad input), the log sink, and the small helpers
+ * several commands need once: JSON values, the end of a plot, the
+ * database, the command line as typed.
  *
  * A command is a file that defines `int cmd_NAME(int argc, char **argv)`
- * and `void help_NAME(FILE *out)` and names them with AD_COMMAND(), listed
- * in cli.c's table;
- * argv[0] is the command's name, so getopt_long works as usual.
+ * and `static const struct cli_spec spec_NAME` (its option table,
+ * cli_opt.h) and names them with AD_COMMAND(), listed in cli.c's table.
+ * argv[0] is the command's name. A command returns its exit status; no
+ * helper exits: each returns a status up to the command's main.
  */
 #ifndef AD_CLI_H
 #define AD_CLI_H
 
+#include <stdint.h>
 #include <stdio.h>
 
+#include <cjson/cJSON.h>
+
+#include "analysis/cmd/cli_opt.h"
+#include "analysis/db/store.h"
 #include "common/err.h"
 #include "common/log.h"
-
 #include "common/version.h"
 
 struct ad_command {
 	const char *name;
 	const char *summary;	/* one line for `aerodaq help` */
 	int (*main)(int argc, char **argv);
-	void (*help)(FILE *out);
+	const struct cli_spec *spec;	/* options: parsing, --help, synopsis */
 };
 
 const struct ad_command *ad_command_find(const char *name);
@@ -31,28 +37,24 @@ const struct ad_command *ad_command_find(const char *name);
 const struct ad_command *const *ad_command_list(size_t *n);
 
 /* Defines the command ad_cmd_IDENT (listed in cli.c's table). */
-#define AD_COMMAND(ident, summary_text)                                    \
+#define AD_COMMAND(ident, summary_text)                                              \
 	const struct ad_command ad_cmd_##ident = { #ident, summary_text, cmd_##ident, \
-						   help_##ident }
+						   &spec_##ident }
 
-/* Prints "aerodaq CMD: message" to stderr and exits with status. */
-_Noreturn void cli_die(int status, const char *fmt, ...)
-	__attribute__((format(printf, 2, 3)));
-/* Prints the error's message and exits with ad_exit_status(err->code). */
-_Noreturn void cli_die_err(const struct ad_error *err);
 /* Sets the name used in messages ("aerodaq thrust"). */
 void cli_set_command(const char *name);
 const char *cli_command(void);
 
-/*
- * Parses an option's value as a double in [min, max]; on failure prints
- * "aerodaq CMD: --OPT: expected ..., got 'VALUE'" and exits 2.
- */
-double cli_double(const char *opt, const char *value, double min, double max);
-long cli_long(const char *opt, const char *value, long min, long max);
-/* A usage error: message plus "Try 'aerodaq CMD --help'.", exit 2. */
-_Noreturn void cli_usage_error(const char *fmt, ...)
-	__attribute__((format(printf, 1, 2)));
+/* ---- messages: each prints one line and returns the exit status ------ */
+
+/* "aerodaq CMD: message" and "Try 'aerodaq CMD --help'."; returns 2. */
+int cli_usage(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* "aerodaq CMD: message"; returns status. */
+int cli_fail(int status, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* The error's message; returns ad_exit_status(err->code). */
+int cli_fail_err(const struct ad_error *err);
+/* "aerodaq CMD: note: message" (an old option spelling, a hint). */
+void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /*
  * The program's log sink: warnings and errors to stderr prefixed with the
@@ -65,5 +67,62 @@ struct ad_log *cli_log_sink(void);
 /* A command's own warnings and notes, through the same sink. */
 #define cli_warn(...) ad_log_msg(cli_log_sink(), AD_LOG_WARN, __VA_ARGS__)
 #define cli_info(...) ad_log_msg(cli_log_sink(), AD_LOG_INFO, __VA_ARGS__)
+
+/* ---- JSON (cJSON): a value that is not known is null, never NaN ------- */
+
+cJSON *cli_json_num(cJSON *o, const char *key, double v);
+/* NULL or "" is null. */
+cJSON *cli_json_str(cJSON *o, const char *key, const char *v);
+/* A record id; 0 (none) is null. */
+cJSON *cli_json_id(cJSON *o, const char *key, int64_t id);
+/* Prints o (indented if pretty) and a newline, deletes it; 0, or 1 out of memory. */
+int cli_json_print(cJSON *o, int pretty);
+
+/* ---- the end of a plot ------------------------------------------------ */
+
+/*
+ * Every command ends a plot alike: rc 0 (the plot was made) returns 0;
+ * otherwise the one warning "aerodaq CMD: warning: no plot: MESSAGE" (the
+ * script and data files are kept when they were written) and exit status
+ * CLI_PLOT_FAILED. The numbers are printed all the same, before.
+ */
+#define CLI_PLOT_FAILED 1
+int cli_plot_finish(int rc, const struct ad_error *err);
+/* --plot's value check (a CLI_CUSTOM parser): an image name plot_new accepts. */
+int cli_parse_plot(const char *value, void *target, char *expected, size_t size);
+
+/* ---- values several commands take -------------------------------------- */
+
+/* A time unit of the unit table (s, ms, us; case-insensitive): CLI_CUSTOM. */
+int cli_parse_time_unit(const char *value, void *target, char *expected, size_t size);
+/* A force unit of the unit table (N, kN, lbf, kgf, gf): CLI_CUSTOM. */
+int cli_parse_force_unit(const char *value, void *target, char *expected, size_t size);
+
+/* ---- the database ---------------------------------------------------- */
+
+/*
+ * Opens the database of --db (NULL: $AERODAQ_DB or the default path,
+ * analysis/db/store.h). Returns 0, or the exit status after printing why.
+ */
+int cli_store_open(const char *db, struct store **st);
+
+/* ---- signals --------------------------------------------------------- */
+
+/*
+ * One sigaction for the n signals: handler, no SA_RESTART (a blocked
+ * read returns at once with EINTR), nothing blocked while it runs. The
+ * commands that watch for Ctrl-C (fire, swing, fire --arm, devices --watch)
+ * all install theirs through it.
+ */
+void cli_catch_signals(void (*handler)(int), const int *sigs, size_t n);
+
+/* ---- the command line as typed -------------------------------------- */
+
+/*
+ * "aerodaq CMD ARG..." into buf, each argument quoted for a POSIX shell
+ * where it needs it (so the line can be pasted back): stored with a
+ * result (--store) to say how it was made. Truncated to size.
+ */
+void cli_command_line(int argc, char **argv, char *buf, size_t size);
 
 #endif

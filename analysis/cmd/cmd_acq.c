@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "analysis/cmd/cli.h"
+#include "common/util.h"
 
 static void on_signal(int sig)
 {
@@ -15,14 +16,9 @@ static void on_signal(int sig)
 
 void acq_cli_signals_install(void)
 {
-	struct sigaction sa;
+	static const int sigs[] = { SIGINT, SIGTERM };
 
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal;
-	sigemptyset(&sa.sa_mask);
-	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	cli_catch_signals(on_signal, sigs, AD_ARRAY_SIZE(sigs));
 	acq_reset_stop();
 }
 
@@ -32,11 +28,11 @@ void acq_cli_signals_restore(void)
 	signal(SIGTERM, SIG_DFL);
 }
 
-void acq_cli_die_if_unfinished(int rc, const struct acq_result *res,
-			       const struct ad_error *err)
+int acq_cli_unfinished(int rc, const struct acq_result *res, const struct ad_error *err)
 {
-	if (!res->finished)
-		cli_die(rc == AD_ERR_NOMEM || rc == AD_ERR_IO ? 1 : 2, "%s", err->msg);
+	if (res->finished)
+		return 0;
+	return cli_fail(rc == AD_ERR_NOMEM || rc == AD_ERR_IO ? 1 : 2, "%s", err->msg);
 }
 
 void acq_cli_print_result(const char *path, const struct acq_result *res, int show_trigger)

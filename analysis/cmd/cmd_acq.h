@@ -20,10 +20,10 @@ void acq_cli_signals_restore(void);
 
 /*
  * After acq_run: a run that recorded nothing (a setup error, which names
- * the rig key to fix) exits here with 2 (1 for memory or I/O).
+ * the rig key to fix) is said here; returns its exit status, 2 (1 for
+ * memory or I/O), or 0 when the run finished.
  */
-void acq_cli_die_if_unfinished(int rc, const struct acq_result *res,
-			       const struct ad_error *err);
+int acq_cli_unfinished(int rc, const struct acq_result *res, const struct ad_error *err);
 
 /* The summary: run file, status, rows, and (show_trigger) peak or no trigger, clipping. */
 void acq_cli_print_result(const char *path, const struct acq_result *res, int show_trigger);

@@ -13,8 +13,8 @@
  *                            loop of CH channels at RATE Hz for S s
  */
 #include <dirent.h>
-#include <getopt.h>
 #include <signal.h>
+#include <stddef.h>
 #include <time.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,31 +31,87 @@
 #define DEVICES_PROBE_CHANNELS 16
 
 int cmd_devices(int argc, char **argv);
-void help_devices(FILE *out);
 
-void help_devices(FILE *out)
+struct devices_cli {
+	int json, verbose;
+	struct { int given; long v[3]; } read;	/* --read SUB/CHAN[/RANGE] */
+	struct { int given; double ch, rate_hz, secs; } bench;	/* --read-bench */
+	double watch_s;
+};
+
+/* "SUBDEVICE/CHANNEL[/RANGE]", each 0..65535 */
+static int parse_read(const char *value, void *target, char *expected, size_t size)
 {
-	fprintf(out,
-		"Usage: aerodaq devices [URI] [--json]\n"
-		"       aerodaq devices URI --read SUB/CHAN[/RANGE]\n"
-		"\n"
-		"Describes a data-acquisition device so that you can write a rig file:\n"
-		"board, driver, subdevices, channels, ranges, maxdata and streaming limits.\n"
-		"Without URI, lists the comedi devices (/dev/comedi*) present.\n"
-		"\n"
-		"  URI            comedi:/dev/comediN, sim:stand, sim:balance, replay:FILE\n"
-		"  --json         one JSON object on stdout\n"
-		"  --read S/C[/R] one reading of subdevice S channel C (range R, default 0)\n"
-		"                 in range units (V)\n"
-		"  --watch SECS   with --read: a reading every SECS until Ctrl-C\n"
-		"  --read-bench CH,RATE,SECONDS\n"
-		"                 benchmark: bare comedi read loop (no conversion, no file)\n"
-		"\n"
-		"Examples:\n"
-		"  aerodaq devices\n"
-		"  aerodaq devices comedi:/dev/comedi0\n"
-		"  aerodaq devices comedi:/dev/comedi0 --read 0/3\n");
+	struct devices_cli *c = target;
+	char *copy = ad_strdup(value), *save = NULL;
+	int n = 0, bad = !copy;
+
+	c->read.v[2] = 0;
+	for (char *tok = copy ? strtok_r(copy, "/", &save) : NULL; tok && !bad;
+	     tok = strtok_r(NULL, "/", &save), n++)
+		bad = n >= 3 || ad_parse_long(tok, &c->read.v[n]) < 0 || c->read.v[n] < 0 ||
+		      c->read.v[n] > 65535;
+	free(copy);
+	if (bad || n < 2) {
+		snprintf(expected, size, "SUBDEVICE/CHANNEL[/RANGE]");
+		return -1;
+	}
+	c->read.given = 1;
+	return 0;
 }
+
+/* "CHANNELS,RATE_HZ,SECONDS" */
+static int parse_bench(const char *value, void *target, char *expected, size_t size)
+{
+	struct devices_cli *c = target;
+	char *copy = ad_strdup(value), *save = NULL;
+	char *a = copy ? strtok_r(copy, ",", &save) : NULL, *b = a ? strtok_r(NULL, ",", &save) : NULL,
+	     *d = b ? strtok_r(NULL, ",", &save) : NULL;
+	int bad = !d || ad_parse_double(a, &c->bench.ch) < 0 || ad_parse_double(b, &c->bench.rate_hz) < 0 ||
+		  ad_parse_double(d, &c->bench.secs) < 0 || c->bench.ch < 1 || c->bench.ch > 64 ||
+		  c->bench.rate_hz <= 0 || c->bench.secs <= 0;
+
+	free(copy);
+	if (bad) {
+		snprintf(expected, size, "CHANNELS,RATE_HZ,SECONDS");
+		return -1;
+	}
+	c->bench.given = 1;
+	return 0;
+}
+
+static const struct cli_opt devices_opts[] = {
+	{ .name = "json", .type = CLI_FLAG, .off = offsetof(struct devices_cli, json),
+	  .help = "one JSON object on stdout" },
+	{ .name = "read", .type = CLI_CUSTOM, .off = 0, .parse = parse_read, .arg = "S/C[/R]",
+	  .help = "one reading of subdevice S channel C (range R, default 0) in range units (V)" },
+	{ .name = "watch-s", .type = CLI_NUMBER, .unit = "s", .min = 0.001, .max = 3600,
+	  .off = offsetof(struct devices_cli, watch_s), .arg = "S",
+	  .help = "with --read: a reading every S seconds until Ctrl-C",
+	  .alias = { { "watch" } } },
+	{ .name = "read-bench", .type = CLI_CUSTOM, .off = 0, .parse = parse_bench,
+	  .arg = "CH,RATE,SECONDS",
+	  .help = "benchmark: bare comedi read loop of CH channels at RATE Hz (no conversion, no file)" },
+	{ .name = "verbose", .short_name = 'v', .type = CLI_FLAG,
+	  .off = offsetof(struct devices_cli, verbose), .help = "more messages" },
+};
+
+static const struct cli_spec spec_devices = {
+	.name = "devices",
+	.usage = "devices [URI] [--json]\n"
+		 "devices URI --read SUB/CHAN[/RANGE] [--watch-s S]\n"
+		 "devices comedi:/dev/comediN --read-bench CH,RATE,SECONDS",
+	.about = "Describes a data-acquisition device so that you can write a rig file:\n"
+		 "board, driver, subdevices, channels, ranges, maxdata and streaming limits.\n"
+		 "Without URI, lists the comedi devices (/dev/comedi*) present.\n"
+		 "URI: comedi:/dev/comediN, sim:stand, sim:balance, replay:FILE\n",
+	.epilog = "Examples:\n"
+		  "  aerodaq devices\n"
+		  "  aerodaq devices comedi:/dev/comedi0\n"
+		  "  aerodaq devices comedi:/dev/comedi0 --read 0/3\n",
+	.args = "[URI]", .max_args = 1,
+	.opts = CLI_TABLE(devices_opts),
+};
 
 /* ---- text rendering of the comedi description ------------------------ */
 
@@ -268,13 +324,10 @@ static void on_watch_signal(int sig)
 static int watch_loop(struct daq_device *dev, const struct daq_channel_req *req,
 		      double interval_s)
 {
-	struct sigaction sa;
+	static const int sigs[] = { SIGINT, SIGTERM };
 	struct ad_error err = CLI_ERROR;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_watch_signal;
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+
+	cli_catch_signals(on_watch_signal, sigs, AD_ARRAY_SIZE(sigs));
 	signal(SIGPIPE, SIG_IGN);
 	int rc = 0;
 	while (!watch_stop) {
@@ -290,67 +343,44 @@ static int watch_loop(struct daq_device *dev, const struct daq_channel_req *req,
 	}
 	daq_close(dev);
 	if (rc < 0)
-		cli_die_err(&err);
+		return cli_fail_err(&err);
 	return 0;
 }
 
-static int do_read(const char *uri, const char *spec, int json, double watch_s)
+static int do_read(const char *uri, const struct devices_cli *c)
 {
-	long v[3] = { 0, 0, 0 };
-	int n = 0;
-	char *copy = ad_strdup(spec), *save = NULL;
-	for (char *tok = strtok_r(copy, "/", &save); tok; tok = strtok_r(NULL, "/", &save)) {
-		if (n >= 3 || ad_parse_long(tok, &v[n]) < 0 || v[n] < 0 || v[n] > 65535) {
-			free(copy);
-			cli_usage_error("--read: expected SUBDEVICE/CHANNEL[/RANGE], got '%s'", spec);
-		}
-		n++;
-	}
-	free(copy);
-	if (n < 2)
-		cli_usage_error("--read: expected SUBDEVICE/CHANNEL[/RANGE], got '%s'", spec);
 	struct ad_error err = CLI_ERROR;
 	struct daq_device *dev;
 	if (daq_open(uri, &dev, &err) < 0)
-		cli_die_err(&err);
-	struct daq_channel_req req = { NULL, (int)v[0], (int)v[1], (int)v[2], DAQ_AREF_GROUND };
+		return cli_fail_err(&err);
+	struct daq_channel_req req = { NULL, (int)c->read.v[0], (int)c->read.v[1],
+				       (int)c->read.v[2], DAQ_AREF_GROUND };
 	double val;
-	if (watch_s > 0)
-		return watch_loop(dev, &req, watch_s);
+	if (c->watch_s > 0)
+		return watch_loop(dev, &req, c->watch_s);
 	int rc = daq_read_single(dev, &req, &val, &err);
 	daq_close(dev);
 	if (rc < 0)
-		cli_die_err(&err);
-	if (json) {
+		return cli_fail_err(&err);
+	if (c->json) {
 		cJSON *o = cJSON_CreateObject();
-		cJSON_AddNumberToObject(o, "subdevice", v[0]);
-		cJSON_AddNumberToObject(o, "channel", v[1]);
-		cJSON_AddNumberToObject(o, "range", v[2]);
+		cJSON_AddNumberToObject(o, "subdevice", (double)c->read.v[0]);
+		cJSON_AddNumberToObject(o, "channel", (double)c->read.v[1]);
+		cJSON_AddNumberToObject(o, "range", (double)c->read.v[2]);
 		cJSON_AddNumberToObject(o, "value", val);
-		char *s = cJSON_PrintUnformatted(o);
-		printf("%s\n", s);
-		free(s);
-		cJSON_Delete(o);
-	} else {
-		printf("%.6f\n", val);
+		return cli_json_print(o, 0);
 	}
+	printf("%.6f\n", val);
 	return 0;
 }
 
-static int do_bench(const char *uri, const char *spec, int json)
+static int do_bench(const char *uri, const struct devices_cli *c)
 {
-	double ch, rate, secs;
-	char *copy = ad_strdup(spec);
-	char *a = strtok(copy, ","), *b = a ? strtok(NULL, ",") : NULL,
-	     *c = b ? strtok(NULL, ",") : NULL;
-	if (!c || ad_parse_double(a, &ch) < 0 || ad_parse_double(b, &rate) < 0 ||
-	    ad_parse_double(c, &secs) < 0 || ch < 1 || ch > 64 || rate <= 0 || secs <= 0) {
-		free(copy);
-		cli_usage_error("--read-bench: expected CHANNELS,RATE_HZ,SECONDS, got '%s'", spec);
-	}
-	free(copy);
+	double ch = c->bench.ch, rate = c->bench.rate_hz, secs = c->bench.secs;
+	int json = c->json;
+
 	if (strncmp(uri, "comedi:", 7) != 0)
-		cli_usage_error("--read-bench needs a comedi: URI");
+		return cli_usage("--read-bench needs a comedi: URI");
 	struct ad_error err = CLI_ERROR;
 	uint64_t got = 0;
 	int overrun = 0;
@@ -359,7 +389,7 @@ static int do_bench(const char *uri, const char *spec, int json)
 	double t0 = ad_now_s();
 	if (daq_comedi_bare_read(uri + 7, (unsigned)ch, rate, want, &got, &overrun, &actual,
 				 &err) < 0)
-		cli_die_err(&err);
+		return cli_fail_err(&err);
 	double dt = ad_now_s() - t0;
 	if (json)
 		printf("{\"channels\":%u,\"rate_hz\":%.9g,\"scans_wanted\":%llu,\"scans\":%llu,"
@@ -373,43 +403,9 @@ static int do_bench(const char *uri, const char *spec, int json)
 	return overrun || got != want ? 1 : 0;
 }
 
-int cmd_devices(int argc, char **argv)
+/* Without --read or --read-bench: the description of uri, or the list of comedi nodes. */
+static int do_describe(const char *uri, int json)
 {
-	static const struct option opts[] = {
-		{ "json", no_argument, NULL, 'j' },
-		{ "read", required_argument, NULL, 'r' },
-		{ "read-bench", required_argument, NULL, 'B' },
-		{ "watch", required_argument, NULL, 'w' },
-		{ "verbose", no_argument, NULL, 'v' },
-		{ NULL, 0, NULL, 0 },
-	};
-	int json = 0, verbose = 0, c;
-	double watch_s = 0;
-	const char *read_spec = NULL, *bench_spec = NULL;
-	cli_set_command("devices");
-	while ((c = getopt_long(argc, argv, "jr:v", opts, NULL)) != -1) {
-		switch (c) {
-		case 'j': json = 1; break;
-		case 'r': read_spec = optarg; break;
-		case 'B': bench_spec = optarg; break;
-		case 'v': verbose = 1; break;
-		case 'w': watch_s = cli_double("--watch", optarg, 0.001, 3600); break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	cli_install_log(verbose);
-	if (argc - optind > 1)
-		cli_usage_error("expected at most one URI, got %d arguments", argc - optind);
-	const char *uri = optind < argc ? argv[optind] : NULL;
-	if ((read_spec || bench_spec) && !uri)
-		cli_usage_error("--read and --read-bench need a URI");
-	if (watch_s > 0 && !read_spec)
-		cli_usage_error("--watch goes with --read");
-	if (read_spec)
-		return do_read(uri, read_spec, json, watch_s);
-	if (bench_spec)
-		return do_bench(uri, bench_spec, json);
-
 	struct ad_error err = CLI_ERROR;
 	cJSON *d = NULL;
 	int comedi = 0;
@@ -418,17 +414,15 @@ int cmd_devices(int argc, char **argv)
 	} else if (strncmp(uri, "comedi:", 7) == 0) {
 		comedi = 1;
 		if (daq_comedi_describe(uri + 7, &d, &err) < 0)
-			cli_die_err(&err);
+			return cli_fail_err(&err);
 	} else {
 		d = describe_generic(uri, &err);
 		if (!d)
-			cli_die_err(&err);
+			return cli_fail_err(&err);
 	}
-	if (json) {
-		char *s = cJSON_Print(d);
-		printf("%s\n", s);
-		free(s);
-	} else if (!uri) {
+	if (json)
+		return cli_json_print(d, 1);
+	if (!uri) {
 		print_nodes(d);
 	} else if (comedi) {
 		print_comedi(d);
@@ -437,6 +431,31 @@ int cmd_devices(int argc, char **argv)
 	}
 	cJSON_Delete(d);
 	return 0;
+}
+
+int cmd_devices(int argc, char **argv)
+{
+	struct devices_cli o = { 0 };
+	struct cli_parsed p;
+	const char *uri;
+	int rc;
+
+	if ((rc = cli_parse(&spec_devices, argc, argv, &o, &p)))
+		return rc;
+	uri = p.n_args ? p.args[0] : NULL;
+	cli_install_log(o.verbose);
+	if ((o.read.given || o.bench.given) && !uri)
+		rc = cli_usage("--read and --read-bench need a URI");
+	else if (o.watch_s > 0 && !o.read.given)
+		rc = cli_usage("%s goes with --read", cli_typed(&p, "watch-s"));
+	else if (o.read.given)
+		rc = do_read(uri, &o);
+	else if (o.bench.given)
+		rc = do_bench(uri, &o);
+	else
+		rc = do_describe(uri, o.json);
+	cli_parsed_free(&p);
+	return rc;
 }
 
 AD_COMMAND(devices, "describe a DAQ device (comedi board, sim, replay) for writing a rig file");

@@ -4,9 +4,9 @@
  * options, installs the signal handlers, shows the live status and
  * prints the summary). Manual: docs/man/aerodaq-fire.1.
  */
-#include <getopt.h>
 #include <math.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,35 +21,52 @@
 #include "common/format/rig.h"
 
 int cmd_fire(int argc, char **argv);
-void help_fire(FILE *out);
 
-void help_fire(FILE *out)
-{
-	fprintf(out,
-		"Usage: aerodaq fire --rig RIG -o RUN.csv [options]\n"
-		"\n"
-		"Records a static fire with the rig's device: a pre-trigger ring buffer,\n"
-		"the trigger (fire command on the simulated stand, a force threshold, or at\n"
-		"once), and an automatic stop after burnout plus the tail, at the maximum\n"
-		"duration, or on Ctrl-C (the first keeps the data, a second cancels).\n"
-		"\n"
-		"  -r, --rig RIG        rig file (rigs/*.rig)\n"
-		"  -o, --output RUN     run file to write (refuses to overwrite)\n"
-		"  -f, --force          overwrite RUN if it exists (also --overwrite)\n"
-		"  -d, --device URI     use this device instead of the rig's [rig] device\n"
-		"      --duration S     stop after S seconds (instead of max_duration_s)\n"
-		"  -n, --note TEXT      a note written into the run file\n"
-		"  -q, --quiet          no live display or log lines, only the summary\n"
-		"      --arm            run the igniter safety sequence ([igniter] section):\n"
-		"                       type the rig's name, continuity check, countdown,\n"
-		"                       firing pulse (t = 0); any key or Ctrl-C aborts\n"
-		"      --yes            skip typing the name (simulated devices only)\n"
-		"\n"
-		"On a terminal the live line shows elapsed time, force now, peak, samples\n"
-		"and dropped scans; otherwise a log line is printed every second.\n"
-		"Exit status: 0 recorded (also after one Ctrl-C), 1 cancelled, overrun or\n"
-		"device failure (the data up to it is kept), 2 bad rig, device or options.\n");
-}
+struct fire_cli {
+	const char *rig_path, *out_path, *device, *note;
+	double duration_s;
+	int overwrite, quiet, arm, yes;
+};
+
+#define OFF(f) offsetof(struct fire_cli, f)
+
+static const struct cli_opt fire_opts[] = {
+	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(rig_path), .arg = "RIG",
+	  .flags = CLI_REQUIRED, .help = "rig file (rigs/*.rig)" },
+	{ .name = "output", .short_name = 'o', .type = CLI_STRING, .off = OFF(out_path),
+	  .arg = "RUN", .flags = CLI_REQUIRED, .help = "run file to write (refuses to overwrite)" },
+	{ .name = "force", .short_name = 'f', .type = CLI_FLAG, .off = OFF(overwrite),
+	  .help = "overwrite RUN if it exists", .alias = { { "overwrite", .synonym = 1 } } },
+	{ .name = "device", .short_name = 'd', .type = CLI_STRING, .off = OFF(device), .arg = "URI",
+	  .help = "use this device instead of the rig's [rig] device" },
+	{ .name = "duration-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-3, .max = 86400 * 7,
+	  .off = OFF(duration_s), .arg = "S", .help = "stop after S seconds (instead of max_duration_s)",
+	  .alias = { { "duration" } } },
+	{ .name = "note", .short_name = 'n', .type = CLI_STRING, .off = OFF(note), .arg = "TEXT",
+	  .help = "a note written into the run file" },
+	{ .name = "quiet", .short_name = 'q', .type = CLI_FLAG, .off = OFF(quiet),
+	  .help = "no live display or log lines, only the summary" },
+	{ .name = "arm", .type = CLI_FLAG, .off = OFF(arm),
+	  .help = "run the igniter safety sequence ([igniter] section): type the rig's name, "
+		  "continuity check, countdown, firing pulse (t = 0); any key or Ctrl-C aborts" },
+	{ .name = "yes", .type = CLI_FLAG, .off = OFF(yes),
+	  .help = "skip typing the name (simulated devices only)" },
+};
+
+static const struct cli_spec spec_fire = {
+	.name = "fire",
+	.usage = "fire --rig RIG -o RUN.csv [OPTIONS]",
+	.about = "Records a static fire with the rig's device: a pre-trigger ring buffer,\n"
+		 "the trigger (fire command on the simulated stand, a force threshold, or at\n"
+		 "once), and an automatic stop after burnout plus the tail, at the maximum\n"
+		 "duration, or on Ctrl-C (the first keeps the data, a second cancels).\n",
+	.epilog = "On a terminal the live line shows elapsed time, force now, peak, samples\n"
+		  "and dropped scans; otherwise a log line is printed every second.\n"
+		  "Exit status: 0 recorded (also after one Ctrl-C), 1 cancelled, overrun or\n"
+		  "device failure (the data up to it is kept), 2 bad rig, device or options.\n",
+	.max_args = 0,
+	.opts = CLI_TABLE(fire_opts),
+};
 
 struct live {
 	int tty, quiet;
@@ -92,73 +109,45 @@ static void show_status(const struct acq_status *st, void *user)
 	fflush(stderr);
 }
 
-int cmd_fire(int argc, char **argv)
+/* The armed sequence, when --arm: 0 or the exit status. */
+static int arm_setup(const struct fire_cli *c, const struct rig *rig, struct acq_options *o,
+		     struct fire_arm **fa)
 {
-	static const struct option longopts[] = {
-		{ "rig", required_argument, NULL, 'r' },
-		{ "output", required_argument, NULL, 'o' },
-		{ "force", no_argument, NULL, 'f' },
-		{ "overwrite", no_argument, NULL, 'f' },
-		{ "device", required_argument, NULL, 'd' },
-		{ "duration", required_argument, NULL, 'D' },
-		{ "note", required_argument, NULL, 'n' },
-		{ "quiet", no_argument, NULL, 'q' },
-		{ "arm", no_argument, NULL, 'A' },
-		{ "yes", no_argument, NULL, 'Y' },
-		{ NULL, 0, NULL, 0 },
-	};
+	struct ad_error err = CLI_ERROR;
+
+	*fa = NULL;
+	if (c->yes && !c->arm)
+		return cli_usage("--yes only goes with --arm");
+	if (!c->arm)
+		return 0;
+	if (fire_arm_new(rig, c->device ? c->device : rig->device, c->yes, fa, &err))
+		return cli_fail_err(&err);
+	fire_arm_attach(*fa, o);
+	return 0;
+}
+
+/* The acquisition with the live display, the armed sequence around it. */
+static int record(const struct fire_cli *c, struct rig *rig)
+{
 	struct acq_options o = { 0 };
 	struct acq_result res;
 	struct ad_error err = CLI_ERROR;
-	struct rig *rig = NULL;
 	struct live lv = { 0 };
-	const char *rig_path = NULL;
-	int c, rc;
-	int arm = 0, yes = 0;
 	struct fire_arm *fa = NULL;
+	int rc;
 
 	o.status_interval_s = 0.1;
-	while ((c = getopt_long(argc, argv, "r:o:fd:n:q", longopts, NULL)) != -1) {
-		switch (c) {
-		case 'r': rig_path = optarg; break;
-		case 'o': o.out_path = optarg; break;
-		case 'f': o.overwrite = 1; break;
-		case 'd': o.device = optarg; break;
-		case 'D': o.duration_s = cli_double("--duration", optarg, 1e-3, 86400 * 7); break;
-		case 'n': o.note = optarg; break;
-		case 'q': lv.quiet = 1; break;
-		case 'A': arm = 1; break;
-		case 'Y': yes = 1; break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	if (optind < argc)
-		cli_usage_error("unexpected argument '%s'", argv[optind]);
-	if (!rig_path)
-		cli_usage_error("--rig RIG is required");
-	if (!o.out_path)
-		cli_usage_error("-o RUN.csv is required");
-	cli_install_log(0);
-	if (!o.overwrite && access(o.out_path, F_OK) == 0)
-		cli_die(2, "%s exists; choose another name or use --force to overwrite it", o.out_path);
-
-	rig = calloc(1, sizeof(*rig));
-	if (!rig)
-		cli_die(1, "out of memory");
-	rc = rig_load(rig_path, rig, &err);
-	if (rc)
-		cli_die_err(&err);
+	o.out_path = c->out_path;
+	o.overwrite = c->overwrite;
+	o.device = c->device;
+	o.duration_s = c->duration_s;
+	o.note = c->note;
 	o.rig = rig;
-	if (yes && !arm)
-		cli_usage_error("--yes only goes with --arm");
-	if (arm) {
-		rc = fire_arm_new(rig, o.device ? o.device : rig->device, yes, &fa, &err);
-		if (rc)
-			cli_die_err(&err);
-		fire_arm_attach(fa, &o);
+	lv.quiet = c->quiet;
+	if ((rc = arm_setup(c, rig, &o, &fa)))
+		return rc;
+	if (fa)
 		lv.quiet = 1;	/* the sequence owns the terminal */
-	}
-
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
@@ -179,11 +168,36 @@ int cmd_fire(int argc, char **argv)
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
 	acq_cli_signals_restore();
-	free(rig);
 	/* nothing recorded: a setup error names the rig key to fix */
-	acq_cli_die_if_unfinished(rc, &res, &err);
+	if (!res.finished)
+		return acq_cli_unfinished(rc, &res, &err);
 	acq_cli_print_result(o.out_path, &res, 1);
 	return acq_cli_exit_status(rc, &res, &err, o.out_path);
+}
+
+int cmd_fire(int argc, char **argv)
+{
+	struct fire_cli c = { 0 };
+	struct cli_parsed p;
+	struct ad_error err = CLI_ERROR;
+	struct rig *rig;
+	int rc;
+
+	if ((rc = cli_parse(&spec_fire, argc, argv, &c, &p)))
+		return rc;
+	cli_parsed_free(&p);
+	if (!c.overwrite && access(c.out_path, F_OK) == 0)
+		return cli_fail(2, "%s exists; choose another name or use --force to overwrite it",
+				c.out_path);
+	rig = calloc(1, sizeof(*rig));
+	if (!rig)
+		return cli_fail(1, "out of memory");
+	if (rig_load(c.rig_path, rig, &err))
+		rc = cli_fail_err(&err);
+	else
+		rc = record(&c, rig);
+	free(rig);
+	return rc;
 }
 
 AD_COMMAND(fire, "record a static fire from the rig's device into a run file");

@@ -63,17 +63,10 @@ static void on_arm_signal(int sig)
 
 void fire_arm_install_signals(void)
 {
-	struct sigaction sa;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_arm_signal;
-	sigemptyset(&sa.sa_mask);
-	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-	sigaction(SIGHUP, &sa, NULL);
-	sigaction(SIGQUIT, &sa, NULL);
 	/* Ctrl-Z would freeze the process with the output possibly high: abort. */
-	sigaction(SIGTSTP, &sa, NULL);
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGTSTP };
+
+	cli_catch_signals(on_arm_signal, sigs, AD_ARRAY_SIZE(sigs));
 	arm_signal = 0;
 	arm_signals = 0;
 }
@@ -109,7 +102,7 @@ static void term_raw(void)
 		return;
 	tio_saved = 1;
 	if (!registered) {
-		atexit(term_restore);	/* cli_die and every other exit */
+		atexit(term_restore);	/* every way out of the program */
 		registered = 1;
 	}
 }

@@ -5,242 +5,233 @@
  * (reference/dynamic-stability.md, "How Mandell measured them";
  * docs/stability.md for the derivations).
  */
-#include <getopt.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <cjson/cJSON.h>
 
-#include "analysis/oscill.h"
 #include "analysis/cmd/cli.h"
-#include "common/log.h"
-#include "common/util.h"
+#include "analysis/inertia.h"
 #include "common/format/series.h"
+#include "common/util.h"
 
 int cmd_inertia(int argc, char **argv);
-void help_inertia(FILE *out);
 
-void help_inertia(FILE *out)
-{
-	fprintf(out,
-		"Usage: aerodaq inertia torsion --ref-inertia KGM2 (--ref-period S | --ref-run RUN)\n"
-		"                               (--period S | --run RUN) [OPTIONS]\n"
-		"       aerodaq inertia bifilar --mass KG --spacing M --length M\n"
-		"                               (--period S | --run RUN) [OPTIONS]\n"
-		"\n"
-		"torsion: the model (plus balance) and a reference body of known inertia I_s\n"
-		"hang in turn on the same wire; I_L = I_s (T_L / T_s)^2 (Mandell).\n"
-		"bifilar: the model hangs level on two parallel wires of length L a distance\n"
-		"d apart; twisting it about the vertical axis, I = m g d^2 T^2 / (16 pi^2 L).\n"
-		"\n"
-		"A period is a number of seconds (time ten periods and divide), or a run\n"
-		"file (run file or CSV/TSV with time and angle columns) whose oscillation is\n"
-		"fitted: the natural period 2 pi / w_n, w_n^2 = w_d^2 + D^2, is used.\n"
-		"\n"
-		"Options:\n"
-		"  --period S, --run RUN           the model's period\n"
-		"  --ref-period S, --ref-run RUN   the reference body's (torsion)\n"
-		"  --ref-inertia KGM2              the reference body's inertia (torsion)\n"
-		"  --mass KG, --spacing M, --length M   bifilar: mass hung, wire spacing d,\n"
-		"                                  wire length L\n"
-		"  --period-stderr S, --ref-period-stderr S, --ref-inertia-stderr KGM2,\n"
-		"  --mass-stderr KG, --spacing-stderr M, --length-stderr M   uncertainties\n"
-		"  --angle-unit deg|rad, --angle-column C, --time-column C   for runs\n"
-		"  --json                          one JSON object on stdout\n");
-}
-
-static double sq_(double v)
-{
-	return v * v;
-}
-
-struct period {
-	double t_s, se_s;
-	int from_run;
-	double damping_per_s;
+struct inertia_cli {
+	double period_s, period_se, ref_period_s, ref_period_se, ref_kgm2, ref_se;
+	double mass_kg, mass_se, spacing_m, spacing_se, length_m, length_se;
+	const char *run, *ref_run;
+	const char *angle_unit, *angle_col, *time_col, *time_unit;
+	int json;
 };
 
-/* Natural period of the oscillation recorded in path (the first release, else the whole). */
-static void period_of_run(const char *path, const char *aunit, const char *acol, const char *tcol,
-			  struct period *p)
+#define OFF(f) offsetof(struct inertia_cli, f)
+
+static const struct cli_opt inertia_opts[] = {
+	{ .name = "period-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-4, .max = 1e5,
+	  .off = OFF(period_s), .arg = "S", .group = 1,
+	  .help = "the model's period (time ten periods and divide)",
+	  .alias = { { "period" } } },
+	{ .name = "run", .type = CLI_STRING, .off = OFF(run), .arg = "RUN", .group = 1,
+	  .help = "or a recording of its oscillation, fitted for its natural period" },
+	{ .name = "period-stderr-s", .type = CLI_NUMBER, .unit = "s", .min = 0, .max = 1e5,
+	  .off = OFF(period_se), .arg = "S", .help = "standard uncertainty of --period-s",
+	  .alias = { { "period-stderr" } } },
+	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad", .off = OFF(angle_unit),
+	  .arg = "deg|rad", .help = "angle unit of a foreign file" },
+	{ .name = "angle-column", .type = CLI_STRING, .off = OFF(angle_col), .arg = "COL",
+	  .help = "angle column of a foreign file (name or 1-based index)" },
+	{ .name = "time-column", .type = CLI_STRING, .off = OFF(time_col), .arg = "COL",
+	  .help = "time column of a foreign file (name or 1-based index)" },
+	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit, .off = OFF(time_unit),
+	  .arg = "s|ms|us", .help = "time unit of a foreign file" },
+	{ .name = "json", .type = CLI_FLAG, .off = OFF(json), .help = "one JSON object on stdout" },
+};
+
+static const struct cli_opt torsion_opts[] = {
+	{ .name = "ref-inertia-kgm2", .type = CLI_NUMBER, .unit = "kg m^2", .min = 1e-12, .max = 1e6,
+	  .off = OFF(ref_kgm2), .arg = "KGM2", .flags = CLI_REQUIRED,
+	  .help = "the reference body's inertia I_s", .alias = { { "ref-inertia" } } },
+	{ .name = "ref-inertia-stderr-kgm2", .type = CLI_NUMBER, .unit = "kg m^2", .min = 0,
+	  .max = 1e6, .off = OFF(ref_se), .arg = "KGM2", .help = "its standard uncertainty",
+	  .alias = { { "ref-inertia-stderr" } } },
+	{ .name = "ref-period-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-4, .max = 1e5,
+	  .off = OFF(ref_period_s), .arg = "S", .group = 2, .help = "the reference body's period",
+	  .alias = { { "ref-period" } } },
+	{ .name = "ref-run", .type = CLI_STRING, .off = OFF(ref_run), .arg = "RUN", .group = 2,
+	  .help = "or a recording of its oscillation" },
+	{ .name = "ref-period-stderr-s", .type = CLI_NUMBER, .unit = "s", .min = 0, .max = 1e5,
+	  .off = OFF(ref_period_se), .arg = "S", .help = "standard uncertainty of --ref-period-s",
+	  .alias = { { "ref-period-stderr" } } },
+};
+
+static const struct cli_opt bifilar_opts[] = {
+	{ .name = "mass-kg", .type = CLI_NUMBER, .unit = "kg", .min = 1e-6, .max = 1e5,
+	  .off = OFF(mass_kg), .arg = "KG", .flags = CLI_REQUIRED, .help = "the mass hung",
+	  .alias = { { "mass" } } },
+	{ .name = "mass-stderr-kg", .type = CLI_NUMBER, .unit = "kg", .min = 0, .max = 1e5,
+	  .off = OFF(mass_se), .arg = "KG", .help = "its standard uncertainty",
+	  .alias = { { "mass-stderr" } } },
+	{ .name = "spacing-m", .type = CLI_NUMBER, .unit = "m", .min = 1e-4, .max = 100,
+	  .off = OFF(spacing_m), .arg = "M", .flags = CLI_REQUIRED,
+	  .help = "the distance d between the two wires", .alias = { { "spacing" } } },
+	{ .name = "spacing-stderr-m", .type = CLI_NUMBER, .unit = "m", .min = 0, .max = 100,
+	  .off = OFF(spacing_se), .arg = "M", .help = "its standard uncertainty",
+	  .alias = { { "spacing-stderr" } } },
+	{ .name = "wire-length-m", .type = CLI_NUMBER, .unit = "m", .min = 1e-3, .max = 1000,
+	  .off = OFF(length_m), .arg = "M", .flags = CLI_REQUIRED, .help = "the wires' length L",
+	  .alias = { { "length" } } },
+	{ .name = "wire-length-stderr-m", .type = CLI_NUMBER, .unit = "m", .min = 0, .max = 1000,
+	  .off = OFF(length_se), .arg = "M", .help = "its standard uncertainty",
+	  .alias = { { "length-stderr" } } },
+};
+
+static const struct cli_group inertia_groups[] = { { 1, NULL, 1, NULL } };
+static const struct cli_group torsion_groups[] = { { 2, NULL, 1, NULL } };
+
+static const struct cli_spec inertia_subs[] = {
+	{ .name = "torsion", .max_args = 0, .opts = CLI_TABLE(torsion_opts),
+	  .groups = CLI_TABLE(torsion_groups),
+	  .summary = "the model (plus balance) and a reference body of known inertia I_s hang "
+		     "in turn on the same wire; I_L = I_s (T_L / T_s)^2 (Mandell)" },
+	{ .name = "bifilar", .max_args = 0, .opts = CLI_TABLE(bifilar_opts),
+	  .summary = "the model hangs level on two parallel wires of length L a distance d "
+		     "apart; twisting it about the vertical axis, I = m g d^2 T^2 / (16 pi^2 L)" },
+};
+
+static const struct cli_spec spec_inertia = {
+	.name = "inertia",
+	.usage = "inertia torsion --ref-inertia-kgm2 KGM2 (--ref-period-s S | --ref-run RUN)\n"
+		 "                       (--period-s S | --run RUN) [OPTIONS]\n"
+		 "inertia bifilar --mass-kg KG --spacing-m M --wire-length-m M\n"
+		 "                       (--period-s S | --run RUN) [OPTIONS]",
+	.about = "The moment of inertia I_L of model plus balance from a torsion-wire or\n"
+		 "bifilar-pendulum period. A period is a number of seconds, or a run file\n"
+		 "(run file or CSV/TSV with time and angle columns) whose oscillation is\n"
+		 "fitted: the natural period 2 pi / w_n, w_n^2 = w_d^2 + D^2, is used.\n",
+	.epilog = "Exit status: 0 ok, 2 bad input (missing or conflicting values, a record\n"
+		  "without an oscillation to fit).\n",
+	.opts = CLI_TABLE(inertia_opts),
+	.groups = CLI_TABLE(inertia_groups),
+	.subs = CLI_TABLE(inertia_subs),
+	.sub_what = "method",
+};
+
+/* The period of the oscillation recorded in path (the first release, else all of it). */
+static int period_of_run(const struct inertia_cli *c, const char *path, struct inertia_period *p,
+			 struct ad_error *err)
 {
 	struct series s;
 	struct series_opts so = { 0 };
-	struct ad_error err = CLI_ERROR;
-	struct oscill_release *rel = NULL;
-	struct oscill_result r;
-	size_t nrel = 0, a = 0, b;
-	double rate, wn;
+	double rate_hz;
+	int rc;
 
 	so.quantity = "angle";
-	so.value_unit = aunit;
-	so.value_col = acol;
-	so.time_col = tcol;
-	if (series_load(path, &so, &s, &err) < 0)
-		cli_die_err(&err);
-	if (s.n < 32)
-		cli_die(2, "%s: %zu samples: too short for a period", path, s.n);
-	rate = (double)(s.n - 1) / (s.t_s[s.n - 1] - s.t_s[0]);
-	b = s.n;
-	if (oscill_find_releases(s.v, s.n, rate, NULL, &rel, &nrel, &err) == 0 && nrel > 0) {
-		a = rel[0].release;
-		b = rel[0].end;
-	}
-	free(rel);
-	if (oscill_analyse(s.v + a, b - a, rate, NULL, &r, &err) < 0) {
-		ad_error_prefix(&err, "%s", path);
-		cli_die_err(&err);
-	}
-	wn = hypot(r.omega_d_rad_s, r.damping_per_s);
-	p->t_s = 2 * AD_PI / wn;
-	/* d wn = (w dw + D dD) / wn; dT = T dwn / wn */
-	p->se_s = p->t_s / (wn * wn) *
-		  sqrt(sq_(r.omega_d_rad_s * r.omega_d_stderr_rad_s) +
-		       sq_(r.damping_per_s * r.damping_stderr_per_s) +
-		       2 * r.omega_d_rad_s * r.damping_per_s * r.cov_damping_omega);
-	p->from_run = 1;
-	p->damping_per_s = r.damping_per_s;
-	oscill_result_free(&r);
+	so.value_unit = c->angle_unit;
+	so.value_col = c->angle_col;
+	so.time_col = c->time_col;
+	so.time_unit = c->time_unit;
+	if ((rc = series_load(path, &so, &s, err)))
+		return rc;
+	rate_hz = s.n > 1 ? (double)(s.n - 1) / (s.t_s[s.n - 1] - s.t_s[0]) : 0;
+	rc = inertia_period_of_record(s.v, s.n, rate_hz, p, err);
+	if (rc)
+		ad_error_prefix(err, "%s", path);
 	series_free(&s);
+	return rc;
+}
+
+static int print_json(const struct inertia_cli *c, int torsion, const struct inertia_period *pl,
+		      const struct inertia_period *ps, const struct inertia_value *v)
+{
+	cJSON *o = cJSON_CreateObject();
+
+	cJSON_AddStringToObject(o, "method", torsion ? "torsion" : "bifilar");
+	cJSON_AddNumberToObject(o, "inertia_kgm2", v->kgm2);
+	cJSON_AddNumberToObject(o, "inertia_stderr_kgm2", v->stderr_kgm2);
+	cJSON_AddNumberToObject(o, "period_s", pl->t_s);
+	cJSON_AddNumberToObject(o, "period_stderr_s", pl->stderr_s);
+	if (c->run)
+		cJSON_AddStringToObject(o, "run", c->run);
+	if (torsion) {
+		cJSON_AddNumberToObject(o, "reference_inertia_kgm2", c->ref_kgm2);
+		cJSON_AddNumberToObject(o, "reference_period_s", ps->t_s);
+		cJSON_AddNumberToObject(o, "reference_period_stderr_s", ps->stderr_s);
+		if (c->ref_run)
+			cJSON_AddStringToObject(o, "reference_run", c->ref_run);
+	} else {
+		cJSON_AddNumberToObject(o, "mass_kg", c->mass_kg);
+		cJSON_AddNumberToObject(o, "spacing_m", c->spacing_m);
+		cJSON_AddNumberToObject(o, "length_m", c->length_m);
+	}
+	return cli_json_print(o, 1);
+}
+
+static void print_text(const struct inertia_cli *c, int torsion, const struct inertia_period *pl,
+		       const struct inertia_period *ps, const struct inertia_value *v)
+{
+	printf("method: %s\n", torsion ? "torsion wire with a reference body" : "bifilar pendulum");
+	printf("period: %.6g s%s", pl->t_s, c->run ? " (natural period fitted to " : "");
+	if (c->run)
+		printf("%s, +- %.2g s)", c->run, pl->stderr_s);
+	printf("\n");
+	if (torsion)
+		printf("reference: I_s %.6g kg m^2, period %.6g s\n", c->ref_kgm2, ps->t_s);
+	printf("inertia I_L: %.6g +- %.2g kg m^2  (%.5g g cm^2)\n", v->kgm2, v->stderr_kgm2,
+	       v->kgm2 * 1e7);
+	printf("use: aerodaq damping --inertia-kgm2 %.6g RUN, or [balance] inertia_kgm2 = %.6g\n",
+	       v->kgm2, v->kgm2);
+}
+
+/* The two periods (numbers or fitted records) and I_L from them. */
+static int measure(const struct inertia_cli *c, int torsion,
+		   struct inertia_period *pl, struct inertia_period *ps, struct inertia_value *v,
+		   struct ad_error *err)
+{
+	int rc;
+
+	if (c->run && (rc = period_of_run(c, c->run, pl, err)))
+		return rc;
+	if (!torsion)
+		return inertia_bifilar(c->mass_kg, c->mass_se, c->spacing_m, c->spacing_se, c->length_m,
+				       c->length_se, pl, v, err);
+	if (c->ref_run && (rc = period_of_run(c, c->ref_run, ps, err)))
+		return rc;
+	return inertia_torsion(c->ref_kgm2, c->ref_se, pl, ps, v, err);
 }
 
 int cmd_inertia(int argc, char **argv)
 {
-	enum {
-		O_PERIOD = 256, O_RUN, O_RPERIOD, O_RRUN, O_RINERTIA, O_MASS, O_SPACING, O_LENGTH,
-		O_PSE, O_RPSE, O_RISE, O_MSE, O_SSE, O_LSE, O_AUNIT, O_ACOL, O_TCOL, O_JSON,
-	};
-	static const struct option lo[] = {
-		{ "period", required_argument, NULL, O_PERIOD },
-		{ "run", required_argument, NULL, O_RUN },
-		{ "ref-period", required_argument, NULL, O_RPERIOD },
-		{ "ref-run", required_argument, NULL, O_RRUN },
-		{ "ref-inertia", required_argument, NULL, O_RINERTIA },
-		{ "mass", required_argument, NULL, O_MASS },
-		{ "spacing", required_argument, NULL, O_SPACING },
-		{ "length", required_argument, NULL, O_LENGTH },
-		{ "period-stderr", required_argument, NULL, O_PSE },
-		{ "ref-period-stderr", required_argument, NULL, O_RPSE },
-		{ "ref-inertia-stderr", required_argument, NULL, O_RISE },
-		{ "mass-stderr", required_argument, NULL, O_MSE },
-		{ "spacing-stderr", required_argument, NULL, O_SSE },
-		{ "length-stderr", required_argument, NULL, O_LSE },
-		{ "angle-unit", required_argument, NULL, O_AUNIT },
-		{ "angle-column", required_argument, NULL, O_ACOL },
-		{ "time-column", required_argument, NULL, O_TCOL },
-		{ "json", no_argument, NULL, O_JSON },
-		{ NULL, 0, NULL, 0 },
-	};
-	const char *run = NULL, *rrun = NULL, *aunit = NULL, *acol = NULL, *tcol = NULL, *mode;
-	struct period pl = { 0 }, ps = { 0 };
-	double is = 0, is_se = 0, m = 0, m_se = 0, d = 0, d_se = 0, L = 0, L_se = 0, I, rel2;
-	int c, json = 0, torsion;
+	struct inertia_cli c = { 0 };
+	struct inertia_period pl = { 0 }, ps = { 0 };
+	struct inertia_value v;
+	struct cli_parsed p;
+	struct ad_error err = CLI_ERROR;
+	int rc, torsion;
 
-	pl.t_s = ps.t_s = -1;
-	while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
-		switch (c) {
-		case O_PERIOD: pl.t_s = cli_double("--period", optarg, 1e-4, 1e5); break;
-		case O_RUN: run = optarg; break;
-		case O_RPERIOD: ps.t_s = cli_double("--ref-period", optarg, 1e-4, 1e5); break;
-		case O_RRUN: rrun = optarg; break;
-		case O_RINERTIA: is = cli_double("--ref-inertia", optarg, 1e-12, 1e6); break;
-		case O_MASS: m = cli_double("--mass", optarg, 1e-6, 1e5); break;
-		case O_SPACING: d = cli_double("--spacing", optarg, 1e-4, 100); break;
-		case O_LENGTH: L = cli_double("--length", optarg, 1e-3, 1000); break;
-		case O_PSE: pl.se_s = cli_double("--period-stderr", optarg, 0, 1e5); break;
-		case O_RPSE: ps.se_s = cli_double("--ref-period-stderr", optarg, 0, 1e5); break;
-		case O_RISE: is_se = cli_double("--ref-inertia-stderr", optarg, 0, 1e6); break;
-		case O_MSE: m_se = cli_double("--mass-stderr", optarg, 0, 1e5); break;
-		case O_SSE: d_se = cli_double("--spacing-stderr", optarg, 0, 100); break;
-		case O_LSE: L_se = cli_double("--length-stderr", optarg, 0, 1000); break;
-		case O_AUNIT:
-			if (strcmp(optarg, "deg") != 0 && strcmp(optarg, "rad") != 0)
-				cli_usage_error("--angle-unit: expected deg or rad, got '%s'", optarg);
-			aunit = optarg;
-			break;
-		case O_ACOL: acol = optarg; break;
-		case O_TCOL: tcol = optarg; break;
-		case O_JSON: json = 1; break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	if (optind != argc - 1)
-		cli_usage_error("expected the method: torsion or bifilar");
-	mode = argv[optind];
-	if (strcmp(mode, "torsion") == 0)
-		torsion = 1;
-	else if (strcmp(mode, "bifilar") == 0)
-		torsion = 0;
+	if ((rc = cli_parse(&spec_inertia, argc, argv, &c, &p)))
+		return rc;
+	torsion = strcmp(p.sub->name, "torsion") == 0;
+	pl.t_s = c.period_s;
+	pl.stderr_s = c.period_se;
+	ps.t_s = c.ref_period_s;
+	ps.stderr_s = c.ref_period_se;
+	if (!cli_given(&p, "period-s") && !c.run)
+		rc = cli_usage("give the model's period as --period-s S or --run RUN (one of them)");
+	else if (torsion && !cli_given(&p, "ref-period-s") && !c.ref_run)
+		rc = cli_usage("torsion: give the reference body's period as --ref-period-s S or "
+			       "--ref-run RUN");
+	else if ((rc = measure(&c, torsion, &pl, &ps, &v, &err)))
+		rc = cli_fail_err(&err);
+	else if (c.json)
+		rc = print_json(&c, torsion, &pl, &ps, &v);
 	else
-		cli_usage_error("method '%s': expected torsion or bifilar", mode);
-	cli_install_log(0);
-	if ((pl.t_s > 0) == (run != NULL))
-		cli_usage_error("give the model's period as --period S or --run RUN (one of them)");
-	if (run)
-		period_of_run(run, aunit, acol, tcol, &pl);
-
-	if (torsion) {
-		if (!(is > 0))
-			cli_usage_error("torsion: --ref-inertia KGM2 (the reference body's inertia) is required");
-		if ((ps.t_s > 0) == (rrun != NULL))
-			cli_usage_error("torsion: give the reference body's period as --ref-period S or --ref-run RUN");
-		if (rrun)
-			period_of_run(rrun, aunit, acol, tcol, &ps);
-		/* same wire, same stiffness k: I = k (T / 2 pi)^2, so I_L / I_s = (T_L / T_s)^2 */
-		I = is * sq_(pl.t_s / ps.t_s);
-		rel2 = sq_(is_se / is) + sq_(2 * pl.se_s / pl.t_s) + sq_(2 * ps.se_s / ps.t_s);
-	} else {
-		if (!(m > 0) || !(d > 0) || !(L > 0))
-			cli_usage_error("bifilar: --mass KG, --spacing M and --length M are required");
-		if (d >= 2 * L)
-			cli_die(2, "bifilar: spacing %g m with wires of %g m: not a small-angle pendulum", d, L);
-		/*
-		 * Wires a distance d apart: twisting by theta tilts each by
-		 * (d/2) theta / L, each carries m g / 2, so the restoring moment
-		 * is m g (d/2)^2 theta / L and I = m g d^2 T^2 / (16 pi^2 L).
-		 */
-		I = m * AD_G0 * d * d * pl.t_s * pl.t_s / (16 * AD_PI * AD_PI * L);
-		rel2 = sq_(m_se / m) + sq_(2 * d_se / d) + sq_(L_se / L) + sq_(2 * pl.se_s / pl.t_s);
-	}
-	if (json) {
-		cJSON *o = cJSON_CreateObject();
-		char *txt;
-		cJSON_AddStringToObject(o, "method", mode);
-		cJSON_AddNumberToObject(o, "inertia_kgm2", I);
-		cJSON_AddNumberToObject(o, "inertia_stderr_kgm2", I * sqrt(rel2));
-		cJSON_AddNumberToObject(o, "period_s", pl.t_s);
-		cJSON_AddNumberToObject(o, "period_stderr_s", pl.se_s);
-		if (run)
-			cJSON_AddStringToObject(o, "run", run);
-		if (torsion) {
-			cJSON_AddNumberToObject(o, "reference_inertia_kgm2", is);
-			cJSON_AddNumberToObject(o, "reference_period_s", ps.t_s);
-			cJSON_AddNumberToObject(o, "reference_period_stderr_s", ps.se_s);
-			if (rrun)
-				cJSON_AddStringToObject(o, "reference_run", rrun);
-		} else {
-			cJSON_AddNumberToObject(o, "mass_kg", m);
-			cJSON_AddNumberToObject(o, "spacing_m", d);
-			cJSON_AddNumberToObject(o, "length_m", L);
-		}
-		txt = cJSON_Print(o);
-		puts(txt);
-		free(txt);
-		cJSON_Delete(o);
-	} else {
-		printf("method: %s\n", torsion ? "torsion wire with a reference body" : "bifilar pendulum");
-		printf("period: %.6g s%s", pl.t_s, run ? " (natural period fitted to " : "");
-		if (run)
-			printf("%s, +- %.2g s)", run, pl.se_s);
-		printf("\n");
-		if (torsion)
-			printf("reference: I_s %.6g kg m^2, period %.6g s\n", is, ps.t_s);
-		printf("inertia I_L: %.6g +- %.2g kg m^2  (%.5g g cm^2)\n", I, I * sqrt(rel2), I * 1e7);
-		printf("use: aerodaq damping --inertia %.6g RUN, or [balance] inertia_kgm2 = %.6g\n", I, I);
-	}
-	return 0;
+		print_text(&c, torsion, &pl, &ps, &v);
+	cli_parsed_free(&p);
+	return rc;
 }
 
 AD_COMMAND(inertia, "moment of inertia I_L from a torsion-wire or bifilar-pendulum period");

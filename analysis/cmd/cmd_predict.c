@@ -3,139 +3,223 @@
  * of seed 000 (Gearhart 1992) for a motor and a vehicle, from the
  * database or given on the command line, with Cd fits, optimum mass, a
  * Cd sweep, Caporaso's approximation, a numerical comparison and the
- * dynamic stability along the flight (issue 6). The numbers come from
- * analysis/predict.c; this file parses, loads and prints.
+ * dynamic stability along the flight. The numbers come from
+ * analysis/predict_run.h; this file parses, finds the motor, vehicle and
+ * flights, and prints.
  */
-#include <getopt.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <cjson/cJSON.h>
 
-#include "common/format/motor.h"
+#include "analysis/cmd/cli.h"
+#include "analysis/db/store.h"
 #include "analysis/plot.h"
 #include "analysis/predict.h"
-#include "analysis/db/store.h"
-#include "analysis/cmd/cli.h"
+#include "analysis/predict_run.h"
+#include "common/format/motor.h"
 #include "common/log.h"
 #include "common/util.h"
 
 int cmd_predict(int argc, char **argv);
-void help_predict(FILE *out);
 
 #define MAX_DELAYS 16
-#define MAX_SWEEP 10000
 #define MAX_WARNINGS 16
-/* ISA sea-level standard temperature, the reference of eq 19 (518.67 R). */
-#define STANDARD_TEMP_F 59.0
-
-enum {
-	OPT_MOTOR = 256, OPT_ENG, OPT_RSE, OPT_THRUST, OPT_BURN, OPT_MMASS, OPT_PMASS,
-	OPT_DELAYS, OPT_STATED, OPT_VEHICLE, OPT_MASS, OPT_DIAM, OPT_CD, OPT_K, OPT_INERTIA,
-	OPT_K1, OPT_K2, OPT_NOZZLE, OPT_GUIDE, OPT_TEMPF, OPT_TEMPC, OPT_ALT, OPT_RHO, OPT_G,
-	OPT_FIT, OPT_SAVE, OPT_OPT, OPT_SWEEP, OPT_PLOT, OPT_CAPORASO, OPT_NUMERIC,
-	OPT_CTHRUST, OPT_CMASS, OPT_CRHO, OPT_JSON, OPT_DB,
-};
-
-static const struct option long_opts[] = {
-	{ "motor", required_argument, NULL, OPT_MOTOR },
-	{ "eng", required_argument, NULL, OPT_ENG },
-	{ "rse", required_argument, NULL, OPT_RSE },
-	{ "thrust", required_argument, NULL, OPT_THRUST },
-	{ "burn-time", required_argument, NULL, OPT_BURN },
-	{ "motor-mass", required_argument, NULL, OPT_MMASS },
-	{ "prop-mass", required_argument, NULL, OPT_PMASS },
-	{ "delays", required_argument, NULL, OPT_DELAYS },
-	{ "stated", no_argument, NULL, OPT_STATED },
-	{ "vehicle", required_argument, NULL, OPT_VEHICLE },
-	{ "mass", required_argument, NULL, OPT_MASS },
-	{ "diameter", required_argument, NULL, OPT_DIAM },
-	{ "cd", required_argument, NULL, OPT_CD },
-	{ "k", required_argument, NULL, OPT_K },
-	{ "inertia", required_argument, NULL, OPT_INERTIA },
-	{ "k1", required_argument, NULL, OPT_K1 },
-	{ "k2", required_argument, NULL, OPT_K2 },
-	{ "nozzle-cg", required_argument, NULL, OPT_NOZZLE },
-	{ "guide-length", required_argument, NULL, OPT_GUIDE },
-	{ "temp-f", required_argument, NULL, OPT_TEMPF },
-	{ "temp-c", required_argument, NULL, OPT_TEMPC },
-	{ "site-alt-m", required_argument, NULL, OPT_ALT },
-	{ "rho", required_argument, NULL, OPT_RHO },
-	{ "g", required_argument, NULL, OPT_G },
-	{ "fit-cd", optional_argument, NULL, OPT_FIT },
-	{ "save-cd", no_argument, NULL, OPT_SAVE },
-	{ "optimize-mass", no_argument, NULL, OPT_OPT },
-	{ "sweep", required_argument, NULL, OPT_SWEEP },
-	{ "plot", required_argument, NULL, OPT_PLOT },
-	{ "caporaso", no_argument, NULL, OPT_CAPORASO },
-	{ "numeric", no_argument, NULL, OPT_NUMERIC },
-	{ "const-thrust", no_argument, NULL, OPT_CTHRUST },
-	{ "const-mass", no_argument, NULL, OPT_CMASS },
-	{ "const-rho", no_argument, NULL, OPT_CRHO },
-	{ "json", no_argument, NULL, OPT_JSON },
-	{ "db", required_argument, NULL, OPT_DB },
-	{ NULL, 0, NULL, 0 },
-};
-
-void help_predict(FILE *out)
-{
-	fprintf(out,
-		"Usage: aerodaq predict MOTOR VEHICLE [SITE] [OPTIONS]\n\n"
-		"Closed-form flight prediction (Gearhart 1992, seed 000 eqs 1-19): the\n"
-		"article's table, Mach at burnout, optimum and nearest offered delay.\n\n"
-		"Motor (exactly one):\n"
-		"  --motor NAME          from the database (its curve: window impulse / 5 %%\n"
-		"                        burn time; --stated: the published values)\n"
-		"  --eng FILE, --rse FILE  a RASP / RockSim file (same reduction)\n"
-		"  --thrust N --burn-time S --motor-mass KG --prop-mass KG   explicit\n"
-		"  --delays LIST         offered delays, s (\"6-10-14\"); overrides the motor's\n"
-		"Vehicle:\n"
-		"  --vehicle NAME        from the database; the options below override it\n"
-		"  --mass KG             empty mass (without motor)\n"
-		"  --diameter M --cd X   maximum body diameter, drag coefficient\n"
-		"  --k KG/M              fixed drag constant instead of (pi/8) rho Cd d^2\n"
-		"  --inertia KGM2 --k1 M3 --k2 M4 [--nozzle-cg M] [--guide-length M]\n"
-		"                        dynamic stability (I_L, C1/(q), C2/(rho V/2), nozzle\n"
-		"                        exit aft of CG, launch guide)\n"
-		"Site (default: standard day, 59 F at sea level, rho 1.225):\n"
-		"  --temp-f F | --temp-c C, --site-alt-m M   density by eq 19\n"
-		"  --rho KG/M3           density directly (temperature then only for Mach)\n"
-		"  --g M/S2              gravity (default 9.80665)\n"
-		"Analyses:\n"
-		"  --fit-cd APOGEE_M     Cd from one tracked apogee\n"
-		"  --fit-cd              least squares over the vehicle's stored flights\n"
-		"  --save-cd             store that fitted Cd on the vehicle\n"
-		"  --optimize-mass       empty mass of the highest apogee (k fixed)\n"
-		"  --sweep cd=A:B:STEP   apogee vs Cd table (with --plot: Figure 1)\n"
-		"  --plot OUT            altitude and velocity vs time (Figure 2); .png .svg\n"
-		"                        .pdf .txt\n"
-		"  --caporaso            Caporaso's approximation (seed 001) beside it\n"
-		"  --numeric             numerical integration with the thrust curve, mass\n"
-		"                        falling with burned impulse, rho(h); difference in %%\n"
-		"  --const-thrust --const-mass --const-rho   the integrator with the closed\n"
-		"                        form's assumptions, one by one\n"
-		"  --json                one JSON object on stdout\n"
-		"  --db PATH             database (default $AERODAQ_DB or ~/.local/share)\n\n"
-		"Exit status: 0 ok; 2 bad or missing input, conflicting options, a rocket\n"
-		"that does not lift off (F <= m g), an unreachable tracked apogee; 1 other\n"
-		"failures (database, plot).\n");
-}
 
 /* Everything parsed from the command line; NAN = not given. */
 struct args {
-	const char *motor, *eng, *rse, *delays, *vehicle, *sweep, *plot, *db;
+	const char *motor, *eng, *rse, *delays, *vehicle, *plot, *db;
 	double thrust, burn, mmass, pmass;
 	double mass, diam, cd, k, inertia, k1, k2, nozzle, guide;
-	double temp_f, site_alt, rho, g;
-	int stated, fit_cd, save_cd, optimize, caporaso, numeric, json;
+	double temp_f, temp_c, site_alt, rho, g;
+	int stated, save_cd, optimize, caporaso, numeric, json;
 	int c_thrust, c_mass, c_rho;
+	int fit_cd;
 	double fit_apogee;
+	struct { double from, to, step; size_t n; } sweep;
 };
 
-/* The motor as the predictor needs it, whatever its source. */
+/* "cd=FROM:TO:STEP", 0 < FROM <= TO, STEP > 0, at most PREDICT_RUN_MAX_SWEEP values */
+static int parse_sweep(const char *s, void *target, char *expected, size_t size)
+{
+	struct args *a = target;
+	char buf[128], *p1, *p2;
+	double n;
+
+	snprintf(expected, size, "cd=FROM:TO:STEP with 0 < FROM <= TO, STEP > 0 and at most %d "
+		 "values (only Cd can be swept)", PREDICT_RUN_MAX_SWEEP);
+	if (strncmp(s, "cd=", 3) != 0 || ad_strlcpy(buf, s + 3, sizeof(buf)) >= sizeof(buf))
+		return -1;
+	p1 = strchr(buf, ':');
+	p2 = p1 ? strchr(p1 + 1, ':') : NULL;
+	if (!p1 || !p2)
+		return -1;
+	*p1++ = '\0';
+	*p2++ = '\0';
+	if (ad_parse_double(buf, &a->sweep.from) || ad_parse_double(p1, &a->sweep.to) ||
+	    ad_parse_double(p2, &a->sweep.step))
+		return -1;
+	if (!(a->sweep.from > 0) || !(a->sweep.to >= a->sweep.from) || !(a->sweep.step > 0))
+		return -1;
+	n = floor((a->sweep.to - a->sweep.from) / a->sweep.step + 1e-9) + 1;
+	if (n > PREDICT_RUN_MAX_SWEEP)
+		return -1;
+	a->sweep.n = (size_t)n;
+	return 0;
+}
+
+#define OFF(f) offsetof(struct args, f)
+#define POSITIVE(u) .type = CLI_NUMBER, .unit = (u), .min = 0, .max = INFINITY, .flags = CLI_MIN_OPEN
+#define NONNEGATIVE(u) .type = CLI_NUMBER, .unit = (u), .min = 0, .max = INFINITY
+
+static const struct cli_opt predict_opts[] = {
+	{ .type = CLI_SECTION, .help = "Motor (exactly one):" },
+	{ .name = "motor", .type = CLI_STRING, .off = OFF(motor), .arg = "NAME", .group = 1,
+	  .help = "from the database (its curve: window impulse / 5 % burn time; --stated: the "
+		  "published values)" },
+	{ .name = "eng", .type = CLI_STRING, .off = OFF(eng), .arg = "FILE", .group = 1,
+	  .help = "a RASP file (same reduction)" },
+	{ .name = "rse", .type = CLI_STRING, .off = OFF(rse), .arg = "FILE", .group = 1,
+	  .help = "a RockSim file (same reduction)" },
+	{ .name = "thrust-n", POSITIVE("N"), .off = OFF(thrust), .arg = "N", .group = 1,
+	  .help = "explicit motor: average thrust", .alias = { { "thrust" } } },
+	{ .name = "burn-time-s", .type = CLI_NUMBER, .unit = "s", .min = 0, .max = INFINITY, .off = OFF(burn), .arg = "S", .group = 1,
+	  .flags = CLI_MIN_OPEN | CLI_JOIN, .help = "explicit motor: burn time",
+	  .alias = { { "burn-time" } } },
+	{ .name = "motor-mass-kg", .type = CLI_NUMBER, .unit = "kg", .min = 0, .max = INFINITY,
+	  .off = OFF(mmass), .arg = "KG", .group = 1,
+	  .flags = CLI_MIN_OPEN | CLI_JOIN, .help = "explicit motor: loaded motor mass",
+	  .alias = { { "motor-mass" } } },
+	{ .name = "prop-mass-kg", .type = CLI_NUMBER, .unit = "kg", .min = 0, .max = INFINITY,
+	  .off = OFF(pmass), .arg = "KG", .group = 1,
+	  .flags = CLI_JOIN, .help = "explicit motor: propellant mass", .alias = { { "prop-mass" } } },
+	{ .name = "delays", .type = CLI_STRING, .off = OFF(delays), .arg = "LIST",
+	  .help = "offered delays, s (\"6-10-14\"); overrides the motor's" },
+	{ .name = "stated", .type = CLI_FLAG, .off = OFF(stated),
+	  .help = "a database motor's stated average thrust and burn time, not its curve" },
+	{ .type = CLI_SECTION, .help = "Vehicle (the options override a database vehicle):" },
+	{ .name = "vehicle", .type = CLI_STRING, .off = OFF(vehicle), .arg = "NAME",
+	  .help = "from the database" },
+	{ .name = "mass-kg", NONNEGATIVE("kg"), .off = OFF(mass), .arg = "KG",
+	  .help = "empty mass (without motor)", .alias = { { "mass" } } },
+	{ .name = "diameter-mm", POSITIVE("mm"), .off = OFF(diam), .arg = "MM", .scale = 1e-3,
+	  .help = "maximum body diameter", .alias = { { "diameter", "m", 1e3 } } },
+	{ .name = "cd", POSITIVE(""), .off = OFF(cd), .arg = "X", .help = "drag coefficient" },
+	{ .name = "k-kg-per-m", POSITIVE("kg/m"), .off = OFF(k), .arg = "KG/M",
+	  .help = "fixed drag constant instead of (pi/8) rho Cd d^2", .alias = { { "k" } } },
+	{ .name = "inertia-kgm2", POSITIVE("kg m^2"), .off = OFF(inertia), .arg = "KGM2",
+	  .help = "dynamic stability: I_L about the CG", .alias = { { "inertia" } } },
+	{ .name = "k1-m3", .type = CLI_NUMBER, .unit = "m^3", .min = -1e9, .max = 1e9,
+	  .off = OFF(k1), .arg = "M3", .help = "dynamic stability: K1 = C1 / (rho V^2 / 2)",
+	  .alias = { { "k1" } } },
+	{ .name = "k2-m4", .type = CLI_NUMBER, .unit = "m^4", .min = -1e9, .max = 1e9,
+	  .off = OFF(k2), .arg = "M4", .help = "dynamic stability: K2 = C2 / (rho V / 2)",
+	  .alias = { { "k2" } } },
+	{ .name = "nozzle-cg-m", NONNEGATIVE("m"), .off = OFF(nozzle), .arg = "M",
+	  .help = "nozzle exit aft of the CG (jet damping)", .alias = { { "nozzle-cg" } } },
+	{ .name = "guide-length-m", POSITIVE("m"), .off = OFF(guide), .arg = "M",
+	  .help = "launch guide (the stability at guide exit)", .alias = { { "guide-length" } } },
+	{ .type = CLI_SECTION, .help = "Site (default: standard day, 59 F at sea level, rho 1.225):" },
+	{ .name = "temp-f", .type = CLI_NUMBER, .unit = "F", .min = -100, .max = 200,
+	  .off = OFF(temp_f), .arg = "F", .group = 2, .help = "air temperature (density by eq 19, Mach)" },
+	{ .name = "temp-c", .type = CLI_NUMBER, .unit = "C", .min = -73, .max = 93,
+	  .off = OFF(temp_c), .arg = "C", .group = 2, .help = "the same in degrees Celsius" },
+	{ .name = "site-alt-m", .type = CLI_NUMBER, .unit = "m", .min = -500, .max = 10000,
+	  .off = OFF(site_alt), .arg = "M", .group = 3, .help = "site altitude (density by eq 19)" },
+	{ .name = "rho-kg-m3", POSITIVE("kg/m^3"), .off = OFF(rho), .arg = "KG/M3", .group = 3,
+	  .help = "density directly (temperature then only for Mach)", .alias = { { "rho" } } },
+	{ .name = "g-mps2", POSITIVE("m/s^2"), .off = OFF(g), .arg = "M/S2", .def = "9.80665",
+	  .help = "gravity", .alias = { { "g" } } },
+	{ .type = CLI_SECTION, .help = "Analyses:" },
+	{ .name = "fit-cd", .type = CLI_NUMBER, .unit = "m", .min = 0, .max = INFINITY,
+	  .off = OFF(fit_apogee), .arg = "APOGEE_M",
+	  .flags = CLI_MIN_OPEN | CLI_OPTIONAL,
+	  .help = "Cd from one tracked apogee (--fit-cd APOGEE_M), or without a value by least "
+		  "squares over the vehicle's stored flights" },
+	{ .name = "save-cd", .type = CLI_FLAG, .off = OFF(save_cd),
+	  .help = "store that fitted Cd on the vehicle" },
+	{ .name = "optimize-mass", .type = CLI_FLAG, .off = OFF(optimize),
+	  .help = "empty mass of the highest apogee (k fixed)" },
+	{ .name = "sweep", .type = CLI_CUSTOM, .parse = parse_sweep, .off = 0, .arg = "cd=A:B:STEP",
+	  .help = "apogee vs Cd table (with --plot: Figure 1)" },
+	{ .name = "plot", .type = CLI_CUSTOM, .parse = cli_parse_plot, .off = OFF(plot), .arg = "OUT",
+	  .help = "altitude and velocity vs time (Figure 2); .png .svg .pdf .txt" },
+	{ .name = "caporaso", .type = CLI_FLAG, .off = OFF(caporaso),
+	  .help = "Caporaso's approximation (seed 001) beside it" },
+	{ .name = "numeric", .type = CLI_FLAG, .off = OFF(numeric),
+	  .help = "numerical integration with the thrust curve, mass falling with burned impulse, "
+		  "rho(h); difference in %" },
+	{ .name = "const-thrust", .type = CLI_FLAG, .off = OFF(c_thrust),
+	  .help = "--numeric with the closed form's constant thrust" },
+	{ .name = "const-mass", .type = CLI_FLAG, .off = OFF(c_mass),
+	  .help = "--numeric with the closed form's constant masses" },
+	{ .name = "const-rho", .type = CLI_FLAG, .off = OFF(c_rho),
+	  .help = "--numeric with a constant density" },
+	{ .type = CLI_SECTION, .help = "Output:" },
+	{ .name = "json", .type = CLI_FLAG, .off = OFF(json), .help = "one JSON object on stdout" },
+	{ .name = "db", .type = CLI_STRING, .off = OFF(db), .arg = "PATH",
+	  .help = "database (default $AERODAQ_DB or ~/.local/share/aerodaq/aerodaq.db)" },
+};
+
+static const struct cli_group predict_groups[] = {
+	{ 1, "motor", 1, NULL },
+};
+
+static const struct cli_spec spec_predict = {
+	.name = "predict",
+	.usage = "predict MOTOR VEHICLE [SITE] [OPTIONS]",
+	.about = "Closed-form flight prediction (Gearhart 1992, seed 000 eqs 1-19): the\n"
+		 "article's table, Mach at burnout, optimum and nearest offered delay.\n",
+	.epilog = "A plot that cannot be made (no gnuplot) is a warning: the numbers are\n"
+		  "printed, the script and data are kept, and the exit status is 1.\n"
+		  "Exit status: 0 ok; 2 bad or missing input, conflicting options, a rocket\n"
+		  "that does not lift off (F <= m g), an unreachable tracked apogee; 1 other\n"
+		  "failures (database, plot).\n",
+	.max_args = 0,
+	.opts = CLI_TABLE(predict_opts),
+	.groups = CLI_TABLE(predict_groups),
+};
+
+static int given(double v)
+{
+	return !isnan(v);
+}
+
+/* Conflicts and missing inputs that need no file or database; 0 or 2. */
+static int check_args(const struct args *a)
+{
+	int explicit_any = given(a->thrust) || given(a->burn);
+	int explicit_all = given(a->thrust) && given(a->burn) && given(a->mmass) && given(a->pmass);
+	int sources = !!a->motor + !!a->eng + !!a->rse + !!explicit_any;
+
+	if (sources == 0 && !given(a->mmass) && !given(a->pmass))
+		return cli_usage("no motor: give --motor NAME, --eng FILE, --rse FILE or "
+				 "--thrust-n N --burn-time-s S --motor-mass-kg KG --prop-mass-kg KG");
+	if (sources == 0 || (explicit_any && !explicit_all))
+		return cli_usage("explicit motor incomplete: --thrust-n, --burn-time-s, "
+				 "--motor-mass-kg and --prop-mass-kg are all needed");
+	if (a->stated && !a->motor)
+		return cli_usage("--stated applies to a database motor (--motor NAME)");
+	if (!a->vehicle && !given(a->mass))
+		return cli_usage("missing --mass-kg KG (empty mass without motor) or --vehicle NAME");
+	if (given(a->k) && (a->fit_cd || a->sweep.n))
+		return cli_usage("--k-kg-per-m fixes the drag constant: it cannot be combined with "
+				 "--fit-cd or --sweep, which vary Cd");
+	if (a->save_cd && !(a->fit_cd && a->vehicle))
+		return cli_usage("--save-cd needs --fit-cd with --vehicle NAME");
+	if ((a->c_thrust || a->c_mass || a->c_rho) && !a->numeric)
+		return cli_usage("--const-thrust/--const-mass/--const-rho modify --numeric");
+	if (a->fit_cd && !given(a->fit_apogee) && !a->vehicle)
+		return cli_usage("--fit-cd without an apogee needs --vehicle NAME with stored flights");
+	return 0;
+}
+
+/* ---- the motor, whatever its source --------------------------------------- */
+
 struct motor_in {
 	char name[160];
 	char source[160];		/* how F and t_b were obtained */
@@ -147,206 +231,35 @@ struct motor_in {
 	double total_impulse_ns;
 };
 
-struct warnings {
-	char text[MAX_WARNINGS][256];
-	int n;
-};
-
-static void warn_add(struct warnings *w, const char *fmt, ...)
-	__attribute__((format(printf, 2, 3)));
-static void warn_add(struct warnings *w, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (w->n >= MAX_WARNINGS)
-		return;
-	va_start(ap, fmt);
-	vsnprintf(w->text[w->n++], sizeof(w->text[0]), fmt, ap);
-	va_end(ap);
-}
-
-static int given(double v)
-{
-	return !isnan(v);
-}
-
-/* A value that must be > 0 (positive) or >= 0, with the unit in the message. */
-static double positive(const char *opt, const char *value, const char *unit)
-{
-	double v;
-
-	if (ad_parse_double(value, &v) != 0)
-		cli_usage_error("%s: expected a number, got '%s'", opt, value);
-	if (!(v > 0.0))
-		cli_usage_error("%s: must be > 0%s%s, got '%s'", opt, unit[0] ? " " : "", unit, value);
-	return v;
-}
-
-static double nonnegative(const char *opt, const char *value, const char *unit)
-{
-	double v;
-
-	if (ad_parse_double(value, &v) != 0)
-		cli_usage_error("%s: expected a number, got '%s'", opt, value);
-	if (!(v >= 0.0))
-		cli_usage_error("%s: must be >= 0%s%s, got '%s'", opt, unit[0] ? " " : "", unit, value);
-	return v;
-}
-
-static void parse_args(int argc, char **argv, struct args *a)
-{
-	int c;
-
-	memset(a, 0, sizeof(*a));
-	a->thrust = a->burn = a->mmass = a->pmass = NAN;
-	a->mass = a->diam = a->cd = a->k = a->inertia = a->k1 = a->k2 = NAN;
-	a->nozzle = a->guide = NAN;
-	a->temp_f = a->site_alt = a->rho = a->g = a->fit_apogee = NAN;
-	optind = 1;
-	opterr = 0;
-	while ((c = getopt_long(argc, argv, "", long_opts, NULL)) != -1) {
-		switch (c) {
-		case OPT_MOTOR: a->motor = optarg; break;
-		case OPT_ENG: a->eng = optarg; break;
-		case OPT_RSE: a->rse = optarg; break;
-		case OPT_THRUST: a->thrust = positive("--thrust", optarg, "N"); break;
-		case OPT_BURN: a->burn = positive("--burn-time", optarg, "s"); break;
-		case OPT_MMASS: a->mmass = positive("--motor-mass", optarg, "kg"); break;
-		case OPT_PMASS: a->pmass = nonnegative("--prop-mass", optarg, "kg"); break;
-		case OPT_DELAYS: a->delays = optarg; break;
-		case OPT_STATED: a->stated = 1; break;
-		case OPT_VEHICLE: a->vehicle = optarg; break;
-		case OPT_MASS: a->mass = nonnegative("--mass", optarg, "kg"); break;
-		case OPT_DIAM: a->diam = positive("--diameter", optarg, "m"); break;
-		case OPT_CD: a->cd = positive("--cd", optarg, ""); break;
-		case OPT_K: a->k = positive("--k", optarg, "kg/m"); break;
-		case OPT_INERTIA: a->inertia = positive("--inertia", optarg, "kg m^2"); break;
-		case OPT_K1: a->k1 = cli_double("--k1", optarg, -1e9, 1e9); break;
-		case OPT_K2: a->k2 = cli_double("--k2", optarg, -1e9, 1e9); break;
-		case OPT_NOZZLE: a->nozzle = nonnegative("--nozzle-cg", optarg, "m"); break;
-		case OPT_GUIDE: a->guide = positive("--guide-length", optarg, "m"); break;
-		case OPT_TEMPF:
-			if (given(a->temp_f))
-				cli_usage_error("--temp-f and --temp-c conflict: give one temperature");
-			a->temp_f = cli_double("--temp-f", optarg, -100, 200);
-			break;
-		case OPT_TEMPC:
-			if (given(a->temp_f))
-				cli_usage_error("--temp-f and --temp-c conflict: give one temperature");
-			a->temp_f = cli_double("--temp-c", optarg, -73, 93) * 9.0 / 5.0 + 32.0;
-			break;
-		case OPT_ALT: a->site_alt = cli_double("--site-alt-m", optarg, -500, 10000); break;
-		case OPT_RHO: a->rho = positive("--rho", optarg, "kg/m^3"); break;
-		case OPT_G: a->g = positive("--g", optarg, "m/s^2"); break;
-		case OPT_FIT:
-			a->fit_cd = 1;
-			/* "--fit-cd 3006" as well as "--fit-cd=3006" */
-			if (!optarg && optind < argc && argv[optind][0] != '-') {
-				double v;
-				if (ad_parse_double(argv[optind], &v) == 0)
-					optarg = argv[optind++];
-			}
-			if (optarg)
-				a->fit_apogee = positive("--fit-cd", optarg, "m");
-			break;
-		case OPT_SAVE: a->save_cd = 1; break;
-		case OPT_OPT: a->optimize = 1; break;
-		case OPT_SWEEP: a->sweep = optarg; break;
-		case OPT_PLOT: a->plot = optarg; break;
-		case OPT_CAPORASO: a->caporaso = 1; break;
-		case OPT_NUMERIC: a->numeric = 1; break;
-		case OPT_CTHRUST: a->c_thrust = 1; break;
-		case OPT_CMASS: a->c_mass = 1; break;
-		case OPT_CRHO: a->c_rho = 1; break;
-		case OPT_JSON: a->json = 1; break;
-		case OPT_DB: a->db = optarg; break;
-		case '?':
-		default:
-			if (optopt)
-				cli_usage_error("unknown option or missing value near '%s'",
-						argv[optind - 1]);
-			cli_usage_error("unknown option '%s'", argv[optind - 1]);
-		}
-	}
-	if (optind < argc)
-		cli_usage_error("unexpected argument '%s'", argv[optind]);
-}
-
-/* Conflicts and missing inputs that need no file or database. */
-static void check_args(const struct args *a)
-{
-	int explicit_any = given(a->thrust) || given(a->burn);
-	int explicit_all = given(a->thrust) && given(a->burn) && given(a->mmass) && given(a->pmass);
-	int sources = !!a->motor + !!a->eng + !!a->rse + !!explicit_any;
-
-	if (sources == 0 && !given(a->mmass) && !given(a->pmass))
-		cli_usage_error("no motor: give --motor NAME, --eng FILE, --rse FILE or "
-				"--thrust N --burn-time S --motor-mass KG --prop-mass KG");
-	if (sources > 1)
-		cli_usage_error("conflicting motor options: give only one of --motor, --eng, "
-				"--rse and --thrust/--burn-time");
-	if (sources == 0 || (explicit_any && !explicit_all))
-		cli_usage_error("explicit motor incomplete: --thrust, --burn-time, "
-				"--motor-mass and --prop-mass are all needed");
-	if (!explicit_any && (given(a->mmass) || given(a->pmass)))
-		cli_usage_error("--motor-mass/--prop-mass belong to an explicit motor; the "
-				"motor's own masses are used with --motor/--eng/--rse");
-	if (a->stated && !a->motor)
-		cli_usage_error("--stated applies to a database motor (--motor NAME)");
-	if (!a->vehicle && !given(a->mass))
-		cli_usage_error("missing --mass KG (empty mass without motor) or --vehicle NAME");
-	if (given(a->rho) && given(a->site_alt))
-		cli_usage_error("--rho and --site-alt-m conflict: give the density or the site");
-	if (given(a->k) && (a->fit_cd || a->sweep))
-		cli_usage_error("--k fixes the drag constant: it cannot be combined with "
-				"--fit-cd or --sweep, which vary Cd");
-	if (a->save_cd && !(a->fit_cd && a->vehicle))
-		cli_usage_error("--save-cd needs --fit-cd with --vehicle NAME");
-	if ((a->c_thrust || a->c_mass || a->c_rho) && !a->numeric)
-		cli_usage_error("--const-thrust/--const-mass/--const-rho modify --numeric");
-	if (a->fit_cd && !given(a->fit_apogee) && !a->vehicle)
-		cli_usage_error("--fit-cd without an apogee needs --vehicle NAME with stored flights");
-}
-
 /* Reduces a curve to the closed form's F and t_b (5 % window, as `aerodaq thrust`). */
-static void motor_from_curve(struct motor_in *m, const char *what)
+static int motor_from_curve(struct motor_in *m, const char *what, struct ad_error *err)
 {
-	struct ad_error err = CLI_ERROR;
 	double win;
+	int rc = predict_curve_average(m->curve.t_s, m->curve.f_n, m->curve.n, &m->thrust_n,
+				       &m->burn_time_s, &win, &m->total_impulse_ns, err);
 
-	if (predict_curve_average(m->curve.t_s, m->curve.f_n, m->curve.n, &m->thrust_n,
-				  &m->burn_time_s, &win, &m->total_impulse_ns, &err)) {
-		ad_error_prefix(&err, "%s", what);
-		cli_die_err(&err);
+	if (rc) {
+		ad_error_prefix(err, "%s", what);
+		return rc;
 	}
 	m->motor_mass_kg = m->curve.total_mass_kg;
 	m->prop_mass_kg = m->curve.prop_mass_kg;
 	snprintf(m->source, sizeof(m->source),
 		 "curve: window impulse %.1f N s / 5 %% burn time", win);
 	ad_strlcpy(m->delay_text, m->curve.delays, sizeof(m->delay_text));
+	return 0;
 }
 
-static struct store *open_store(const struct args *a)
-{
-	struct store *st;
-	struct ad_error err = CLI_ERROR;
-
-	if (store_open(a->db, &st, &err))
-		cli_die_err(&err);
-	return st;
-}
-
-/* A database motor: its first curve unless --stated or it has none. */
-static void motor_from_store(struct store *st, const struct store_motor *sm, int stated,
-			     struct motor_in *m)
+/* A database motor: its first curve unless --stated or it has none. 0 or the exit status. */
+static int motor_from_store(struct store *st, const struct store_motor *sm, int stated,
+			    struct motor_in *m)
 {
 	struct ad_error err = CLI_ERROR;
 
 	snprintf(m->name, sizeof(m->name), "%s %s", sm->manufacturer, sm->designation);
 	if (!stated && sm->n_curves > 0) {
-		if (store_load_curve(st, sm->id, 0, &m->curve, &err))
-			cli_die_err(&err);
-		motor_from_curve(m, m->name);
+		if (store_load_curve(st, sm->id, 0, &m->curve, &err) || motor_from_curve(m, m->name, &err))
+			return cli_fail_err(&err);
 		/* the motor record's masses and delays are the published ones */
 		if (sm->total_mass_kg > 0)
 			m->motor_mass_kg = sm->total_mass_kg;
@@ -354,9 +267,9 @@ static void motor_from_store(struct store *st, const struct store_motor *sm, int
 			m->prop_mass_kg = sm->prop_mass_kg;
 	} else {
 		if (!(sm->average_thrust_n > 0) || !(sm->burn_time_s > 0))
-			cli_die(2, "motor '%s' has no stated average thrust and burn time%s",
-				m->name, sm->n_curves > 0 ? " (drop --stated to use its curve)"
-							  : " and no thrust curve");
+			return cli_fail(2, "motor '%s' has no stated average thrust and burn time%s",
+					m->name, sm->n_curves > 0 ? " (drop --stated to use its curve)"
+								  : " and no thrust curve");
 		m->thrust_n = sm->average_thrust_n;
 		m->burn_time_s = sm->burn_time_s;
 		m->motor_mass_kg = sm->total_mass_kg;
@@ -364,34 +277,37 @@ static void motor_from_store(struct store *st, const struct store_motor *sm, int
 		snprintf(m->source, sizeof(m->source), "stated average thrust and burn time");
 	}
 	if (!(m->motor_mass_kg > 0) || !(m->prop_mass_kg >= 0))
-		cli_die(2, "motor '%s' has no total or propellant mass in the database", m->name);
+		return cli_fail(2, "motor '%s' has no total or propellant mass in the database", m->name);
 	ad_strlcpy(m->delay_text, sm->delays, sizeof(m->delay_text));
+	return 0;
 }
 
-static void load_motor(const struct args *a, struct store **st, struct motor_in *m)
+/* The motor of --motor, --eng, --rse or the explicit options; 0 or the exit status. */
+static int load_motor(const struct args *a, struct store **st, struct motor_in *m)
 {
+	struct ad_error err = CLI_ERROR;
+	int rc = 0;
+
 	memset(m, 0, sizeof(*m));
 	motor_curve_init(&m->curve);
 	if (a->motor) {
 		struct store_motor sm;
-		struct ad_error err = CLI_ERROR;
-
-		if (!*st)
-			*st = open_store(a);
+		if (!*st && (rc = cli_store_open(a->db, st)))
+			return rc;
 		if (store_find_motor(*st, a->motor, &sm, &err))
-			cli_die_err(&err);
-		motor_from_store(*st, &sm, a->stated, m);
+			return cli_fail_err(&err);
+		if ((rc = motor_from_store(*st, &sm, a->stated, m)))
+			return rc;
 	} else if (a->eng || a->rse) {
-		struct ad_error err = CLI_ERROR;
 		const char *path = a->eng ? a->eng : a->rse;
-		int rc = a->eng ? motor_read_eng(path, 0, &m->curve, NULL, &err)
-				: motor_read_rse(path, 0, &m->curve, NULL, &err);
-
+		rc = a->eng ? motor_read_eng(path, 0, &m->curve, NULL, &err)
+			    : motor_read_rse(path, 0, &m->curve, NULL, &err);
 		if (rc)
-			cli_die_err(&err);
+			return cli_fail_err(&err);
 		snprintf(m->name, sizeof(m->name), "%s%s%s", m->curve.manufacturer,
 			 m->curve.manufacturer[0] ? " " : "", m->curve.name);
-		motor_from_curve(m, path);
+		if (motor_from_curve(m, path, &err))
+			return cli_fail_err(&err);
 	} else {
 		m->thrust_n = a->thrust;
 		m->burn_time_s = a->burn;
@@ -404,9 +320,12 @@ static void load_motor(const struct args *a, struct store **st, struct motor_in 
 		ad_strlcpy(m->delay_text, a->delays, sizeof(m->delay_text));
 	m->n_delays = predict_parse_delays(m->delay_text, m->delays, MAX_DELAYS);
 	if (m->n_delays < 0)
-		cli_die(2, "%s: delays '%s': expected a list like 6-10-14 (seconds) or P",
-			a->delays ? "--delays" : m->name, m->delay_text);
+		return cli_fail(2, "%s: delays '%s': expected a list like 6-10-14 (seconds) or P",
+				a->delays ? "--delays" : m->name, m->delay_text);
+	return 0;
 }
+
+/* ---- the vehicle and the site ---------------------------------------------- */
 
 /* The vehicle: database record (NAN = unknown) with the options over it. */
 struct vehicle_in {
@@ -419,16 +338,17 @@ static double pick(double opt, double db)
 	return given(opt) ? opt : db;
 }
 
-static void load_vehicle(const struct args *a, struct store **st, struct vehicle_in *vi)
+static int load_vehicle(const struct args *a, struct store **st, struct vehicle_in *vi)
 {
+	struct ad_error err = CLI_ERROR;
+	int rc;
+
 	memset(vi, 0, sizeof(*vi));
 	if (a->vehicle) {
-		struct ad_error err = CLI_ERROR;
-
-		if (!*st)
-			*st = open_store(a);
+		if (!*st && (rc = cli_store_open(a->db, st)))
+			return rc;
 		if (store_find_vehicle(*st, a->vehicle, &vi->v, &err))
-			cli_die_err(&err);
+			return cli_fail_err(&err);
 		vi->from_db = 1;
 	} else {
 		vi->v.cd = vi->v.diameter_m = vi->v.empty_mass_kg = NAN;
@@ -445,11 +365,12 @@ static void load_vehicle(const struct args *a, struct store **st, struct vehicle
 	vi->v.nozzle_cg_m = pick(a->nozzle, vi->v.nozzle_cg_m);
 	vi->v.guide_length_m = pick(a->guide, vi->v.guide_length_m);
 	if (!given(vi->v.empty_mass_kg))
-		cli_die(2, "vehicle '%s' has no empty mass: give --mass KG", vi->v.name);
+		return cli_fail(2, "vehicle '%s' has no empty mass: give --mass-kg KG", vi->v.name);
 	if (!given(a->k) && !given(vi->v.diameter_m))
-		cli_die(2, "missing body diameter: give --diameter M (or --k)");
+		return cli_fail(2, "missing body diameter: give --diameter-mm MM (or --k-kg-per-m)");
 	if (!given(a->k) && !a->fit_cd && !given(vi->v.cd))
-		cli_die(2, "missing drag coefficient: give --cd X (or --fit-cd)");
+		return cli_fail(2, "missing drag coefficient: give --cd X (or --fit-cd)");
+	return 0;
 }
 
 struct site {
@@ -461,8 +382,8 @@ struct site {
 static void site_of(const struct args *a, struct site *s)
 {
 	s->temp_given = given(a->temp_f);
-	s->temp_f = s->temp_given ? a->temp_f : STANDARD_TEMP_F;
-	s->g = given(a->g) ? a->g : AD_G0;
+	s->temp_f = s->temp_given ? a->temp_f : PREDICT_STANDARD_TEMP_F;
+	s->g = a->g;
 	if (given(a->rho)) {
 		s->rho = a->rho;
 		snprintf(s->text, sizeof(s->text), "rho %.6g kg/m^3 (given)", s->rho);
@@ -474,14 +395,38 @@ static void site_of(const struct args *a, struct site *s)
 	}
 }
 
-/* Least squares over the vehicle's stored flights. */
-struct flight_fit {
-	struct predict_cd_fit fit;
+/* ---- the vehicle's stored flights, for --fit-cd without an apogee ---------- */
+
+struct warnings {
+	char text[MAX_WARNINGS][256];
+	int n;
+};
+
+static void warn_add(struct warnings *w, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void warn_add(struct warnings *w, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (w->n >= MAX_WARNINGS)
+		return;
+	va_start(ap, fmt);
+	vsnprintf(w->text[w->n++], sizeof(w->text[0]), fmt, ap);
+	va_end(ap);
+}
+
+struct flights {
 	size_t n;
 	struct store_flight *fl;
-	double *cds;
+	struct predict_flight *pf;
 	char (*motor_used)[160];	/* per flight: the motor its fit used */
 };
+
+static void flights_free(struct flights *ff)
+{
+	free(ff->fl);
+	free(ff->pf);
+	free(ff->motor_used);
+}
 
 /*
  * The motor of a flight known only by name: the name as recorded, then
@@ -506,197 +451,411 @@ static int find_flight_motor(struct store *st, const char *name, struct store_mo
 	return store_find_motor(st, base, sm, &err) == 0 ? 0 : -1;
 }
 
-static void fit_flights(const struct args *a, struct store *st, const struct vehicle_in *vi,
-			const struct motor_in *cmd_motor, const struct site *cmd_site,
-			struct flight_fit *ff, struct warnings *w)
+/* Flight i's motor: linked, found by name, else the command's (said so). */
+static int flight_motor(const struct args *a, struct store *st, const struct store_flight *f,
+			size_t i, const struct motor_in *cmd_motor, struct motor_in *m,
+			struct warnings *w)
+{
+	struct store_motor sm;
+	struct ad_error err = CLI_ERROR;
+
+	memset(m, 0, sizeof(*m));
+	motor_curve_init(&m->curve);
+	if (f->motor_id > 0) {
+		if (store_get_motor(st, f->motor_id, &sm, &err))
+			return cli_fail_err(&err);
+		return motor_from_store(st, &sm, a->stated, m);
+	}
+	if (find_flight_motor(st, f->motor_name, &sm) == 0)
+		return motor_from_store(st, &sm, a->stated, m);
+	/* not in the database: the command's motor, said so */
+	*m = *cmd_motor;
+	motor_curve_init(&m->curve);	/* the curve is not owned here */
+	warn_add(w, "flight %zu (%s): motor '%s' is not in the database; fitted with the "
+		 "command's motor %s", i + 1, f->date, f->motor_name, cmd_motor->name);
+	return 0;
+}
+
+static void run_motor_of(const struct motor_in *m, struct predict_run_motor *out)
+{
+	out->thrust_n = m->thrust_n;
+	out->burn_time_s = m->burn_time_s;
+	out->motor_mass_kg = m->motor_mass_kg;
+	out->prop_mass_kg = m->prop_mass_kg;
+	out->delays_s = m->delays;
+	out->n_delays = m->n_delays > 0 ? (size_t)m->n_delays : 0;
+	out->curve = m->curve.n > 0 ? &m->curve : NULL;
+	out->total_impulse_ns = m->total_impulse_ns;
+}
+
+static void run_vehicle_of(const struct args *a, const struct store_vehicle *v,
+			   struct predict_run_vehicle *out)
+{
+	out->empty_mass_kg = v->empty_mass_kg;
+	out->diameter_m = v->diameter_m;
+	out->cd = v->cd;
+	out->k_kg_per_m = a->k;
+	out->inertia_kgm2 = v->inertia_kgm2;
+	out->k1_m3 = v->k1_m3;
+	out->k2_m4 = v->k2_m4;
+	out->nozzle_cg_m = v->nozzle_cg_m;
+	out->guide_length_m = v->guide_length_m;
+}
+
+/* The vehicle's stored flights as the fit's input; 0 or the exit status. */
+static int load_flights(const struct args *a, struct store *st, const struct vehicle_in *vi,
+			const struct motor_in *cmd_motor, const struct site *site,
+			struct flights *ff, struct warnings *w)
 {
 	struct ad_error err = CLI_ERROR;
-	struct predict_flight *pf;
+	struct predict_run_vehicle rv;
+	int rc;
 
 	if (store_list_flights(st, vi->v.id, &ff->fl, &ff->n, &err))
-		cli_die_err(&err);
+		return cli_fail_err(&err);
 	if (ff->n == 0)
-		cli_die(2, "vehicle '%s' has no stored flights: give --fit-cd APOGEE_M",
-			vi->v.name);
-	pf = calloc(ff->n, sizeof(*pf));
-	ff->cds = calloc(ff->n, sizeof(double));
+		return cli_fail(2, "vehicle '%s' has no stored flights: give --fit-cd APOGEE_M",
+				vi->v.name);
+	ff->pf = calloc(ff->n, sizeof(*ff->pf));
 	ff->motor_used = calloc(ff->n, sizeof(*ff->motor_used));
-	if (!pf || !ff->cds || !ff->motor_used)
-		cli_die(1, "out of memory");
+	if (!ff->pf || !ff->motor_used)
+		return cli_fail(1, "out of memory");
+	run_vehicle_of(a, &vi->v, &rv);
 	for (size_t i = 0; i < ff->n; i++) {
 		const struct store_flight *f = &ff->fl[i];
+		struct predict_run_flight rf = { f->liftoff_mass_kg, f->diameter_m,
+						 f->site_temperature_c, f->site_altitude_m,
+						 f->apogee_m, f->apogee_error_pct };
+		struct predict_run_motor rm;
 		struct motor_in m;
-		struct predict_input *in = &pf[i].in;
-
-		memset(&m, 0, sizeof(m));
-		motor_curve_init(&m.curve);
-		if (f->motor_id > 0) {
-			struct store_motor sm;
-			if (store_get_motor(st, f->motor_id, &sm, &err))
-				cli_die_err(&err);
-			motor_from_store(st, &sm, a->stated, &m);
-		} else {
-			struct store_motor sm;
-			if (find_flight_motor(st, f->motor_name, &sm) == 0) {
-				motor_from_store(st, &sm, a->stated, &m);
-			} else {
-				/* not in the database: the command's motor, said so */
-				m = *cmd_motor;
-				motor_curve_init(&m.curve);	/* the curve is not owned here */
-				warn_add(w, "flight %zu (%s): motor '%s' is not in the database; "
-					 "fitted with the command's motor %s", i + 1, f->date,
-					 f->motor_name, cmd_motor->name);
-			}
+		if ((rc = flight_motor(a, st, f, i, cmd_motor, &m, w))) {
+			motor_curve_free(&m.curve);
+			return rc;
 		}
 		ad_strlcpy(ff->motor_used[i], m.name, sizeof(ff->motor_used[i]));
-		predict_input_init(in);
-		in->thrust_n = m.thrust_n;
-		in->burn_time_s = m.burn_time_s;
-		in->motor_mass_kg = m.motor_mass_kg;
-		in->prop_mass_kg = m.prop_mass_kg;
-		in->empty_mass_kg = given(f->liftoff_mass_kg)
-					    ? f->liftoff_mass_kg - m.motor_mass_kg
-					    : vi->v.empty_mass_kg;
-		in->diameter_m = given(f->diameter_m) ? f->diameter_m : vi->v.diameter_m;
-		in->g_mps2 = cmd_site->g;
-		/* the flight's own site by eq 19; unknown parts from the command's site */
-		{
-			double tf = given(f->site_temperature_c)
-					    ? f->site_temperature_c * 9.0 / 5.0 + 32.0
-					    : cmd_site->temp_f;
-			double h = given(f->site_altitude_m) ? f->site_altitude_m
-							     : (given(a->site_alt) ? a->site_alt : 0.0);
-			in->rho_kg_m3 = (given(a->rho) && !given(f->site_temperature_c) &&
-					 !given(f->site_altitude_m))
-						? a->rho
-						: predict_density_eq19(tf, h);
-		}
-		pf[i].apogee_m = f->apogee_m;
-		pf[i].sigma_m = given(f->apogee_error_pct) ? f->apogee_error_pct / 100.0 * f->apogee_m
-							   : 0.0;
+		run_motor_of(&m, &rm);
+		predict_run_flight_input(&rm, &rv, &rf, site->temp_f, a->site_alt, a->rho, site->g,
+					 &ff->pf[i]);
 		motor_curve_free(&m.curve);
 	}
-	if (predict_fit_cd_flights(pf, ff->n, &ff->fit, ff->cds, &err)) {
-		free(pf);
-		cli_die_err(&err);
-	}
-	free(pf);
+	return 0;
 }
 
-/* Parses "cd=A:B:STEP". */
-static size_t parse_sweep(const char *s, double *a, double *b, double *step)
-{
-	char buf[128], *p1, *p2;
-	double n;
-
-	if (strncmp(s, "cd=", 3) != 0)
-		cli_usage_error("--sweep: expected cd=FROM:TO:STEP (only Cd can be swept), got '%s'", s);
-	ad_strlcpy(buf, s + 3, sizeof(buf));
-	p1 = strchr(buf, ':');
-	p2 = p1 ? strchr(p1 + 1, ':') : NULL;
-	if (!p1 || !p2)
-		cli_usage_error("--sweep: expected cd=FROM:TO:STEP, got '%s'", s);
-	*p1++ = '\0';
-	*p2++ = '\0';
-	if (ad_parse_double(buf, a) || ad_parse_double(p1, b) || ad_parse_double(p2, step))
-		cli_usage_error("--sweep: expected numbers in cd=FROM:TO:STEP, got '%s'", s);
-	if (!(*a > 0) || !(*b >= *a) || !(*step > 0))
-		cli_usage_error("--sweep: need 0 < FROM <= TO and STEP > 0, got '%s'", s);
-	n = floor((*b - *a) / *step + 1e-9) + 1;
-	if (n > MAX_SWEEP)
-		cli_usage_error("--sweep: %.0f points is more than %d", n, MAX_SWEEP);
-	return (size_t)n;
-}
-
-struct stab_row {
-	const char *where;
-	double time_s, altitude_m;
-	struct predict_stability_point p;
+/* Everything one run found and computed, for the printers. */
+struct report {
+	struct args a;
+	struct motor_in m;
+	struct vehicle_in vi;
+	struct site site;
+	struct flights ff;
+	struct warnings w;	/* the command's own (flights), before the run's */
+	struct predict_run_report run;
 };
 
-static double mass_flow_at(const struct motor_in *m, double t)
+/* ---- output ---------------------------------------------------------------- */
+
+/* --fit-cd over flights: the fit and each flight's own Cd. */
+static void json_cd_fit(cJSON *o, const struct report *rp)
 {
-	/* mdot = m_prop F(t) / I_total (mass falls with burned impulse) */
-	if (m->curve.n > 0)
-		return m->prop_mass_kg * motor_thrust_at(&m->curve, t) / m->total_impulse_ns;
-	return t <= m->burn_time_s ? m->prop_mass_kg / m->burn_time_s : 0.0;
+	cJSON *x = cJSON_AddObjectToObject(o, "cd_fit"), *arr;
+
+	cli_json_num(x, "flights", (double)rp->ff.n);
+	cli_json_num(x, "cd_stderr", rp->run.fit.cd_stderr);
+	cli_json_num(x, "cd_min", rp->run.fit.cd_min);
+	cli_json_num(x, "cd_max", rp->run.fit.cd_max);
+	cli_json_num(x, "cd_mean", rp->run.fit.cd_mean);
+	cli_json_num(x, "cd_stddev", rp->run.fit.cd_stddev);
+	cli_json_num(x, "rms_residual_m", rp->run.fit.rms_residual_m);
+	arr = cJSON_AddArrayToObject(x, "per_flight");
+	for (size_t i = 0; i < rp->ff.n; i++) {
+		cJSON *f = cJSON_CreateObject();
+		cJSON_AddStringToObject(f, "date", rp->ff.fl[i].date);
+		cJSON_AddStringToObject(f, "motor", rp->ff.fl[i].motor_name);
+		cJSON_AddStringToObject(f, "motor_used", rp->ff.motor_used[i]);
+		cli_json_num(f, "apogee_m", rp->ff.fl[i].apogee_m);
+		cli_json_num(f, "cd", rp->run.flight_cd[i]);
+		cJSON_AddItemToArray(arr, f);
+	}
 }
 
-static int stability_rows(const struct vehicle_in *vi, const struct motor_in *m,
-			  const struct predict_input *in, const struct predict_result *r,
-			  const struct predict_numeric_result *nr, struct stab_row *rows,
-			  struct warnings *w)
+/* The closed form's table, the site and the nearest delay. */
+static void json_closed_form(cJSON *o, const struct report *rp)
 {
-	struct predict_stability_vehicle sv;
-	struct ad_error err = CLI_ERROR;
-	int n = 0;
+	const struct predict_run_report *r = &rp->run;
+	cJSON *x;
 
-	if (!given(vi->v.inertia_kgm2) || !given(vi->v.k1_m3) || !given(vi->v.k2_m4))
-		return 0;
-	sv.inertia_kgm2 = vi->v.inertia_kgm2;
-	sv.k1_m3 = vi->v.k1_m3;
-	sv.k2_m4 = vi->v.k2_m4;
-	sv.nozzle_to_cg_m = given(vi->v.nozzle_cg_m) ? vi->v.nozzle_cg_m : 0.0;
-	if (given(vi->v.guide_length_m)) {
-		double t, v;
-		if (predict_guide_exit(in, r, vi->v.guide_length_m, &t, &v, &err) == 0) {
-			rows[n].where = "guide exit";
-			rows[n].time_s = t;
-			rows[n].altitude_m = vi->v.guide_length_m;
-			if (predict_stability_at(&sv, v, in->rho_kg_m3, mass_flow_at(m, t),
-						 &rows[n].p, &err))
-				cli_die_err(&err);
-			n++;
-		} else {
-			warn_add(w, "no stability at guide exit: %s", err.msg);
+	cJSON_AddStringToObject(o, "motor", rp->m.name);
+	cJSON_AddStringToObject(o, "motor_source", rp->m.source);
+	cJSON_AddStringToObject(o, "vehicle", rp->vi.v.name);
+	cli_json_num(o, "thrust_n", r->in.thrust_n);
+	cli_json_num(o, "burn_time_s", r->in.burn_time_s);
+	cli_json_num(o, "motor_mass_kg", r->in.motor_mass_kg);
+	cli_json_num(o, "prop_mass_kg", r->in.prop_mass_kg);
+	cli_json_num(o, "empty_mass_kg", r->in.empty_mass_kg);
+	cli_json_num(o, "diameter_m", r->in.k_kg_per_m > 0 ? NAN : r->in.diameter_m);
+	if (!rp->a.fit_cd)
+		cli_json_num(o, "cd", r->in.k_kg_per_m > 0 ? NAN : r->in.cd);
+	cli_json_num(o, "g_mps2", r->in.g_mps2);
+	cli_json_num(o, "temperature_f", rp->site.temp_f);
+	cli_json_num(o, "avg_boost_mass_kg", r->r.avg_boost_mass_kg);
+	cli_json_num(o, "burnout_mass_kg", r->r.burnout_mass_kg);
+	cli_json_num(o, "k_kg_per_m", r->r.k_kg_per_m);
+	cli_json_num(o, "rho_kg_m3", r->in.rho_kg_m3);
+	cli_json_num(o, "burnout_velocity_mps", r->r.burnout_velocity_mps);
+	cli_json_num(o, "burnout_altitude_m", r->r.burnout_altitude_m);
+	cli_json_num(o, "coast_time_s", r->r.coast_time_s);
+	cli_json_num(o, "coast_height_m", r->r.coast_height_m);
+	cli_json_num(o, "apogee_m", r->r.apogee_m);
+	cli_json_num(o, "apogee_ft", r->r.apogee_m / AD_FT_M);
+	cli_json_num(o, "time_to_apogee_s", r->r.time_to_apogee_s);
+	cli_json_num(o, "speed_of_sound_mps", r->sound_mps);
+	cli_json_num(o, "burnout_mach", r->mach);
+	cli_json_num(o, "thrust_to_weight", r->r.thrust_to_weight);
+	cli_json_num(o, "optimum_delay_s", r->r.coast_time_s);
+	if (rp->m.n_delays > 0) {
+		x = cJSON_AddObjectToObject(o, "nearest_delay");
+		cli_json_num(x, "delay_s", r->delay_s);
+		cli_json_num(x, "deploy_time_s", r->in.burn_time_s + r->delay_s);
+		cli_json_num(x, "deploy_altitude_m", r->deploy_alt_m);
+		cli_json_num(x, "deploy_velocity_mps", r->deploy_vel_mps);
+	} else {
+		cJSON_AddNullToObject(o, "nearest_delay");
+	}
+}
+
+/* --optimize-mass, --sweep, --caporaso. */
+static void json_analyses(cJSON *o, const struct report *rp)
+{
+	const struct predict_run_report *r = &rp->run;
+	cJSON *x, *arr;
+
+	if (rp->a.optimize) {
+		cli_json_num(o, "optimum_empty_mass_kg", r->opt_mass_kg);
+		cli_json_num(o, "optimum_apogee_m", r->opt_apogee_m);
+		cJSON_AddBoolToObject(o, "optimum_at_zero_mass", r->opt_bound);
+	}
+	if (r->n_sweep) {
+		arr = cJSON_AddArrayToObject(o, "sweep");
+		for (size_t i = 0; i < r->n_sweep; i++) {
+			cJSON *p = cJSON_CreateObject();
+			cli_json_num(p, "cd", r->sweep[2 * i]);
+			cli_json_num(p, "apogee_m", r->sweep[2 * i + 1]);
+			cJSON_AddItemToArray(arr, p);
 		}
 	}
-	/* density at altitude by eq 19's fit; the last burning instant's jet damping */
-	rows[n].where = "burnout";
-	rows[n].time_s = in->burn_time_s;
-	rows[n].altitude_m = r->burnout_altitude_m;
-	if (predict_stability_at(&sv, r->burnout_velocity_mps,
-				 in->rho_kg_m3 * exp(-r->burnout_altitude_m / PREDICT_DENSITY_SCALE_M),
-				 m->prop_mass_kg / m->burn_time_s, &rows[n].p, &err))
-		cli_die_err(&err);
-	n++;
-	rows[n].where = "peak speed";
-	if (nr) {
-		rows[n].time_s = nr->max_velocity_time_s;
-		rows[n].altitude_m = nr->max_velocity_altitude_m;
-		if (predict_stability_at(&sv, nr->max_velocity_mps,
-					 in->rho_kg_m3 * exp(-nr->max_velocity_altitude_m /
-							     PREDICT_DENSITY_SCALE_M),
-					 mass_flow_at(m, nr->max_velocity_time_s), &rows[n].p, &err))
-			cli_die_err(&err);
-	} else {
-		rows[n] = rows[n - 1];	/* the closed form peaks at burnout */
-		rows[n].where = "peak speed";
+	if (rp->a.caporaso) {
+		x = cJSON_AddObjectToObject(o, "caporaso");
+		cli_json_num(x, "burnout_velocity_mps", r->cap.burnout_velocity);
+		cli_json_num(x, "burnout_altitude_m", r->cap.burnout_altitude);
+		cli_json_num(x, "coast_height_m", r->cap.coast_height);
+		cli_json_num(x, "coast_time_s", r->cap.coast_time_s);
+		cli_json_num(x, "apogee_m", r->cap.apogee);
 	}
-	n++;
-	for (int i = 0; i < n; i++)
-		if (rows[i].p.band != PREDICT_BAND_OK)
-			warn_add(w, "dynamic stability at %s: %s (damping ratio %.3f)", rows[i].where,
-				 predict_band_name(rows[i].p.band), rows[i].p.damping_ratio);
-	return n;
 }
 
-static int plot_figure2(const char *out, const struct predict_input *in,
-			const struct predict_result *r, const struct predict_numeric_result *nr,
-			const char *title, struct ad_error *err)
+/* --numeric and the stability along the flight. */
+static void json_numeric_stability(cJSON *o, const struct report *rp)
+{
+	const struct predict_run_report *r = &rp->run;
+	cJSON *x, *arr;
+
+	if (r->have_numeric) {
+		x = cJSON_AddObjectToObject(o, "numeric");
+		cJSON_AddStringToObject(x, "thrust",
+					(rp->a.c_thrust || rp->m.curve.n == 0) ? "constant" : "curve");
+		cJSON_AddStringToObject(x, "mass", rp->a.c_mass ? "constant" : "falling with impulse");
+		cJSON_AddStringToObject(x, "density", rp->a.c_rho ? "constant" : "exp(-h/10243)");
+		cli_json_num(x, "apogee_m", r->nr.apogee_m);
+		cli_json_num(x, "max_velocity_mps", r->nr.max_velocity_mps);
+		cli_json_num(x, "max_velocity_time_s", r->nr.max_velocity_time_s);
+		cli_json_num(x, "burnout_velocity_mps", r->nr.burnout_velocity_mps);
+		cli_json_num(x, "burnout_altitude_m", r->nr.burnout_altitude_m);
+		cli_json_num(x, "burnout_time_s", r->nr.burnout_time_s);
+		cli_json_num(x, "time_to_apogee_s", r->nr.time_to_apogee_s);
+		cli_json_num(x, "liftoff_time_s", r->nr.liftoff_time_s);
+		cli_json_num(x, "closed_form_difference_pct", r->numeric_rows[0].pct);
+	}
+	if (!r->n_stab)
+		return;
+	arr = cJSON_AddArrayToObject(o, "stability");
+	for (int i = 0; i < r->n_stab; i++) {
+		const struct predict_run_stab *s = &r->stab[i];
+		cJSON *p = cJSON_CreateObject();
+		cJSON_AddStringToObject(p, "point", s->where);
+		cli_json_num(p, "time_s", s->time_s);
+		cli_json_num(p, "altitude_m", s->altitude_m);
+		cli_json_num(p, "speed_mps", s->p.speed_mps);
+		cli_json_num(p, "rho_kg_m3", s->p.rho_kg_m3);
+		cli_json_num(p, "c1_nm_per_rad", s->p.c1_nm_per_rad);
+		cli_json_num(p, "c2_nms_per_rad", s->p.c2_nms_per_rad);
+		cli_json_num(p, "c2_jet_nms_per_rad", s->p.c2_jet_nms_per_rad);
+		cli_json_num(p, "natural_frequency_rad_s", s->p.natural_freq_rad_s);
+		cli_json_num(p, "natural_frequency_hz", s->p.natural_freq_hz);
+		cli_json_num(p, "damping_ratio", s->p.damping_ratio);
+		cJSON_AddStringToObject(p, "band", predict_band_name(s->p.band));
+		cJSON_AddItemToArray(arr, p);
+	}
+}
+
+/* --json: one object, keys as docs/predict.md lists them. */
+static int print_json(const struct report *rp)
+{
+	cJSON *o = cJSON_CreateObject(), *arr;
+
+	json_closed_form(o, rp);
+	if (rp->a.fit_cd) {
+		cli_json_num(o, "cd", rp->run.fitted_cd);
+		if (!given(rp->a.fit_apogee))
+			json_cd_fit(o, rp);
+	}
+	json_analyses(o, rp);
+	json_numeric_stability(o, rp);
+	arr = cJSON_AddArrayToObject(o, "warnings");
+	for (int i = 0; i < rp->w.n; i++)
+		cJSON_AddItemToArray(arr, cJSON_CreateString(rp->w.text[i]));
+	for (int i = 0; i < rp->run.n_warnings; i++)
+		cJSON_AddItemToArray(arr, cJSON_CreateString(rp->run.warnings[i]));
+	return cli_json_print(o, 0);
+}
+
+/* A row "label  a  b  pct" of a comparison. */
+static void print_rows(const struct predict_run_row *rows, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		printf("  %-24s %12.2f %12.2f %+9.1f %%\n", rows[i].label, rows[i].a, rows[i].b,
+		       rows[i].pct);
+}
+
+/* What was flown: motor, vehicle, site, and the Cd fit. */
+static void print_inputs(const struct report *rp)
+{
+	const struct predict_input *in = &rp->run.in;
+	const struct predict_cd_fit *fit = &rp->run.fit;
+
+	printf("%s on %s (closed form: Gearhart 1992, seed 000 eqs 1-19)\n", rp->vi.v.name, rp->m.name);
+	printf("  motor: F %.4g N, t_b %.4g s (%s), motor %.4g kg, propellant %.4g kg\n",
+	       in->thrust_n, in->burn_time_s, rp->m.source, in->motor_mass_kg, in->prop_mass_kg);
+	if (in->k_kg_per_m > 0)
+		printf("  vehicle: empty %.4g kg, k %.6g kg/m (given)\n", in->empty_mass_kg,
+		       in->k_kg_per_m);
+	else
+		printf("  vehicle: empty %.4g kg, d %.4g m, Cd %.5g%s\n", in->empty_mass_kg,
+		       in->diameter_m, in->cd, rp->a.fit_cd ? " (fitted)" : "");
+	printf("  site: %s, g %.6g m/s^2, speed of sound %.1f m/s (%.1f F%s)\n", rp->site.text,
+	       in->g_mps2, rp->run.sound_mps, rp->site.temp_f, rp->site.temp_given ? "" : ", standard day");
+	if (!rp->a.fit_cd)
+		return;
+	if (given(rp->a.fit_apogee)) {
+		printf("\n  Cd fitted to the tracked apogee %.1f m: %.5f\n", rp->a.fit_apogee,
+		       rp->run.fitted_cd);
+	} else {
+		printf("\n  Cd by least squares over %zu flight%s: %.5f", rp->ff.n,
+		       rp->ff.n == 1 ? "" : "s", fit->cd);
+		if (rp->ff.n >= 2)
+			printf(" +- %.5f (single flights %.5f .. %.5f, sd %.5f)", fit->cd_stderr,
+			       fit->cd_min, fit->cd_max, fit->cd_stddev);
+		else if (fit->cd_stderr > 0)
+			printf(" +- %.5f (from the tracking error)", fit->cd_stderr);
+		printf(", rms residual %.1f m\n", fit->rms_residual_m);
+		for (size_t i = 0; i < rp->ff.n; i++)
+			printf("    %-12s %-16s apogee %8.1f m  Cd %.5f  (motor %s)\n", rp->ff.fl[i].date,
+			       rp->ff.fl[i].motor_name, rp->ff.fl[i].apogee_m, rp->run.flight_cd[i],
+			       rp->ff.motor_used[i]);
+	}
+	if (rp->a.save_cd)
+		printf("  stored on vehicle '%s'\n", rp->vi.v.name);
+}
+
+/* The article's table. */
+static void print_table(const struct report *rp)
+{
+	const struct predict_run_report *r = &rp->run;
+
+	printf("\n");
+	printf("  %-26s %12.4f kg\n", "average boost mass", r->r.avg_boost_mass_kg);
+	printf("  %-26s %12.4f kg\n", "burnout mass", r->r.burnout_mass_kg);
+	printf("  %-26s %12.6g kg/m\n", "k", r->r.k_kg_per_m);
+	printf("  %-26s %12.1f m/s\n", "burnout velocity", r->r.burnout_velocity_mps);
+	printf("  %-26s %12.1f m\n", "burnout altitude", r->r.burnout_altitude_m);
+	printf("  %-26s %12.2f s\n", "coast time", r->r.coast_time_s);
+	printf("  %-26s %12.1f m  (%.0f ft)\n", "apogee", r->r.apogee_m, r->r.apogee_m / AD_FT_M);
+	printf("  %-26s %12.2f s\n", "time to apogee", r->r.time_to_apogee_s);
+	printf("  %-26s %12.3f\n", "Mach at burnout", r->mach);
+	printf("  %-26s %12.2f\n", "thrust-to-weight", r->r.thrust_to_weight);
+	printf("  %-26s %12.1f s\n", "optimum delay", r->r.coast_time_s);
+	if (rp->m.n_delays > 0)
+		printf("  %-26s %12.0f s: at %.1f s, %.1f m, %.1f m/s %s\n", "nearest offered delay",
+		       r->delay_s, r->in.burn_time_s + r->delay_s, r->deploy_alt_m,
+		       fabs(r->deploy_vel_mps), r->deploy_vel_mps >= 0 ? "rising" : "falling");
+	else
+		printf("  %-26s %12s\n", "nearest offered delay",
+		       rp->m.delay_text[0] ? "none (plugged)" : "none known (--delays LIST)");
+}
+
+/* The requested blocks after the table. */
+static void print_analyses(const struct report *rp)
+{
+	const struct predict_run_report *r = &rp->run;
+
+	if (rp->a.optimize)
+		printf("\n  optimum empty mass %.4f kg%s: apogee %.1f m (k fixed)\n", r->opt_mass_kg,
+		       r->opt_bound ? " (the lightest airframe: the bound)" : "", r->opt_apogee_m);
+	if (r->n_sweep) {
+		printf("\n  %8s %12s %12s\n", "Cd", "apogee (m)", "apogee (ft)");
+		for (size_t i = 0; i < r->n_sweep; i++)
+			printf("  %8.4f %12.1f %12.0f\n", r->sweep[2 * i], r->sweep[2 * i + 1],
+			       r->sweep[2 * i + 1] / AD_FT_M);
+	}
+	if (rp->a.caporaso) {
+		printf("\n  Caporaso (seed 001; approximate, see docs/predict.md)\n");
+		printf("  %-24s %12s %12s %10s\n", "", "Caporaso", "Gearhart", "Cap/Gea");
+		print_rows(r->caporaso_rows, AD_ARRAY_SIZE(r->caporaso_rows));
+	}
+	if (r->have_numeric) {
+		printf("\n  numeric (GSL rk8pd): thrust %s, mass %s, density %s\n",
+		       rp->a.c_thrust	    ? "constant"
+		       : rp->m.curve.n == 0 ? "constant (no curve)"
+					    : "from the curve",
+		       rp->a.c_mass ? "constant (closed form's)" : "falling with burned impulse",
+		       rp->a.c_rho ? "constant" : "exp(-h/10243)");
+		printf("  %-24s %12s %12s %10s\n", "", "closed form", "numeric", "cf/num");
+		print_rows(r->numeric_rows, AD_ARRAY_SIZE(r->numeric_rows));
+	}
+	if (!r->n_stab)
+		return;
+	printf("\n  dynamic stability (Mandell; OpenRocket's damping bands)\n");
+	printf("  %-11s %7s %8s %8s %10s %10s %8s %7s  %s\n", "point", "t (s)", "V (m/s)", "rho",
+	       "C1 (N m)", "C2 (N m s)", "f_n (Hz)", "zeta", "band");
+	for (int i = 0; i < r->n_stab; i++)
+		printf("  %-11s %7.2f %8.1f %8.4f %10.4g %10.4g %8.2f %7.4f  %s\n", r->stab[i].where,
+		       r->stab[i].time_s, r->stab[i].p.speed_mps, r->stab[i].p.rho_kg_m3,
+		       r->stab[i].p.c1_nm_per_rad, r->stab[i].p.c2_nms_per_rad,
+		       r->stab[i].p.natural_freq_hz, r->stab[i].p.damping_ratio,
+		       predict_band_name(r->stab[i].p.band));
+	if (!r->have_numeric)
+		printf("  (the closed form peaks at burnout; --numeric gives the curve's peak speed)\n");
+}
+
+/* ---- plots ------------------------------------------------------------------ */
+
+/* Figure 2: altitude and velocity against time, the integrator's beside. */
+static int plot_figure2(const char *out, const struct predict_run_report *r, const char *title,
+			struct ad_error *err)
 {
 	enum { N = 400 };
+	const struct predict_numeric_result *nr = r->have_numeric ? &r->nr : NULL;
 	struct plot *p = NULL;
 	double *rows = malloc(N * 3 * sizeof(double)), *nrows = NULL;
 	const char *dat, *ndat = NULL;
+	char t[600];
 	int rc;
 
 	if (!rows)
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	for (int i = 0; i < N; i++) {
-		double t = r->time_to_apogee_s * i / (N - 1);
-		rows[3 * i] = t;
-		predict_state_at(in, r, t, &rows[3 * i + 1], &rows[3 * i + 2]);
+		double ts = r->r.time_to_apogee_s * i / (N - 1);
+		rows[3 * i] = ts;
+		predict_state_at(&r->in, &r->r, ts, &rows[3 * i + 1], &rows[3 * i + 2]);
 	}
 	rc = plot_new(out, &p, err);
 	if (!rc)
@@ -715,24 +874,22 @@ static int plot_figure2(const char *out, const struct predict_input *in,
 		}
 	}
 	if (!rc)
-		rc = plot_cmd(p, "set title \"%s: altitude and velocity (Gearhart 1992, Figure 2)\"\n"
+		rc = plot_cmd(p, "set title %s noenhanced\n"
 			      "set xlabel \"time from launch (s)\"\n"
 			      "set ylabel \"altitude (m)\"\nset y2label \"velocity (m/s)\"\n"
 			      "set ytics nomirror\nset y2tics\nset grid\nset key bottom center\n"
 			      "set arrow from %g, graph 0 to %g, graph 1 nohead dashtype 2\n",
-			      title, in->burn_time_s, in->burn_time_s);
-	if (!rc) {
-		if (ndat)
-			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude, closed form\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity, closed form\", "
-				      "\"%s\" using 1:2 with lines lw 2 lc 1 dashtype 2 title \"altitude, numeric\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 dashtype 2 title \"velocity, numeric\"\n",
-				      dat, dat, ndat, ndat);
-		else
-			rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude\", "
-				      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity\"\n",
-				      dat, dat);
-	}
+			      plot_quote(t, sizeof(t), title), r->in.burn_time_s, r->in.burn_time_s);
+	if (!rc && ndat)
+		rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude, closed form\", "
+			      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity, closed form\", "
+			      "\"%s\" using 1:2 with lines lw 2 lc 1 dashtype 2 title \"altitude, numeric\", "
+			      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 dashtype 2 title \"velocity, numeric\"\n",
+			      dat, dat, ndat, ndat);
+	else if (!rc)
+		rc = plot_cmd(p, "plot \"%s\" using 1:2 with lines lw 2 lc 1 title \"altitude\", "
+			      "\"%s\" using 1:3 axes x1y2 with lines lw 2 lc 2 title \"velocity\"\n",
+			      dat, dat);
 	if (!rc)
 		rc = plot_render(p, err);
 	plot_free(p);
@@ -741,19 +898,21 @@ static int plot_figure2(const char *out, const struct predict_input *in,
 	return rc;
 }
 
+/* Figure 1: the apogee against Cd, the tracked apogee marked. */
 static int plot_figure1(const char *out, const double *sweep, size_t n, double tracked,
 			const char *title, struct ad_error *err)
 {
 	struct plot *p = NULL;
 	const char *dat;
+	char t[600];
 	int rc = plot_new(out, &p, err);
 
 	if (!rc)
 		rc = plot_data(p, sweep, n, 2, &dat, err);
 	if (!rc)
-		rc = plot_cmd(p, "set title \"%s: peak altitude vs drag coefficient (Gearhart 1992, Figure 1)\"\n"
+		rc = plot_cmd(p, "set title %s noenhanced\n"
 			      "set xlabel \"drag coefficient Cd\"\nset ylabel \"peak altitude (m)\"\n"
-			      "set grid\n", title);
+			      "set grid\n", plot_quote(t, sizeof(t), title));
 	if (!rc && given(tracked))
 		rc = plot_cmd(p, "set arrow from graph 0, first %g to graph 1, first %g nohead "
 			      "dashtype 2\nset label \"tracked %.0f m\" at graph 0.02, first %g offset 0,0.7\n",
@@ -766,430 +925,137 @@ static int plot_figure1(const char *out, const double *sweep, size_t n, double t
 	return rc;
 }
 
-static cJSON *json_num(cJSON *o, const char *key, double v)
+/* --plot: Figure 1 with --sweep, else Figure 2; 0 or the plot's error (err). */
+static int make_plot(const struct report *rp, struct ad_error *err)
 {
-	/* a value that is not known is null, never NaN */
-	if (isfinite(v))
-		return cJSON_AddNumberToObject(o, key, v);
-	return cJSON_AddNullToObject(o, key);
+	char title[600];
+
+	if (rp->run.n_sweep) {
+		snprintf(title, sizeof(title), "%s, %s: peak altitude vs drag coefficient "
+			 "(Gearhart 1992, Figure 1)", rp->vi.v.name, rp->m.name);
+		return plot_figure1(rp->a.plot, rp->run.sweep, rp->run.n_sweep,
+				    given(rp->a.fit_apogee) ? rp->a.fit_apogee : NAN, title, err);
+	}
+	snprintf(title, sizeof(title), "%s, %s: altitude and velocity (Gearhart 1992, Figure 2)",
+		 rp->vi.v.name, rp->m.name);
+	return plot_figure2(rp->a.plot, &rp->run, title, err);
 }
 
-/* A row "label  a  b  pct" with pct = (a / b - 1) * 100. */
-static void print_pct(const char *label, double a, double b)
+/* ---- main ------------------------------------------------------------------- */
+
+/* Motor, vehicle, site and flights found (the store opened when needed). */
+static int load(struct report *rp, struct store **st)
 {
-	printf("  %-24s %12.2f %12.2f %+9.1f %%\n", label, a, b, (a / b - 1.0) * 100.0);
+	int rc;
+
+	if ((rc = load_motor(&rp->a, st, &rp->m)) || (rc = load_vehicle(&rp->a, st, &rp->vi)))
+		return rc;
+	site_of(&rp->a, &rp->site);
+	if (rp->a.fit_cd && !given(rp->a.fit_apogee))
+		return load_flights(&rp->a, *st, &rp->vi, &rp->m, &rp->site, &rp->ff, &rp->w);
+	return 0;
 }
 
-/* Everything one run computed, for the printers. */
-struct report {
-	struct args a;
-	struct motor_in m;
-	struct vehicle_in vi;
-	struct site site;
-	struct predict_input in;
-	struct predict_result r;
-	struct predict_numeric_result nr;
-	struct predict_caporaso cap;
-	struct flight_fit ff;
-	struct warnings w;
-	struct stab_row stab[3];
-	double sound, mach, delay, dep_alt, dep_vel, opt_mass, opt_apogee, fitted_cd;
-	double *sweep;			/* n_sweep (cd, apogee) pairs */
-	int opt_bound, have_numeric, n_stab;
-	size_t n_sweep;
-};
-
-/* --json: one object, keys as issue 6 (docs/predict.md lists them all). */
-static void print_json(const struct report *rp)
+/* The prediction of everything asked; 0 or the exit status. */
+static int run(struct report *rp)
 {
-	cJSON *o = cJSON_CreateObject(), *arr, *x;
-	char *s;
+	struct predict_run_request q = { 0 };
+	struct ad_error err = CLI_ERROR;
 
-	cJSON_AddStringToObject(o, "motor", rp->m.name);
-	cJSON_AddStringToObject(o, "motor_source", rp->m.source);
-	cJSON_AddStringToObject(o, "vehicle", rp->vi.v.name);
-	json_num(o, "thrust_n", rp->in.thrust_n);
-	json_num(o, "burn_time_s", rp->in.burn_time_s);
-	json_num(o, "motor_mass_kg", rp->in.motor_mass_kg);
-	json_num(o, "prop_mass_kg", rp->in.prop_mass_kg);
-	json_num(o, "empty_mass_kg", rp->in.empty_mass_kg);
-	json_num(o, "diameter_m", rp->in.k_kg_per_m > 0 ? NAN : rp->in.diameter_m);
-	if (!rp->a.fit_cd)
-		json_num(o, "cd", rp->in.k_kg_per_m > 0 ? NAN : rp->in.cd);
-	json_num(o, "g_mps2", rp->in.g_mps2);
-	json_num(o, "temperature_f", rp->site.temp_f);
-	json_num(o, "avg_boost_mass_kg", rp->r.avg_boost_mass_kg);
-	json_num(o, "burnout_mass_kg", rp->r.burnout_mass_kg);
-	json_num(o, "k_kg_per_m", rp->r.k_kg_per_m);
-	json_num(o, "rho_kg_m3", rp->in.rho_kg_m3);
-	json_num(o, "burnout_velocity_mps", rp->r.burnout_velocity_mps);
-	json_num(o, "burnout_altitude_m", rp->r.burnout_altitude_m);
-	json_num(o, "coast_time_s", rp->r.coast_time_s);
-	json_num(o, "coast_height_m", rp->r.coast_height_m);
-	json_num(o, "apogee_m", rp->r.apogee_m);
-	json_num(o, "apogee_ft", rp->r.apogee_m / AD_FT_M);
-	json_num(o, "time_to_apogee_s", rp->r.time_to_apogee_s);
-	json_num(o, "speed_of_sound_mps", rp->sound);
-	json_num(o, "burnout_mach", rp->mach);
-	json_num(o, "thrust_to_weight", rp->r.thrust_to_weight);
-	json_num(o, "optimum_delay_s", rp->r.coast_time_s);
-	if (rp->m.n_delays > 0) {
-		x = cJSON_AddObjectToObject(o, "nearest_delay");
-		json_num(x, "delay_s", rp->delay);
-		json_num(x, "deploy_time_s", rp->in.burn_time_s + rp->delay);
-		json_num(x, "deploy_altitude_m", rp->dep_alt);
-		json_num(x, "deploy_velocity_mps", rp->dep_vel);
+	run_motor_of(&rp->m, &q.motor);
+	run_vehicle_of(&rp->a, &rp->vi.v, &q.vehicle);
+	q.rho_kg_m3 = rp->site.rho;
+	q.temp_f = rp->site.temp_f;
+	q.g_mps2 = rp->site.g;
+	q.optimize_mass = rp->a.optimize;
+	q.caporaso = rp->a.caporaso;
+	q.numeric = rp->a.numeric;
+	q.const_thrust = rp->a.c_thrust;
+	q.const_mass = rp->a.c_mass;
+	q.const_rho = rp->a.c_rho;
+	q.record_steps = rp->a.plot && !rp->a.sweep.n;
+	q.sweep_from = rp->a.sweep.from;
+	q.sweep_step = rp->a.sweep.step;
+	q.sweep_n = rp->a.sweep.n;
+	q.fit_cd = rp->a.fit_cd;
+	q.fit_apogee_m = rp->a.fit_apogee;
+	q.flights = rp->ff.pf;
+	q.n_flights = rp->ff.n;
+	if (predict_run(&q, &rp->run, &err))
+		return cli_fail_err(&err);
+	return 0;
+}
+
+/* --save-cd: the fitted Cd onto the vehicle, with how it was found. */
+static int save_cd(const struct report *rp, struct store *st)
+{
+	struct ad_error err = CLI_ERROR;
+	char how[128];
+
+	if (given(rp->a.fit_apogee))
+		snprintf(how, sizeof(how), "flight fit (one apogee, %.0f m)", rp->a.fit_apogee);
+	else
+		snprintf(how, sizeof(how), "flight fit (%zu flight%s, rms %.1f m)", rp->ff.n,
+			 rp->ff.n == 1 ? "" : "s", rp->run.fit.rms_residual_m);
+	if (store_set_vehicle_cd(st, rp->vi.v.id, rp->run.fitted_cd, how, &err))
+		return cli_fail_err(&err);
+	return 0;
+}
+
+/* The numbers, the warnings, then the plot (its failure is said last). */
+static int report_out(const struct report *rp)
+{
+	struct ad_error err = CLI_ERROR;
+	int rc = 0, plot_rc;
+
+	if (rp->a.json) {
+		rc = print_json(rp);
 	} else {
-		cJSON_AddNullToObject(o, "nearest_delay");
+		print_inputs(rp);
+		print_table(rp);
+		print_analyses(rp);
+		fflush(stdout);
 	}
-	if (rp->a.fit_cd) {
-		json_num(o, "cd", rp->fitted_cd);
-		if (!given(rp->a.fit_apogee)) {
-			x = cJSON_AddObjectToObject(o, "cd_fit");
-			json_num(x, "flights", (double)rp->ff.n);
-			json_num(x, "cd_stderr", rp->ff.fit.cd_stderr);
-			json_num(x, "cd_min", rp->ff.fit.cd_min);
-			json_num(x, "cd_max", rp->ff.fit.cd_max);
-			json_num(x, "cd_mean", rp->ff.fit.cd_mean);
-			json_num(x, "cd_stddev", rp->ff.fit.cd_stddev);
-			json_num(x, "rms_residual_m", rp->ff.fit.rms_residual_m);
-			arr = cJSON_AddArrayToObject(x, "per_flight");
-			for (size_t i = 0; i < rp->ff.n; i++) {
-				cJSON *f = cJSON_CreateObject();
-				cJSON_AddStringToObject(f, "date", rp->ff.fl[i].date);
-				cJSON_AddStringToObject(f, "motor", rp->ff.fl[i].motor_name);
-				cJSON_AddStringToObject(f, "motor_used", rp->ff.motor_used[i]);
-				json_num(f, "apogee_m", rp->ff.fl[i].apogee_m);
-				json_num(f, "cd", rp->ff.cds[i]);
-				cJSON_AddItemToArray(arr, f);
-			}
-		}
-	}
-	if (rp->a.optimize) {
-		json_num(o, "optimum_empty_mass_kg", rp->opt_mass);
-		json_num(o, "optimum_apogee_m", rp->opt_apogee);
-		cJSON_AddBoolToObject(o, "optimum_at_zero_mass", rp->opt_bound);
-	}
-	if (rp->n_sweep) {
-		arr = cJSON_AddArrayToObject(o, "sweep");
-		for (size_t i = 0; i < rp->n_sweep; i++) {
-			cJSON *p = cJSON_CreateObject();
-			json_num(p, "cd", rp->sweep[2 * i]);
-			json_num(p, "apogee_m", rp->sweep[2 * i + 1]);
-			cJSON_AddItemToArray(arr, p);
-		}
-	}
-	if (rp->a.caporaso) {
-		x = cJSON_AddObjectToObject(o, "caporaso");
-		json_num(x, "burnout_velocity_mps", rp->cap.burnout_velocity);
-		json_num(x, "burnout_altitude_m", rp->cap.burnout_altitude);
-		json_num(x, "coast_height_m", rp->cap.coast_height);
-		json_num(x, "coast_time_s", rp->cap.coast_time_s);
-		json_num(x, "apogee_m", rp->cap.apogee);
-	}
-	if (rp->have_numeric) {
-		x = cJSON_AddObjectToObject(o, "numeric");
-		cJSON_AddStringToObject(x, "thrust",
-					(rp->a.c_thrust || rp->m.curve.n == 0) ? "constant" : "curve");
-		cJSON_AddStringToObject(x, "mass", rp->a.c_mass ? "constant" : "falling with impulse");
-		cJSON_AddStringToObject(x, "density", rp->a.c_rho ? "constant" : "exp(-h/10243)");
-		json_num(x, "apogee_m", rp->nr.apogee_m);
-		json_num(x, "max_velocity_mps", rp->nr.max_velocity_mps);
-		json_num(x, "max_velocity_time_s", rp->nr.max_velocity_time_s);
-		json_num(x, "burnout_velocity_mps", rp->nr.burnout_velocity_mps);
-		json_num(x, "burnout_altitude_m", rp->nr.burnout_altitude_m);
-		json_num(x, "burnout_time_s", rp->nr.burnout_time_s);
-		json_num(x, "time_to_apogee_s", rp->nr.time_to_apogee_s);
-		json_num(x, "liftoff_time_s", rp->nr.liftoff_time_s);
-		json_num(x, "closed_form_difference_pct", (rp->r.apogee_m / rp->nr.apogee_m - 1) * 100);
-	}
-	if (rp->n_stab) {
-		arr = cJSON_AddArrayToObject(o, "stability");
-		for (int i = 0; i < rp->n_stab; i++) {
-			cJSON *p = cJSON_CreateObject();
-			cJSON_AddStringToObject(p, "point", rp->stab[i].where);
-			json_num(p, "time_s", rp->stab[i].time_s);
-			json_num(p, "altitude_m", rp->stab[i].altitude_m);
-			json_num(p, "speed_mps", rp->stab[i].p.speed_mps);
-			json_num(p, "rho_kg_m3", rp->stab[i].p.rho_kg_m3);
-			json_num(p, "c1_nm_per_rad", rp->stab[i].p.c1_nm_per_rad);
-			json_num(p, "c2_nms_per_rad", rp->stab[i].p.c2_nms_per_rad);
-			json_num(p, "c2_jet_nms_per_rad", rp->stab[i].p.c2_jet_nms_per_rad);
-			json_num(p, "natural_frequency_rad_s", rp->stab[i].p.natural_freq_rad_s);
-			json_num(p, "natural_frequency_hz", rp->stab[i].p.natural_freq_hz);
-			json_num(p, "damping_ratio", rp->stab[i].p.damping_ratio);
-			cJSON_AddStringToObject(p, "band", predict_band_name(rp->stab[i].p.band));
-			cJSON_AddItemToArray(arr, p);
-		}
-	}
-	arr = cJSON_AddArrayToObject(o, "warnings");
 	for (int i = 0; i < rp->w.n; i++)
-		cJSON_AddItemToArray(arr, cJSON_CreateString(rp->w.text[i]));
-	s = cJSON_PrintUnformatted(o);
-	if (!s)
-		cli_die(1, "out of memory");
-	puts(s);
-	free(s);
-	cJSON_Delete(o);
-}
-
-/* The article's table and the requested blocks. */
-static void print_text(const struct report *rp)
-{
-	printf("%s on %s (closed form: Gearhart 1992, seed 000 eqs 1-19)\n", rp->vi.v.name, rp->m.name);
-	printf("  motor: F %.4g N, t_b %.4g s (%s), motor %.4g kg, propellant %.4g kg\n",
-	       rp->in.thrust_n, rp->in.burn_time_s, rp->m.source, rp->in.motor_mass_kg,
-	       rp->in.prop_mass_kg);
-	if (rp->in.k_kg_per_m > 0)
-		printf("  vehicle: empty %.4g kg, k %.6g kg/m (given)\n", rp->in.empty_mass_kg,
-		       rp->in.k_kg_per_m);
-	else
-		printf("  vehicle: empty %.4g kg, d %.4g m, Cd %.5g%s\n", rp->in.empty_mass_kg,
-		       rp->in.diameter_m, rp->in.cd, rp->a.fit_cd ? " (fitted)" : "");
-	printf("  site: %s, g %.6g m/s^2, speed of sound %.1f m/s (%.1f F%s)\n", rp->site.text,
-	       rp->in.g_mps2, rp->sound, rp->site.temp_f, rp->site.temp_given ? "" : ", standard day");
-	if (rp->a.fit_cd) {
-		if (given(rp->a.fit_apogee)) {
-			printf("\n  Cd fitted to the tracked apogee %.1f m: %.5f\n", rp->a.fit_apogee,
-			       rp->fitted_cd);
-		} else {
-			printf("\n  Cd by least squares over %zu flight%s: %.5f", rp->ff.n,
-			       rp->ff.n == 1 ? "" : "s", rp->ff.fit.cd);
-			if (rp->ff.n >= 2)
-				printf(" +- %.5f (single flights %.5f .. %.5f, sd %.5f)",
-				       rp->ff.fit.cd_stderr, rp->ff.fit.cd_min, rp->ff.fit.cd_max,
-				       rp->ff.fit.cd_stddev);
-			else if (rp->ff.fit.cd_stderr > 0)
-				printf(" +- %.5f (from the tracking error)", rp->ff.fit.cd_stderr);
-			printf(", rms residual %.1f m\n", rp->ff.fit.rms_residual_m);
-			for (size_t i = 0; i < rp->ff.n; i++)
-				printf("    %-12s %-16s apogee %8.1f m  Cd %.5f  (motor %s)\n",
-				       rp->ff.fl[i].date, rp->ff.fl[i].motor_name, rp->ff.fl[i].apogee_m,
-				       rp->ff.cds[i], rp->ff.motor_used[i]);
-		}
-		if (rp->a.save_cd)
-			printf("  stored on vehicle '%s'\n", rp->vi.v.name);
-	}
-	printf("\n");
-	printf("  %-26s %12.4f kg\n", "average boost mass", rp->r.avg_boost_mass_kg);
-	printf("  %-26s %12.4f kg\n", "burnout mass", rp->r.burnout_mass_kg);
-	printf("  %-26s %12.6g kg/m\n", "k", rp->r.k_kg_per_m);
-	printf("  %-26s %12.1f m/s\n", "burnout velocity", rp->r.burnout_velocity_mps);
-	printf("  %-26s %12.1f m\n", "burnout altitude", rp->r.burnout_altitude_m);
-	printf("  %-26s %12.2f s\n", "coast time", rp->r.coast_time_s);
-	printf("  %-26s %12.1f m  (%.0f ft)\n", "apogee", rp->r.apogee_m, rp->r.apogee_m / AD_FT_M);
-	printf("  %-26s %12.2f s\n", "time to apogee", rp->r.time_to_apogee_s);
-	printf("  %-26s %12.3f\n", "Mach at burnout", rp->mach);
-	printf("  %-26s %12.2f\n", "thrust-to-weight", rp->r.thrust_to_weight);
-	printf("  %-26s %12.1f s\n", "optimum delay", rp->r.coast_time_s);
-	if (rp->m.n_delays > 0)
-		printf("  %-26s %12.0f s: at %.1f s, %.1f m, %.1f m/s %s\n",
-		       "nearest offered delay", rp->delay, rp->in.burn_time_s + rp->delay, rp->dep_alt,
-		       fabs(rp->dep_vel), rp->dep_vel >= 0 ? "rising" : "falling");
-	else
-		printf("  %-26s %12s\n", "nearest offered delay",
-		       rp->m.delay_text[0] ? "none (plugged)" : "none known (--delays LIST)");
-	if (rp->a.optimize)
-		printf("\n  optimum empty mass %.4f kg%s: apogee %.1f m (k fixed)\n", rp->opt_mass,
-		       rp->opt_bound ? " (the lightest airframe: the bound)" : "", rp->opt_apogee);
-	if (rp->n_sweep) {
-		printf("\n  %8s %12s %12s\n", "Cd", "apogee (m)", "apogee (ft)");
-		for (size_t i = 0; i < rp->n_sweep; i++)
-			printf("  %8.4f %12.1f %12.0f\n", rp->sweep[2 * i], rp->sweep[2 * i + 1],
-			       rp->sweep[2 * i + 1] / AD_FT_M);
-	}
-	if (rp->a.caporaso) {
-		printf("\n  Caporaso (seed 001; approximate, see docs/predict.md)\n");
-		printf("  %-24s %12s %12s %10s\n", "", "Caporaso", "Gearhart", "Cap/Gea");
-		print_pct("burnout velocity (m/s)", rp->cap.burnout_velocity, rp->r.burnout_velocity_mps);
-		print_pct("burnout altitude (m)", rp->cap.burnout_altitude, rp->r.burnout_altitude_m);
-		print_pct("coast time (s)", rp->cap.coast_time_s, rp->r.coast_time_s);
-		print_pct("apogee (m)", rp->cap.apogee, rp->r.apogee_m);
-	}
-	if (rp->have_numeric) {
-		printf("\n  numeric (GSL rk8pd): thrust %s, mass %s, density %s\n",
-		       rp->a.c_thrust	   ? "constant"
-		       : rp->m.curve.n == 0 ? "constant (no curve)"
-					    : "from the curve",
-		       rp->a.c_mass ? "constant (closed form's)" : "falling with burned impulse",
-		       rp->a.c_rho ? "constant" : "exp(-h/10243)");
-		printf("  %-24s %12s %12s %10s\n", "", "closed form", "numeric", "cf/num");
-		print_pct("apogee (m)", rp->r.apogee_m, rp->nr.apogee_m);
-		print_pct("burnout velocity (m/s)", rp->r.burnout_velocity_mps, rp->nr.burnout_velocity_mps);
-		print_pct("max velocity (m/s)", rp->r.burnout_velocity_mps, rp->nr.max_velocity_mps);
-		print_pct("time to apogee (s)", rp->r.time_to_apogee_s, rp->nr.time_to_apogee_s);
-	}
-	if (rp->n_stab) {
-		printf("\n  dynamic stability (Mandell; OpenRocket's damping bands)\n");
-		printf("  %-11s %7s %8s %8s %10s %10s %8s %7s  %s\n", "point", "t (s)", "V (m/s)",
-		       "rho", "C1 (N m)", "C2 (N m s)", "f_n (Hz)", "zeta", "band");
-		for (int i = 0; i < rp->n_stab; i++)
-			printf("  %-11s %7.2f %8.1f %8.4f %10.4g %10.4g %8.2f %7.4f  %s\n",
-			       rp->stab[i].where, rp->stab[i].time_s, rp->stab[i].p.speed_mps,
-			       rp->stab[i].p.rho_kg_m3, rp->stab[i].p.c1_nm_per_rad,
-			       rp->stab[i].p.c2_nms_per_rad, rp->stab[i].p.natural_freq_hz,
-			       rp->stab[i].p.damping_ratio, predict_band_name(rp->stab[i].p.band));
-		if (!rp->have_numeric)
-			printf("  (the closed form peaks at burnout; --numeric gives the curve's "
-			       "peak speed)\n");
-	}
-	fflush(stdout);
+		cli_warn("%s", rp->w.text[i]);
+	for (int i = 0; i < rp->run.n_warnings; i++)
+		cli_warn("%s", rp->run.warnings[i]);
+	plot_rc = rp->a.plot ? make_plot(rp, &err) : 0;
+	return cli_plot_finish(plot_rc, &err) ? CLI_PLOT_FAILED : rc;
 }
 
 int cmd_predict(int argc, char **argv)
 {
-	struct report rep;
+	struct report *rp = calloc(1, sizeof(*rp));
 	struct store *st = NULL;
-	struct ad_error err = CLI_ERROR;
-	double sw_a = 0, sw_b = 0, sw_s = 0;
+	struct cli_parsed p;
+	struct args *a;
 	int rc;
 
-	memset(&rep, 0, sizeof(rep));
-	rep.delay = rep.dep_alt = rep.dep_vel = NAN;
-	rep.opt_mass = rep.opt_apogee = rep.fitted_cd = NAN;
-	cli_install_log(0);
-	parse_args(argc, argv, &rep.a);
-	check_args(&rep.a);
-	if (rep.a.sweep)
-		rep.n_sweep = parse_sweep(rep.a.sweep, &sw_a, &sw_b, &sw_s);
-	load_motor(&rep.a, &st, &rep.m);
-	load_vehicle(&rep.a, &st, &rep.vi);
-	site_of(&rep.a, &rep.site);
-
-	predict_input_init(&rep.in);
-	rep.in.thrust_n = rep.m.thrust_n;
-	rep.in.burn_time_s = rep.m.burn_time_s;
-	rep.in.motor_mass_kg = rep.m.motor_mass_kg;
-	rep.in.prop_mass_kg = rep.m.prop_mass_kg;
-	rep.in.empty_mass_kg = rep.vi.v.empty_mass_kg;
-	rep.in.diameter_m = given(rep.vi.v.diameter_m) ? rep.vi.v.diameter_m : 0.0;
-	rep.in.cd = given(rep.vi.v.cd) ? rep.vi.v.cd : 0.0;
-	rep.in.k_kg_per_m = given(rep.a.k) ? rep.a.k : 0.0;
-	rep.in.rho_kg_m3 = rep.site.rho;
-	rep.in.g_mps2 = rep.site.g;
-
-	/* Cd from flights first: everything else is then for the fitted Cd */
-	if (rep.a.fit_cd) {
-		if (given(rep.a.fit_apogee)) {
-			if (predict_fit_cd(&rep.in, rep.a.fit_apogee, &rep.fitted_cd, &err))
-				cli_die_err(&err);
-		} else {
-			fit_flights(&rep.a, st, &rep.vi, &rep.m, &rep.site, &rep.ff, &rep.w);
-			rep.fitted_cd = rep.ff.fit.cd;
-		}
-		rep.in.cd = rep.fitted_cd;
+	if (!rp)
+		return cli_fail(1, "out of memory");
+	a = &rp->a;
+	a->thrust = a->burn = a->mmass = a->pmass = NAN;
+	a->mass = a->diam = a->cd = a->k = a->inertia = a->k1 = a->k2 = NAN;
+	a->nozzle = a->guide = NAN;
+	a->temp_f = a->temp_c = a->site_alt = a->rho = a->fit_apogee = NAN;
+	motor_curve_init(&rp->m.curve);
+	rc = cli_parse(&spec_predict, argc, argv, a, &p);
+	if (!rc) {
+		a->fit_cd = cli_given(&p, "fit-cd");
+		if (given(a->temp_c))
+			a->temp_f = a->temp_c * 9.0 / 5.0 + 32.0;
+		cli_parsed_free(&p);
+		rc = check_args(a);
 	}
-	if (predict_closed_form(&rep.in, &rep.r, &err))
-		cli_die_err(&err);
-
-	rep.sound = predict_speed_of_sound(predict_fahrenheit_to_kelvin(rep.site.temp_f));
-	rep.mach = rep.r.burnout_velocity_mps / rep.sound;
-	if (rep.mach > PREDICT_MACH_LIMIT)
-		warn_add(&rep.w, "Mach %.2f at burnout is above %.1f: constant Cd is no longer valid "
-			 "(the transonic drag rise is not modelled, the apogee is optimistic)",
-			 rep.mach, PREDICT_MACH_LIMIT);
-	if (rep.r.warnings & PREDICT_WARN_LOW_TW)
-		warn_add(&rep.w, "thrust-to-weight %.2f is below %.0f: slow off the launch guide",
-			 rep.r.thrust_to_weight, PREDICT_MIN_THRUST_TO_WEIGHT);
-	if (rep.r.warnings & PREDICT_WARN_STICKS)
-		warn_add(&rep.w, "average thrust %.1f N does not exceed the launch weight %.1f N: the "
-			 "closed form flies on the average mass, the real rocket may not leave the pad",
-			 rep.in.thrust_n, rep.r.launch_mass_kg * rep.in.g_mps2);
-	if (rep.m.n_delays > 0)
-		predict_nearest_delay(&rep.in, &rep.r, rep.m.delays, (size_t)rep.m.n_delays,
-				      &rep.delay, &rep.dep_alt, &rep.dep_vel);
-	if (rep.a.optimize) {
-		if (predict_optimum_mass(&rep.in, &rep.opt_mass, &rep.opt_apogee, &rep.opt_bound,
-					 &err))
-			cli_die_err(&err);
-	}
-	if (rep.n_sweep) {
-		rep.sweep = malloc(rep.n_sweep * 2 * sizeof(double));
-		if (!rep.sweep)
-			cli_die(1, "out of memory");
-		for (size_t i = 0; i < rep.n_sweep; i++) {
-			struct predict_input s = rep.in;
-			struct predict_result sr;
-			s.cd = sw_a + sw_s * (double)i;
-			if (predict_closed_form(&s, &sr, &err))
-				cli_die_err(&err);
-			rep.sweep[2 * i] = s.cd;
-			rep.sweep[2 * i + 1] = sr.apogee_m;
-		}
-	}
-	if (rep.a.caporaso) {
-		if (predict_caporaso(rep.in.thrust_n, rep.r.avg_boost_mass_kg, rep.r.burnout_mass_kg,
-				     rep.r.k_kg_per_m, rep.in.burn_time_s, rep.in.g_mps2, &rep.cap, &err))
-			cli_die_err(&err);
-	}
-	if (rep.a.numeric) {
-		struct predict_numeric_options o;
-		predict_numeric_options_init(&o);
-		if (rep.a.c_thrust || rep.m.curve.n == 0) {
-			o.thrust_model = PREDICT_THRUST_CONSTANT;
-		} else {
-			o.curve_t_s = rep.m.curve.t_s;
-			o.curve_f_n = rep.m.curve.f_n;
-			o.curve_n = rep.m.curve.n;
-		}
-		o.constant_mass = rep.a.c_mass;
-		o.constant_density = rep.a.c_rho;
-		o.record_steps = rep.a.plot && !rep.a.sweep;
-		if (predict_numeric(&rep.in, &o, &rep.nr, &err))
-			cli_die_err(&err);
-		rep.have_numeric = 1;
-		if (rep.nr.max_velocity_mps / rep.sound > PREDICT_MACH_LIMIT &&
-		    rep.mach <= PREDICT_MACH_LIMIT)
-			warn_add(&rep.w, "numeric peak speed Mach %.2f is above %.1f: constant Cd is no "
-				 "longer valid", rep.nr.max_velocity_mps / rep.sound, PREDICT_MACH_LIMIT);
-	}
-	rep.n_stab = stability_rows(&rep.vi, &rep.m, &rep.in, &rep.r,
-				    rep.have_numeric ? &rep.nr : NULL, rep.stab, &rep.w);
-
-	if (rep.a.save_cd) {
-		char how[128];
-		if (given(rep.a.fit_apogee))
-			snprintf(how, sizeof(how), "flight fit (one apogee, %.0f m)", rep.a.fit_apogee);
-		else
-			snprintf(how, sizeof(how), "flight fit (%zu flight%s, rms %.1f m)", rep.ff.n,
-				 rep.ff.n == 1 ? "" : "s", rep.ff.fit.rms_residual_m);
-		if (store_set_vehicle_cd(st, rep.vi.v.id, rep.fitted_cd, how, &err))
-			cli_die_err(&err);
-	}
-
-	if (rep.a.json)
-		print_json(&rep);
-	else
-		print_text(&rep);
-	for (int i = 0; i < rep.w.n; i++)
-		fprintf(stderr, "%s: warning: %s\n", cli_command(), rep.w.text[i]);
-
-	rc = 0;
-	if (rep.a.plot) {
-		char title[256];
-		snprintf(title, sizeof(title), "%s, %s", rep.vi.v.name, rep.m.name);
-		for (char *c = title; *c; c++)
-			if (*c == '"')
-				*c = '\'';
-		if (rep.n_sweep)
-			rc = plot_figure1(rep.a.plot, rep.sweep, rep.n_sweep,
-					  given(rep.a.fit_apogee) ? rep.a.fit_apogee : NAN, title, &err);
-		else
-			rc = plot_figure2(rep.a.plot, &rep.in, &rep.r,
-					  rep.have_numeric ? &rep.nr : NULL, title, &err);
-		if (rc) {
-			fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
-			rc = ad_exit_status(rc);
-		}
-	}
-	free(rep.sweep);
-	free(rep.ff.fl);
-	free(rep.ff.cds);
-	free(rep.ff.motor_used);
-	predict_numeric_result_free(&rep.nr);
-	motor_curve_free(&rep.m.curve);
+	if (!rc && !(rc = load(rp, &st)) && !(rc = run(rp)) && !(rc = a->save_cd ? save_cd(rp, st) : 0))
+		rc = report_out(rp);
+	predict_run_free(&rp->run);
+	flights_free(&rp->ff);
+	motor_curve_free(&rp->m.curve);
 	if (st)
 		store_close(st);
+	free(rp);
 	return rc;
 }
 

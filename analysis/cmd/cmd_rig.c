@@ -2,7 +2,7 @@
  * cmd_rig.c - `aerodaq rig`: check a rig file, and print the documentation
  * of every rig key from the one key table (daq/rig.c).
  */
-#include <getopt.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,23 +14,40 @@
 #include "common/format/rig.h"
 
 int cmd_rig(int argc, char **argv);
-void help_rig(FILE *out);
 
-void help_rig(FILE *out)
-{
-	fprintf(out,
-		"Usage: aerodaq rig check RIGFILE [--json]\n"
-		"       aerodaq rig keys [--markdown]\n"
-		"\n"
-		"check   Parse and validate a rig file (every key, bound, choice and\n"
-		"        cross-key rule) and print what it describes; --json prints it\n"
-		"        as one JSON object. A bad file is reported as FILE:LINE: reason\n"
-		"        and exits with status 2.\n"
-		"keys    Print every rig-file key: section, type, default, allowed values\n"
-		"        and meaning (--markdown: as the tables of docs/rigfile.md).\n"
-		"\n"
-		"See docs/rigfile.md and aerodaq-rig(1).\n");
-}
+struct rig_cli {
+	int json, markdown;
+};
+
+static const struct cli_opt rig_check_opts[] = {
+	{ .name = "json", .type = CLI_FLAG, .off = offsetof(struct rig_cli, json),
+	  .help = "print what the file describes as one JSON object" },
+};
+
+static const struct cli_opt rig_keys_opts[] = {
+	{ .name = "markdown", .type = CLI_FLAG, .off = offsetof(struct rig_cli, markdown),
+	  .help = "as the tables of docs/rigfile.md" },
+};
+
+static const struct cli_spec rig_subs[] = {
+	{ .name = "check", .args = "RIGFILE", .min_args = 1, .max_args = 1,
+	  .args_missing = "check needs exactly one RIGFILE",
+	  .summary = "parse and validate a rig file (every key, bound, choice and cross-key "
+		     "rule) and print what it describes; a bad file is reported as FILE:LINE: "
+		     "reason and exits with status 2",
+	  .opts = CLI_TABLE(rig_check_opts) },
+	{ .name = "keys", .max_args = 0,
+	  .summary = "print every rig-file key: section, type, default, allowed values and meaning",
+	  .opts = CLI_TABLE(rig_keys_opts) },
+};
+
+static const struct cli_spec spec_rig = {
+	.name = "rig",
+	.usage = "rig check RIGFILE [--json]\nrig keys [--markdown]",
+	.about = "Checks rig files and documents every rig-file key from the one key table.\n",
+	.epilog = "See docs/rigfile.md and aerodaq-rig(1).\n",
+	.subs = CLI_TABLE(rig_subs),
+};
 
 static const char *trigger_name(enum rig_trigger t)
 {
@@ -81,10 +98,9 @@ static void print_text(const struct rig *r)
 	}
 }
 
-static void print_json(const struct rig *r)
+static int print_json(const struct rig *r)
 {
 	cJSON *o = cJSON_CreateObject(), *chs;
-	char *s;
 
 	cJSON_AddStringToObject(o, "path", r->path);
 	cJSON_AddStringToObject(o, "name", r->name);
@@ -147,62 +163,36 @@ static void print_json(const struct rig *r)
 	} else {
 		cJSON_AddNullToObject(o, "balance");
 	}
-	s = cJSON_Print(o);
-	if (!s)
-		cli_die(1, "out of memory");
-	puts(s);
-	free(s);
-	cJSON_Delete(o);
+	return cli_json_print(o, 1);
 }
 
 int cmd_rig(int argc, char **argv)
 {
-	static const struct option opts[] = {
-		{ "json", no_argument, NULL, 'j' },
-		{ "markdown", no_argument, NULL, 'm' },
-		{ NULL, 0, NULL, 0 },
-	};
-	const char *sub;
-	int json = 0, markdown = 0, c;
+	struct rig_cli o = { 0 };
+	struct cli_parsed p;
+	struct ad_error err = CLI_ERROR;
+	struct rig *r;
+	int rc;
 
-	cli_install_log(0);
-	if (argc < 2)
-		cli_usage_error("expected a subcommand: check RIGFILE, keys");
-	sub = argv[1];
-	argc--;
-	argv++;
-	optind = 1;
-	while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-		switch (c) {
-		case 'j': json = 1; break;
-		case 'm': markdown = 1; break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	if (strcmp(sub, "keys") == 0) {
-		if (optind != argc)
-			cli_usage_error("keys takes no file");
-		if (json)
-			cli_usage_error("keys: --json is not supported (use --markdown)");
-		rig_print_keys(stdout, markdown);
+	if ((rc = cli_parse(&spec_rig, argc, argv, &o, &p)))
+		return rc;
+	if (strcmp(p.sub->name, "keys") == 0) {
+		cli_parsed_free(&p);
+		rig_print_keys(stdout, o.markdown);
 		return 0;
 	}
-	if (strcmp(sub, "check") == 0) {
-		static struct rig r;
-		struct ad_error err = CLI_ERROR;
-		if (markdown)
-			cli_usage_error("check: --markdown is for 'keys'");
-		if (optind + 1 != argc)
-			cli_usage_error("check needs exactly one RIGFILE");
-		if (rig_load(argv[optind], &r, &err) != 0)
-			cli_die_err(&err);
-		if (json)
-			print_json(&r);
-		else
-			print_text(&r);
-		return 0;
-	}
-	cli_usage_error("unknown subcommand '%s' (expected check or keys)", sub);
+	r = calloc(1, sizeof(*r));
+	if (!r)
+		rc = cli_fail(1, "out of memory");
+	else if (rig_load(p.args[0], r, &err) != 0)
+		rc = cli_fail_err(&err);
+	else if (o.json)
+		rc = print_json(r);
+	else
+		print_text(r);
+	free(r);
+	cli_parsed_free(&p);
+	return rc;
 }
 
 AD_COMMAND(rig, "check rig files and list every rig-file key");

@@ -5,16 +5,17 @@
  * releases as they happen; or `--from FILE` to turn a foreign CSV/TSV
  * with time and angle columns into a run file. docs/balance.md.
  */
-#include <getopt.h>
 #include <math.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "analysis/oscill.h"
 #include "analysis/cmd/cli.h"
+#include "analysis/damping.h"
+#include "analysis/oscill.h"
 #include "common/log.h"
 #include "common/util.h"
 #include "analysis/cmd/cmd_acq.h"
@@ -24,45 +25,72 @@
 #include "common/format/runfile.h"
 #include "common/format/series.h"
 
-#define RAD2DEG (180.0 / AD_PI)
-/* Live display: dry air, ISO 2533 (the analysis uses the same). */
-#define SWING_R_AIR 287.05287
-#define SWING_P_PA 101325.0
+/* The live airspeed: ISA pressure until the run says otherwise (analysis/damping.h). */
 /* A hold seen live: this many status readings within SWING_STILL_DEG. */
 #define SWING_STILL_READINGS 4
 #define SWING_STILL_DEG 0.2
 
 int cmd_swing(int argc, char **argv);
-void help_swing(FILE *out);
 
-void help_swing(FILE *out)
-{
-	fprintf(out,
-		"Usage: aerodaq swing --rig RIG -o RUN [OPTIONS]\n"
-		"       aerodaq swing --from FILE -o RUN [--angle-unit deg|rad] [--angle-column C]\n"
-		"\n"
-		"Records a yaw/damping balance: the rig's angle, pitot and temperature\n"
-		"channels into a run file, showing angle and airspeed live and each release\n"
-		"as it happens (hold the model still at least the rig's release_threshold_deg\n"
-		"from rest, let go, let it settle; repeat). Ctrl-C stops and keeps the data;\n"
-		"a second Ctrl-C cancels. Analyse the run with 'aerodaq damping RUN'.\n"
-		"\n"
-		"With --from, reads a foreign CSV/TSV with a time column and an angle\n"
-		"column instead (a header 'time_s,angle_deg' needs no options) and writes\n"
-		"it as a run file.\n"
-		"\n"
-		"Options:\n"
-		"  -r, --rig RIG          rig file with [channel] and [balance] sections\n"
-		"  -o, --output RUN       run file to write (not overwritten without -f)\n"
-		"  -f, --force            overwrite RUN\n"
-		"  -d, --device URI       device overriding the rig's\n"
-		"  -D, --duration S       stop after S seconds (default: the rig's max_duration_s)\n"
-		"  -n, --note TEXT        a note in the run file\n"
-		"  -q, --quiet            no live display\n"
-		"      --from FILE        convert a foreign file instead of acquiring\n"
-		"      --angle-unit U     deg or rad (foreign file)\n"
-		"      --angle-column C, --time-column C, --time-unit s|ms|us\n");
-}
+struct swing_cli {
+	const char *rig_path, *out_path, *device, *note, *from;
+	const char *angle_unit, *angle_col, *time_col, *time_unit;
+	double duration_s;
+	int overwrite, quiet;
+};
+
+#define OFF(f) offsetof(struct swing_cli, f)
+
+static const struct cli_opt swing_opts[] = {
+	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(rig_path), .arg = "RIG",
+	  .group = 1, .help = "rig file with [channel] and [balance] sections" },
+	{ .name = "from", .type = CLI_STRING, .off = OFF(from), .arg = "FILE", .group = 1,
+	  .help = "convert a foreign file instead of acquiring" },
+	{ .name = "output", .short_name = 'o', .type = CLI_STRING, .off = OFF(out_path),
+	  .arg = "RUN", .flags = CLI_REQUIRED, .help = "run file to write (not overwritten without -f)" },
+	{ .name = "force", .short_name = 'f', .type = CLI_FLAG, .off = OFF(overwrite),
+	  .help = "overwrite RUN", .alias = { { "overwrite", .synonym = 1 } } },
+	{ .name = "device", .short_name = 'd', .type = CLI_STRING, .off = OFF(device), .arg = "URI",
+	  .help = "device overriding the rig's" },
+	{ .name = "duration-s", .short_name = 'D', .type = CLI_NUMBER, .unit = "s", .min = 1e-3,
+	  .max = 86400 * 7, .off = OFF(duration_s), .arg = "S",
+	  .help = "stop after S seconds (default: the rig's max_duration_s)",
+	  .alias = { { "duration" } } },
+	{ .name = "note", .short_name = 'n', .type = CLI_STRING, .off = OFF(note), .arg = "TEXT",
+	  .help = "a note in the run file" },
+	{ .name = "quiet", .short_name = 'q', .type = CLI_FLAG, .off = OFF(quiet),
+	  .help = "no live display" },
+	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad", .off = OFF(angle_unit),
+	  .arg = "deg|rad", .help = "angle unit of a foreign file" },
+	{ .name = "angle-column", .type = CLI_STRING, .off = OFF(angle_col), .arg = "COL",
+	  .help = "angle column of a foreign file (name or 1-based index)" },
+	{ .name = "time-column", .type = CLI_STRING, .off = OFF(time_col), .arg = "COL",
+	  .help = "time column of a foreign file (name or 1-based index)" },
+	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit, .off = OFF(time_unit),
+	  .arg = "s|ms|us", .help = "time unit of a foreign file" },
+};
+
+static const struct cli_group swing_groups[] = { { 1, NULL, 1, NULL } };
+
+static const struct cli_spec spec_swing = {
+	.name = "swing",
+	.usage = "swing --rig RIG -o RUN [OPTIONS]\n"
+		 "swing --from FILE -o RUN [--angle-unit deg|rad] [--angle-column C]",
+	.about = "Records a yaw/damping balance: the rig's angle, pitot and temperature\n"
+		 "channels into a run file, showing angle and airspeed live and each release\n"
+		 "as it happens (hold the model still at least the rig's release_threshold_deg\n"
+		 "from rest, let go, let it settle; repeat). Ctrl-C stops and keeps the data;\n"
+		 "a second Ctrl-C cancels. Analyse the run with 'aerodaq damping RUN'.\n"
+		 "\n"
+		 "With --from, reads a foreign CSV/TSV with a time column and an angle\n"
+		 "column instead (a header 'time_s,angle_deg' needs no options) and writes\n"
+		 "it as a run file.\n",
+	.epilog = "Exit status: 0 recorded (also after one Ctrl-C), 1 cancelled or device\n"
+		  "failure (the data up to it is kept), 2 bad rig, file or options.\n",
+	.max_args = 0,
+	.opts = CLI_TABLE(swing_opts),
+	.groups = CLI_TABLE(swing_groups),
+};
 
 struct live {
 	int quiet, tty, printed;
@@ -109,7 +137,9 @@ static int live_hook(struct acq_iter *it, void *user, struct ad_error *err)
 	T = lv->temp_c;
 	if (lv->ch_temp >= 0 && read_phys(it->dev, &lv->rig->channels[lv->ch_temp], &T) == 0)
 		lv->temp_c = T;
-	lv->airspeed = q > 0 ? sqrt(2.0 * q * SWING_R_AIR * (lv->temp_c + 273.15) / SWING_P_PA) : 0;
+	lv->airspeed = q > 0 ? sqrt(2.0 * q * DAMPING_R_AIR_J_KGK * (lv->temp_c + DAMPING_KELVIN_AT_0C) /
+				    DAMPING_ISA_PRESSURE_PA)
+			     : 0;
 	return 0;
 }
 
@@ -165,32 +195,40 @@ static void show_status(const struct acq_status *st, void *user)
 	fflush(stderr);
 }
 
-/* After the run: the exact release count and times from the recorded file. */
-static void report_releases(const char *path, double threshold_deg, const char *angle_unit,
-			    const char *angle_col, const char *time_col, const char *time_unit)
+/* The angle series of path with the column and unit options (NULL: automatic). */
+static int load_angle(const char *path, const char *angle_unit, const char *angle_col,
+		      const char *time_col, const char *time_unit, struct series *s,
+		      struct ad_error *err)
 {
-	struct series s;
 	struct series_opts so = { 0 };
-	struct oscill_release_opts ro = { 0 };
-	struct oscill_release *rel = NULL;
-	struct ad_error err = CLI_ERROR;
-	size_t n = 0;
 
 	so.quantity = "angle";
 	so.value_unit = angle_unit;
 	so.value_col = angle_col;
 	so.time_col = time_col;
 	so.time_unit = time_unit;
-	if (series_load(path, &so, &s, &err) < 0) {
+	return series_load(path, &so, s, err);
+}
+
+/* After the run: the exact release count and times from the recorded file. */
+static void report_releases(const char *path, double threshold_deg)
+{
+	struct series s;
+	struct oscill_release_opts ro = { 0 };
+	struct oscill_release *rel = NULL;
+	struct ad_error err = CLI_ERROR;
+	size_t n = 0;
+
+	if (load_angle(path, NULL, NULL, NULL, NULL, &s, &err) < 0) {
 		cli_warn("%s", err.msg);
 		return;
 	}
-	ro.threshold_rad = threshold_deg / RAD2DEG;
+	ro.threshold_rad = threshold_deg / AD_DEG_PER_RAD;
 	if (s.n > 1 && oscill_find_releases(s.v, s.n, s.rate_hz, &ro, &rel, &n, &err) == 0) {
 		printf("releases: %zu", n);
 		for (size_t k = 0; k < n; k++)
 			printf("%s t=%.3f s from %+.2f deg", k ? "," : "", s.t_s[rel[k].release],
-			       rel[k].hold_angle_rad * RAD2DEG);
+			       rel[k].hold_angle_rad * AD_DEG_PER_RAD);
 		printf("\n");
 		if (n == 0)
 			printf("no release: hold the model still at least %.3g deg from rest, then let go\n",
@@ -200,29 +238,20 @@ static void report_releases(const char *path, double threshold_deg, const char *
 	series_free(&s);
 }
 
-/* --from: a foreign file (or run file) to a run file with an angle channel. */
-static int convert(const char *from, const char *out, int overwrite, const char *angle_unit,
-		   const char *angle_col, const char *time_col, const char *time_unit,
-		   const char *note)
+/* The series s as a run file with an angle channel; 0 or the exit status. */
+static int write_run(const char *from, const char *out, int overwrite, const char *note,
+		     const struct series *sp)
 {
-	struct series s;
-	struct series_opts so = { 0 };
+	const struct series s = *sp;
 	struct runfile_writer *w = NULL;
 	struct ad_error err = CLI_ERROR;
 	struct runfile_column cols[2] = { { "time_s", 6 }, { "angle_deg", 5 } };
 	double *rows;
 	double lsb = INFINITY;
 
-	so.quantity = "angle";
-	so.value_unit = angle_unit;
-	so.value_col = angle_col;
-	so.time_col = time_col;
-	so.time_unit = time_unit;
-	if (series_load(from, &so, &s, &err) < 0)
-		cli_die_err(&err);
 	/* enough decimals for the finest time step and angle step of the source */
 	for (size_t i = 1; i < s.n; i++) {
-		double d = fabs(s.v[i] - s.v[i - 1]) * RAD2DEG;
+		double d = fabs(s.v[i] - s.v[i - 1]) * AD_DEG_PER_RAD;
 		if (d > 0 && d < lsb)
 			lsb = d;
 	}
@@ -232,13 +261,15 @@ static int convert(const char *from, const char *out, int overwrite, const char 
 		cols[1].decimals = 9;
 	rows = malloc(2 * s.n * sizeof(*rows));
 	if (!rows)
-		cli_die(1, "out of memory");
+		return cli_fail(1, "out of memory");
 	for (size_t i = 0; i < s.n; i++) {
 		rows[2 * i] = s.t_s[i];
-		rows[2 * i + 1] = s.v[i] * RAD2DEG;
+		rows[2 * i + 1] = s.v[i] * AD_DEG_PER_RAD;
 	}
-	if (runfile_create(out, overwrite, &w, &err) < 0)
-		cli_die_err(&err);
+	if (runfile_create(out, overwrite, &w, &err) < 0) {
+		free(rows);
+		return cli_fail_err(&err);
+	}
 	runfile_meta(w, "rig_name", "imported balance record");
 	runfile_meta(w, "source", "%s", from);
 	runfile_meta(w, "source_column", "%s", s.value_column);
@@ -250,130 +281,134 @@ static int convert(const char *from, const char *out, int overwrite, const char 
 		runfile_meta(w, "note", "%s", note);
 	if (runfile_begin_data(w, 2, cols, &err) < 0 || runfile_write_rows(w, rows, s.n, &err) < 0) {
 		runfile_abort(w);
-		cli_die_err(&err);
+		free(rows);
+		return cli_fail_err(&err);
 	}
+	free(rows);
 	if (runfile_finish(w, 1, NULL, &err) < 0)
-		cli_die_err(&err);
+		return cli_fail_err(&err);
 	printf("run file: %s\n", out);
 	printf("rows: %zu at %.6g Hz, t = %.4f .. %.4f s (from %s, column %s)\n", s.n, s.rate_hz,
 	       s.t_s[0], s.t_s[s.n - 1], from, s.value_column);
-	free(rows);
-	series_free(&s);
 	return 0;
 }
 
-int cmd_swing(int argc, char **argv)
+/* --from: a foreign file (or run file) to a run file with an angle channel. */
+static int convert(const struct swing_cli *c)
 {
-	enum { O_FROM = 256, O_AUNIT, O_ACOL, O_TCOL, O_TUNIT };
-	static const struct option longopts[] = {
-		{ "rig", required_argument, NULL, 'r' },
-		{ "output", required_argument, NULL, 'o' },
-		{ "force", no_argument, NULL, 'f' },
-		{ "device", required_argument, NULL, 'd' },
-		{ "duration", required_argument, NULL, 'D' },
-		{ "note", required_argument, NULL, 'n' },
-		{ "quiet", no_argument, NULL, 'q' },
-		{ "from", required_argument, NULL, O_FROM },
-		{ "angle-unit", required_argument, NULL, O_AUNIT },
-		{ "angle-column", required_argument, NULL, O_ACOL },
-		{ "time-column", required_argument, NULL, O_TCOL },
-		{ "time-unit", required_argument, NULL, O_TUNIT },
-		{ NULL, 0, NULL, 0 },
-	};
+	struct ad_error err = CLI_ERROR;
+	struct series s;
+	int rc;
+
+	if (load_angle(c->from, c->angle_unit, c->angle_col, c->time_col, c->time_unit, &s, &err))
+		return cli_fail_err(&err);
+	rc = write_run(c->from, c->out_path, c->overwrite, c->note, &s);
+	series_free(&s);
+	return rc;
+}
+
+/* The rig's threshold for a release, deg. */
+static double threshold_of(const struct rig *rig)
+{
+	return rig->balance.release_threshold_deg > 0 ? rig->balance.release_threshold_deg
+						       : DAMPING_DEFAULT_THRESHOLD_DEG;
+}
+
+/* The live display's channels: angle (the acquisition's trigger channel), pitot, temperature. */
+static int live_setup(const struct swing_cli *c, struct rig *rig, struct live *lv)
+{
+	int ch_angle = rig->balance.angle_channel[0] ? rig_find_channel(rig, rig->balance.angle_channel)
+						     : rig_find_quantity(rig, "angle");
+
+	if (ch_angle < 0)
+		return cli_fail(2, "%s: no angle channel (a [channel] with quantity = angle, or [balance] angle_channel)",
+				c->rig_path);
+	if (strcmp(rig->channels[ch_angle].unit, "deg") != 0 &&
+	    strcmp(rig->channels[ch_angle].unit, "rad") != 0)
+		return cli_fail(2, "%s: [channel %s] unit = %s: an angle is in deg or rad", c->rig_path,
+				rig->channels[ch_angle].name, rig->channels[ch_angle].unit);
+	/* the live display follows the angle (the acquisition's "trigger channel") */
+	ad_strlcpy(rig->trigger_channel, rig->channels[ch_angle].name, sizeof(rig->trigger_channel));
+	lv->rig = rig;
+	lv->quiet = c->quiet;
+	lv->ch_pitot = rig->balance.pitot_channel[0] ? rig_find_channel(rig, rig->balance.pitot_channel)
+						     : rig_find_quantity(rig, "pressure");
+	lv->ch_temp = rig->balance.temperature_channel[0]
+			      ? rig_find_channel(rig, rig->balance.temperature_channel)
+			      : rig_find_quantity(rig, "temperature");
+	lv->temp_c = DAMPING_ISA_TEMP_K - DAMPING_KELVIN_AT_0C;
+	lv->last_air_s = -1e9;
+	lv->threshold_deg = threshold_of(rig);
+	if (strcmp(rig->channels[ch_angle].unit, "rad") == 0)
+		lv->threshold_deg /= AD_DEG_PER_RAD;
+	return 0;
+}
+
+/* The acquisition with the live display, and the releases found after it. */
+static int record(const struct swing_cli *c, struct rig *rig)
+{
 	struct acq_options o = { 0 };
 	struct acq_result res;
 	struct ad_error err = CLI_ERROR;
-	struct rig *rig = NULL;
 	struct live lv = { 0 };
-	const char *rig_path = NULL, *from = NULL, *aunit = NULL, *acol = NULL, *tcol = NULL,
-		   *tunit = NULL;
-	int c, rc, ch_angle;
-	double threshold_deg;
+	int rc;
 
+	if ((rc = live_setup(c, rig, &lv)))
+		return rc;
 	o.status_interval_s = 0.1;
-	while ((c = getopt_long(argc, argv, "r:o:fd:D:n:q", longopts, NULL)) != -1) {
-		switch (c) {
-		case 'r': rig_path = optarg; break;
-		case 'o': o.out_path = optarg; break;
-		case 'f': o.overwrite = 1; break;
-		case 'd': o.device = optarg; break;
-		case 'D': o.duration_s = cli_double("--duration", optarg, 1e-3, 86400 * 7); break;
-		case 'n': o.note = optarg; break;
-		case 'q': lv.quiet = 1; break;
-		case O_FROM: from = optarg; break;
-		case O_AUNIT:
-			if (strcmp(optarg, "deg") != 0 && strcmp(optarg, "rad") != 0)
-				cli_usage_error("--angle-unit: expected deg or rad, got '%s'", optarg);
-			aunit = optarg;
-			break;
-		case O_ACOL: acol = optarg; break;
-		case O_TCOL: tcol = optarg; break;
-		case O_TUNIT: tunit = optarg; break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	if (optind < argc)
-		cli_usage_error("unexpected argument '%s'", argv[optind]);
-	if (!o.out_path)
-		cli_usage_error("-o RUN is required");
-	cli_install_log(0);
-	if (from) {
-		if (rig_path || o.device)
-			cli_usage_error("--from converts a file: --rig and --device do not apply");
-		convert(from, o.out_path, o.overwrite, aunit, acol, tcol, tunit, o.note);
-		report_releases(o.out_path, 3.0, NULL, NULL, NULL, NULL);
-		return 0;
-	}
-	if (!rig_path)
-		cli_usage_error("--rig RIG is required (or --from FILE)");
-
-	rig = calloc(1, sizeof(*rig));
-	if (!rig)
-		cli_die(1, "out of memory");
-	if (rig_load(rig_path, rig, &err) < 0)
-		cli_die_err(&err);
-	ch_angle = rig->balance.angle_channel[0] ? rig_find_channel(rig, rig->balance.angle_channel)
-						 : rig_find_quantity(rig, "angle");
-	if (ch_angle < 0)
-		cli_die(2, "%s: no angle channel (a [channel] with quantity = angle, or [balance] angle_channel)",
-			rig_path);
-	if (strcmp(rig->channels[ch_angle].unit, "deg") != 0 &&
-	    strcmp(rig->channels[ch_angle].unit, "rad") != 0)
-		cli_die(2, "%s: [channel %s] unit = %s: an angle is in deg or rad", rig_path,
-			rig->channels[ch_angle].name, rig->channels[ch_angle].unit);
-	/* the live display follows the angle (the acquisition's "trigger channel") */
-	ad_strlcpy(rig->trigger_channel, rig->channels[ch_angle].name, sizeof(rig->trigger_channel));
-	lv.rig = rig;
-	lv.ch_pitot = rig->balance.pitot_channel[0] ? rig_find_channel(rig, rig->balance.pitot_channel)
-						    : rig_find_quantity(rig, "pressure");
-	lv.ch_temp = rig->balance.temperature_channel[0]
-			     ? rig_find_channel(rig, rig->balance.temperature_channel)
-			     : rig_find_quantity(rig, "temperature");
-	lv.temp_c = 15.0;
-	lv.last_air_s = -1e9;
-	lv.threshold_deg = rig->balance.release_threshold_deg > 0 ? rig->balance.release_threshold_deg : 3.0;
-	if (strcmp(rig->channels[ch_angle].unit, "rad") == 0)
-		lv.threshold_deg /= RAD2DEG;
+	o.out_path = c->out_path;
+	o.overwrite = c->overwrite;
+	o.device = c->device;
+	o.duration_s = c->duration_s;
+	o.note = c->note;
 	o.rig = rig;
 	o.hook = live_hook;
 	o.hook_user = &lv;
-
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
 	acq_cli_signals_install();
-
 	rc = acq_run(&o, &res, &err);
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
 	acq_cli_signals_restore();
-	threshold_deg = rig->balance.release_threshold_deg > 0 ? rig->balance.release_threshold_deg
-							      : 3.0;
-	free(rig);
-	acq_cli_die_if_unfinished(rc, &res, &err);
+	if (!res.finished)
+		return acq_cli_unfinished(rc, &res, &err);
 	acq_cli_print_result(o.out_path, &res, 0);
-	report_releases(o.out_path, threshold_deg, NULL, NULL, NULL, NULL);
+	report_releases(o.out_path, threshold_of(rig));
 	return acq_cli_exit_status(rc, &res, &err, o.out_path);
+}
+
+int cmd_swing(int argc, char **argv)
+{
+	struct swing_cli c = { 0 };
+	struct cli_parsed p;
+	struct ad_error err = CLI_ERROR;
+	struct rig *rig;
+	int rc;
+
+	if ((rc = cli_parse(&spec_swing, argc, argv, &c, &p)))
+		return rc;
+	cli_parsed_free(&p);
+	if (c.from) {
+		if (c.device)
+			return cli_usage("--from converts a file: --rig and --device do not apply");
+		if ((rc = convert(&c)))
+			return rc;
+		report_releases(c.out_path, DAMPING_DEFAULT_THRESHOLD_DEG);
+		return 0;
+	}
+	if (!c.rig_path)
+		return cli_usage("--rig RIG is required (or --from FILE)");
+	rig = calloc(1, sizeof(*rig));
+	if (!rig)
+		return cli_fail(1, "out of memory");
+	if (rig_load(c.rig_path, rig, &err) < 0)
+		rc = cli_fail_err(&err);
+	else
+		rc = record(&c, rig);
+	free(rig);
+	return rc;
 }
 
 AD_COMMAND(swing, "record balance releases (angle, pitot, temperature) into a run file");

@@ -2,280 +2,210 @@
  * cmd_thrust.c - `aerodaq thrust RUN`: the static-test reduction of a run
  * file, a foreign CSV/TSV or a motor file, with the summary, --json, the
  * .eng/.rse exports and the plot. Thin by design (STYLE.md §8): options
- * from one table, analysis in analysis/thrust.c, files in analysis/motor.c
- * and analysis/plot.c.
+ * from one table (cli_opt.h), analysis in analysis/thrust.c, files in
+ * common/format/motor.c and analysis/plot.c.
  *
- * To add an option: a value in enum opt_id, a row in thrust_options_table
- * (name, argument, help), a case in parse_args(); the struct thrust_cli
- * carries everything parsed.
+ * To add an option: a field in struct thrust_cli and a row in thrust_opts.
  */
 #include <cjson/cJSON.h>
-#include <getopt.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
-#include "analysis/curve.h"
-#include "common/format/motor.h"
-#include "analysis/plot.h"
-#include "analysis/db/store.h"
-#include "analysis/thrust.h"
 #include "analysis/cmd/cli.h"
+#include "analysis/curve.h"
+#include "analysis/db/store.h"
+#include "analysis/plot.h"
+#include "analysis/thrust.h"
 #include "common/err.h"
+#include "common/format/motor.h"
+#include "common/format/series.h"
 #include "common/log.h"
 #include "common/util.h"
-#include "common/format/series.h"
 
 /* Export defaults (reference/static-test.md: historic RASP limit 32
  * points; the reduced impulse within 0.5 % of the measured one). */
-#define EXPORT_POINTS_DEFAULT 32
 #define EXPORT_REL_TOL 0.005
 /* A plot of more samples than this is drawn from min/max pairs per bucket. */
 #define PLOT_MAX_POINTS 20000
-
-enum opt_id {
-	OPT_JSON = 1000, OPT_ENG, OPT_RSE, OPT_POINTS, OPT_NAME, OPT_DIAMETER,
-	OPT_LENGTH, OPT_DELAYS, OPT_PROP_MASS, OPT_TOTAL_MASS, OPT_MFR, OPT_TYPE,
-	OPT_DELAY, OPT_PLUGGED, OPT_TARE_WINDOW, OPT_DRIFT, OPT_POST_WINDOW,
-	OPT_MASS_LOSS, OPT_CAL_UNC, OPT_FILTER, OPT_PLOT, OPT_TIME_COL, OPT_FORCE_COL,
-	OPT_TIME_UNIT, OPT_FORCE_UNIT, OPT_VERBOSE, OPT_STORE, OPT_MOTOR, OPT_DB,
-};
-
-static const struct {
-	struct option opt;
-	const char *arg, *help;
-} thrust_options_table[] = {
-	{ { "json", no_argument, NULL, OPT_JSON }, NULL, "print one JSON object and nothing else" },
-	{ { "delay", required_argument, NULL, OPT_DELAY }, "S", "ejection delay for the designation (s)" },
-	{ { "plugged", no_argument, NULL, OPT_PLUGGED }, NULL, "plugged motor: designation ends in -P" },
-	{ { "prop-mass", required_argument, NULL, OPT_PROP_MASS }, "KG", "propellant mass: Isp, mass loss, export header" },
-	{ { "cal-uncertainty", required_argument, NULL, OPT_CAL_UNC }, "REL", "relative standard uncertainty of the calibration slope (0.005 or 0.5%)" },
-	{ { "tare-window", required_argument, NULL, OPT_TARE_WINDOW }, "S", "length of the pre-ignition tare window (default: all of it)" },
-	{ { "drift", no_argument, NULL, OPT_DRIFT }, NULL, "linear zero-drift correction through pre and post windows" },
-	{ { "post-window", required_argument, NULL, OPT_POST_WINDOW }, "S", "post-burn window length for --drift (default: last half after burnout)" },
-	{ { "mass-loss", no_argument, NULL, OPT_MASS_LOSS }, NULL, "vertical stand: restore the burnt propellant's weight (needs --prop-mass)" },
-	{ { "filter", required_argument, NULL, OPT_FILTER }, "SPEC", "zero-phase filter: lowpass:HZ or notch:HZ[:WIDTH]" },
-	{ { "eng", required_argument, NULL, OPT_ENG }, "OUT.eng", "write a RASP .eng file" },
-	{ { "rse", required_argument, NULL, OPT_RSE }, "OUT.rse", "write a RockSim .rse file" },
-	{ { "points", required_argument, NULL, OPT_POINTS }, "N", "at most N points in the export (default 32)" },
-	{ { "name", required_argument, NULL, OPT_NAME }, "NAME", "export header: motor name (e.g. I65W)" },
-	{ { "diameter-mm", required_argument, NULL, OPT_DIAMETER }, "MM", "export header: diameter" },
-	{ { "length-mm", required_argument, NULL, OPT_LENGTH }, "MM", "export header: length" },
-	{ { "delays", required_argument, NULL, OPT_DELAYS }, "LIST", "export header: delays, e.g. 5-10-15, 0 or P" },
-	{ { "total-mass", required_argument, NULL, OPT_TOTAL_MASS }, "KG", "export header: loaded motor mass" },
-	{ { "mfr", required_argument, NULL, OPT_MFR }, "ABBR", "export header: manufacturer" },
-	{ { "type", required_argument, NULL, OPT_TYPE }, "T", ".rse Type: single-use, reload or hybrid (optional)" },
-	{ { "plot", required_argument, NULL, OPT_PLOT }, "OUT", "plot to OUT.png|.svg|.pdf|.txt (script and data beside it)" },
-	{ { "time-col", required_argument, NULL, OPT_TIME_COL }, "COL", "foreign file: time column (name or 1-based index)" },
-	{ { "force-col", required_argument, NULL, OPT_FORCE_COL }, "COL", "foreign file: force column (name or 1-based index)" },
-	{ { "time-unit", required_argument, NULL, OPT_TIME_UNIT }, "U", "time unit: s, ms, us" },
-	{ { "force-unit", required_argument, NULL, OPT_FORCE_UNIT }, "U", "force unit: N, kN, lbf, kgf, gf" },
-	{ { "verbose", no_argument, NULL, OPT_VERBOSE }, NULL, "also print informational messages" },
-	{ { "store", no_argument, NULL, OPT_STORE }, NULL, "store the test in the database (needs --motor)" },
-	{ { "motor", required_argument, NULL, OPT_MOTOR }, "NAME", "--store: the motor it is a test of (new name: a measured motor)" },
-	{ { "db", required_argument, NULL, OPT_DB }, "PATH", "--store: database (default $AERODAQ_DB, ~/.local/share/aerodaq/aerodaq.db)" },
-};
 
 struct thrust_cli {
 	const char *input;
 	int json, verbose;
 	struct thrust_options an;
-	int cal_given;
+	int plugged;
 	char filter_text[64];
 	const char *eng_out, *rse_out, *plot_out;
 	long points;
+	const char *name, *manufacturer, *delays, *type;	/* export header */
 	struct motor_curve hdr;	/* export header values (no points) */
 	struct series_opts sopts;
 	int store;
 	const char *motor, *db;
 };
 
-void help_thrust(FILE *out);
-
-void help_thrust(FILE *out)
+/* "lowpass:30", "notch:50", "notch:50:4" (every frequency > 0) */
+static int parse_filter(const char *spec, void *target, char *expected, size_t size)
 {
-	fprintf(out,
-		"Usage: aerodaq thrust [OPTIONS] RUN\n\n"
-		"Reduces a static-test record to the certification numbers: tare,\n"
-		"optional drift and mass-loss corrections, stand ringing frequency,\n"
-		"5 %%-of-peak burn window, total and window impulse, average and peak\n"
-		"thrust, class, designation, Isp and the impulse uncertainty.\n"
-		"RUN is an aerodaq run file, a foreign CSV/TSV/whitespace table\n"
-		"(a 'time_s,thrust_n' header needs no options) or a .eng/.rse motor file.\n\n"
-		"Options:\n");
-	for (size_t i = 0; i < AD_ARRAY_SIZE(thrust_options_table); i++) {
-		char left[64];
-		snprintf(left, sizeof(left), "%s--%s%s%s",
-			 thrust_options_table[i].opt.val == OPT_VERBOSE ? "-v, " : "",
-			 thrust_options_table[i].opt.name,
-			 thrust_options_table[i].arg ? " " : "",
-			 thrust_options_table[i].arg ? thrust_options_table[i].arg : "");
-		fprintf(out, "  %-24s %s\n", left, thrust_options_table[i].help);
-	}
-	fprintf(out, "\nAverage thrust is the window impulse divided by the burn time; percent\n"
-		     "of class is (I - lower) / (upper - lower). See docs/analysis.md and\n"
-		     "the aerodaq-thrust(1) manual page.\n");
-}
-
-/* "lowpass:30", "notch:50", "notch:50:4" */
-static void parse_filter(const char *spec, struct thrust_options *o)
-{
+	struct thrust_cli *c = target;
+	struct thrust_options *o = &c->an;
 	char buf[64], *a, *b;
+	double hz, width = THRUST_NOTCH_WIDTH_HZ;
 
-	if (ad_strlcpy(buf, spec, sizeof(buf)) >= sizeof(buf))
-		cli_usage_error("--filter: expected lowpass:HZ or notch:HZ[:WIDTH], got '%s'", spec);
-	a = strchr(buf, ':');
-	if (!a)
-		cli_usage_error("--filter: expected lowpass:HZ or notch:HZ[:WIDTH], got '%s'", spec);
+	snprintf(expected, size, "lowpass:HZ or notch:HZ[:WIDTH] (HZ, WIDTH > 0)");
+	if (ad_strlcpy(buf, spec, sizeof(buf)) >= sizeof(buf) || !(a = strchr(buf, ':')))
+		return -1;
 	*a++ = '\0';
 	b = strchr(a, ':');
 	if (b)
 		*b++ = '\0';
-	if (strcasecmp(buf, "lowpass") == 0 && !b) {
+	if (ad_parse_double(a, &hz) || !(hz >= 1e-6 && hz <= 1e9) ||
+	    (b && (ad_parse_double(b, &width) || !(width >= 1e-6 && width <= 1e9))))
+		return -1;
+	if (strcasecmp(buf, "lowpass") == 0 && !b)
 		o->filter_kind = THRUST_FILTER_LOWPASS;
-		o->filter_hz = cli_double("--filter lowpass", a, 1e-6, 1e9);
-	} else if (strcasecmp(buf, "notch") == 0) {
+	else if (strcasecmp(buf, "notch") == 0)
 		o->filter_kind = THRUST_FILTER_NOTCH;
-		o->filter_hz = cli_double("--filter notch", a, 1e-6, 1e9);
-		o->notch_width_hz = b ? cli_double("--filter notch width", b, 1e-6, 1e9)
-				      : THRUST_NOTCH_WIDTH_HZ;
-	} else {
-		cli_usage_error("--filter: expected lowpass:HZ or notch:HZ[:WIDTH], got '%s'", spec);
-	}
+	else
+		return -1;
+	o->filter_hz = hz;
+	o->notch_width_hz = o->filter_kind == THRUST_FILTER_NOTCH ? width : o->notch_width_hz;
+	ad_strlcpy(c->filter_text, spec, sizeof(c->filter_text));
+	return 0;
 }
 
 /* "0.005" or "0.5%" */
-static double parse_relative(const char *opt, const char *v)
+static int parse_relative(const char *v, void *target, char *expected, size_t size)
 {
 	char buf[64];
 	size_t n = ad_strlcpy(buf, v, sizeof(buf));
+	int pct = n > 0 && n < sizeof(buf) && buf[n - 1] == '%';
+	double x;
 
-	if (n > 0 && n < sizeof(buf) && buf[n - 1] == '%') {
+	snprintf(expected, size, "a relative uncertainty in [0, 1] or a percentage in [0, 100]%%");
+	if (pct)
 		buf[n - 1] = '\0';
-		return cli_double(opt, buf, 0, 100) / 100.0;
-	}
-	return cli_double(opt, v, 0, 1);
+	if (n >= sizeof(buf) || ad_parse_double(buf, &x) || x < 0 || x > (pct ? 100 : 1))
+		return -1;
+	*(double *)target = pct ? x / 100.0 : x;
+	return 0;
 }
 
-static void parse_args(int argc, char **argv, struct thrust_cli *c)
-{
-	struct option longopts[AD_ARRAY_SIZE(thrust_options_table) + 1];
-	int ch;
+#define OFF(f) offsetof(struct thrust_cli, f)
 
-	memset(c, 0, sizeof(*c));
-	thrust_options_default(&c->an);
-	motor_curve_init(&c->hdr);
-	c->points = EXPORT_POINTS_DEFAULT;
-	c->sopts.quantity = "force";
-	for (size_t i = 0; i < AD_ARRAY_SIZE(thrust_options_table); i++)
-		longopts[i] = thrust_options_table[i].opt;
-	memset(&longopts[AD_ARRAY_SIZE(thrust_options_table)], 0, sizeof(struct option));
-	optind = 1;
-	while ((ch = getopt_long(argc, argv, "v", longopts, NULL)) != -1) {
-		switch (ch) {
-		case OPT_JSON: c->json = 1; break;
-		case OPT_DELAY:
-			if (c->an.delay_s == THRUST_DELAY_PLUGGED)
-				cli_usage_error("--delay and --plugged exclude each other");
-			c->an.delay_s = cli_double("--delay", optarg, 0, 1000);
-			break;
-		case OPT_PLUGGED:
-			if (c->an.delay_s >= 0)
-				cli_usage_error("--delay and --plugged exclude each other");
-			c->an.delay_s = THRUST_DELAY_PLUGGED;
-			break;
-		case OPT_PROP_MASS:
-			c->an.prop_mass_kg = cli_double("--prop-mass", optarg, 1e-9, 1e6);
-			c->hdr.prop_mass_kg = c->an.prop_mass_kg;
-			break;
-		case OPT_CAL_UNC:
-			c->an.cal_rel_uncertainty = parse_relative("--cal-uncertainty", optarg);
-			c->cal_given = 1;
-			break;
-		case OPT_TARE_WINDOW:
-			c->an.tare_window_s = cli_double("--tare-window", optarg, 1e-9, 1e9);
-			break;
-		case OPT_DRIFT: c->an.drift_correction = 1; break;
-		case OPT_POST_WINDOW:
-			c->an.post_window_s = cli_double("--post-window", optarg, 1e-9, 1e9);
-			break;
-		case OPT_MASS_LOSS: c->an.mass_loss = 1; break;
-		case OPT_FILTER:
-			parse_filter(optarg, &c->an);
-			ad_strlcpy(c->filter_text, optarg, sizeof(c->filter_text));
-			break;
-		case OPT_ENG: c->eng_out = optarg; break;
-		case OPT_RSE: c->rse_out = optarg; break;
-		case OPT_POINTS: c->points = cli_long("--points", optarg, 3, 100000); break;
-		case OPT_NAME: ad_strlcpy(c->hdr.name, optarg, sizeof(c->hdr.name)); break;
-		case OPT_DIAMETER:
-			c->hdr.diameter_mm = cli_double("--diameter-mm", optarg, 1e-3, 1e5);
-			break;
-		case OPT_LENGTH:
-			c->hdr.length_mm = cli_double("--length-mm", optarg, 1e-3, 1e6);
-			break;
-		case OPT_DELAYS: ad_strlcpy(c->hdr.delays, optarg, sizeof(c->hdr.delays)); break;
-		case OPT_TOTAL_MASS:
-			c->hdr.total_mass_kg = cli_double("--total-mass", optarg, 1e-9, 1e6);
-			break;
-		case OPT_MFR: ad_strlcpy(c->hdr.manufacturer, optarg, sizeof(c->hdr.manufacturer)); break;
-		case OPT_TYPE:
-			if (strcmp(optarg, "single-use") && strcmp(optarg, "reload") &&
-			    strcmp(optarg, "hybrid"))
-				cli_usage_error("--type: expected single-use, reload or hybrid, got '%s'",
-						optarg);
-			ad_strlcpy(c->hdr.type, optarg, sizeof(c->hdr.type));
-			break;
-		case OPT_PLOT: c->plot_out = optarg; break;
-		case OPT_TIME_COL: c->sopts.time_col = optarg; break;
-		case OPT_FORCE_COL: c->sopts.value_col = optarg; break;
-		case OPT_TIME_UNIT: {
-			double f;
-			if (ad_time_unit_factor(optarg, &f) != 0)
-				cli_usage_error("--time-unit: expected s, ms or us, got '%s'", optarg);
-			c->sopts.time_unit = optarg;
-			break;
-		}
-		case OPT_FORCE_UNIT: {
-			double f;
-			if (ad_force_unit_factor(optarg, &f) != 0)
-				cli_usage_error("--force-unit: expected N, kN, lbf, kgf or gf, got '%s'",
-						optarg);
-			c->sopts.value_unit = optarg;
-			break;
-		}
-		case 'v':
-		case OPT_VERBOSE: c->verbose = 1; break;
-		case OPT_STORE: c->store = 1; break;
-		case OPT_MOTOR: c->motor = optarg; break;
-		case OPT_DB: c->db = optarg; break;
-		default: cli_usage_error("unknown option");
-		}
-	}
-	if (optind >= argc)
-		cli_usage_error("expected a run file (RUN)");
-	c->input = argv[optind++];
-	if (optind < argc)
-		cli_usage_error("unexpected argument '%s'", argv[optind]);
+static const struct cli_opt thrust_opts[] = {
+	{ .name = "json", .type = CLI_FLAG, .off = OFF(json),
+	  .help = "print one JSON object and nothing else" },
+	{ .name = "delay-s", .type = CLI_NUMBER, .unit = "s", .min = 0, .max = 1000,
+	  .off = OFF(an.delay_s), .arg = "S", .group = 1,
+	  .help = "ejection delay for the designation", .alias = { { "delay" } } },
+	{ .name = "plugged", .type = CLI_FLAG, .off = OFF(plugged), .group = 1,
+	  .help = "plugged motor: designation ends in -P" },
+	{ .name = "prop-mass-kg", .type = CLI_NUMBER, .unit = "kg", .min = 1e-9, .max = 1e6,
+	  .off = OFF(an.prop_mass_kg), .arg = "KG",
+	  .help = "propellant mass: Isp, mass loss, export header", .alias = { { "prop-mass" } } },
+	{ .name = "cal-uncertainty", .type = CLI_CUSTOM, .parse = parse_relative,
+	  .off = OFF(an.cal_rel_uncertainty), .arg = "REL",
+	  .help = "relative standard uncertainty of the calibration slope (0.005 or 0.5%; "
+		  "default: the run file's)" },
+	{ .name = "tare-window-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-9, .max = 1e9,
+	  .off = OFF(an.tare_window_s), .arg = "S",
+	  .help = "length of the pre-ignition tare window (default: all of it)",
+	  .alias = { { "tare-window" } } },
+	{ .name = "drift", .type = CLI_FLAG, .off = OFF(an.drift_correction),
+	  .help = "linear zero-drift correction through pre and post windows" },
+	{ .name = "post-window-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-9, .max = 1e9,
+	  .off = OFF(an.post_window_s), .arg = "S",
+	  .help = "post-burn window length for --drift (default: last half after burnout)",
+	  .alias = { { "post-window" } } },
+	{ .name = "mass-loss", .type = CLI_FLAG, .off = OFF(an.mass_loss),
+	  .help = "vertical stand: restore the burnt propellant's weight (needs --prop-mass-kg)" },
+	{ .name = "filter", .type = CLI_CUSTOM, .parse = parse_filter, .off = 0, .arg = "SPEC",
+	  .help = "zero-phase filter: lowpass:HZ or notch:HZ[:WIDTH]" },
+	{ .name = "eng", .type = CLI_STRING, .off = OFF(eng_out), .arg = "OUT.eng",
+	  .help = "write a RASP .eng file" },
+	{ .name = "rse", .type = CLI_STRING, .off = OFF(rse_out), .arg = "OUT.rse",
+	  .help = "write a RockSim .rse file" },
+	{ .name = "points", .type = CLI_INTEGER, .min = 3, .max = 100000, .def = "32",
+	  .off = OFF(points), .arg = "N", .help = "at most N points in the export" },
+	{ .name = "name", .type = CLI_STRING, .off = OFF(name), .arg = "NAME",
+	  .help = "export header: motor name (e.g. I65W)" },
+	{ .name = "diameter-mm", .type = CLI_NUMBER, .unit = "mm", .min = 1e-3, .max = 1e5,
+	  .off = OFF(hdr.diameter_mm), .arg = "MM", .help = "export header: diameter" },
+	{ .name = "length-mm", .type = CLI_NUMBER, .unit = "mm", .min = 1e-3, .max = 1e6,
+	  .off = OFF(hdr.length_mm), .arg = "MM", .help = "export header: length" },
+	{ .name = "delays", .type = CLI_STRING, .off = OFF(delays), .arg = "LIST",
+	  .help = "export header: delays, e.g. 5-10-15, 0 or P" },
+	{ .name = "motor-mass-kg", .type = CLI_NUMBER, .unit = "kg", .min = 1e-9, .max = 1e6,
+	  .off = OFF(hdr.total_mass_kg), .arg = "KG", .help = "export header: loaded motor mass",
+	  .alias = { { "total-mass" } } },
+	{ .name = "manufacturer", .type = CLI_STRING, .off = OFF(manufacturer), .arg = "ABBR",
+	  .help = "export header: manufacturer", .alias = { { "mfr" } } },
+	{ .name = "type", .type = CLI_CHOICE, .choices = "single-use|reload|hybrid", .off = OFF(type),
+	  .arg = "TYPE", .help = ".rse Type: single-use, reload or hybrid (optional)" },
+	{ .name = "plot", .type = CLI_CUSTOM, .parse = cli_parse_plot, .off = OFF(plot_out),
+	  .arg = "OUT", .help = "plot to OUT.png|.svg|.pdf|.txt (script and data beside it)" },
+	{ .name = "time-column", .type = CLI_STRING, .off = OFF(sopts.time_col), .arg = "COL",
+	  .help = "foreign file: time column (name or 1-based index)", .alias = { { "time-col" } } },
+	{ .name = "force-column", .type = CLI_STRING, .off = OFF(sopts.value_col), .arg = "COL",
+	  .help = "foreign file: force column (name or 1-based index)",
+	  .alias = { { "force-col" } } },
+	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit,
+	  .off = OFF(sopts.time_unit), .arg = "s|ms|us", .help = "time unit of a foreign file" },
+	{ .name = "force-unit", .type = CLI_CUSTOM, .parse = cli_parse_force_unit,
+	  .off = OFF(sopts.value_unit), .arg = "UNIT", .help = "force unit of a foreign file: N, kN, lbf, kgf, gf" },
+	{ .name = "verbose", .short_name = 'v', .type = CLI_FLAG, .off = OFF(verbose),
+	  .help = "also print informational messages" },
+	{ .name = "store", .type = CLI_FLAG, .off = OFF(store),
+	  .help = "store the test in the database (needs --motor)" },
+	{ .name = "motor", .type = CLI_STRING, .off = OFF(motor), .arg = "NAME",
+	  .help = "--store: the motor it is a test of (new name: a measured motor)" },
+	{ .name = "db", .type = CLI_STRING, .off = OFF(db), .arg = "PATH",
+	  .help = "--store: database (default $AERODAQ_DB, ~/.local/share/aerodaq/aerodaq.db)" },
+};
+
+static const struct cli_spec spec_thrust = {
+	.name = "thrust",
+	.usage = "thrust [OPTIONS] RUN",
+	.about = "Reduces a static-test record to the certification numbers: tare,\n"
+		 "optional drift and mass-loss corrections, stand ringing frequency,\n"
+		 "5 %-of-peak burn window, total and window impulse, average and peak\n"
+		 "thrust, class, designation, Isp and the impulse uncertainty.\n"
+		 "RUN is an aerodaq run file, a foreign CSV/TSV/whitespace table\n"
+		 "(a 'time_s,thrust_n' header needs no options) or a .eng/.rse motor file.\n",
+	.epilog = "Average thrust is the window impulse divided by the burn time; percent\n"
+		  "of class is (I - lower) / (upper - lower). A plot that cannot be made (no\n"
+		  "gnuplot) is a warning: the numbers are printed, the script and data are\n"
+		  "kept, and the exit status is 1. See docs/analysis.md and the\n"
+		  "aerodaq-thrust(1) manual page.\n",
+	.args = "RUN", .min_args = 1, .max_args = 1, .args_missing = "expected a run file (RUN)",
+	.opts = CLI_TABLE(thrust_opts),
+};
+
+/* The combinations the table cannot say; 0 or 2. */
+static int check_args(struct thrust_cli *c, const struct cli_parsed *p)
+{
 	if (c->store != (c->motor != NULL))
-		cli_usage_error("--store and --motor NAME go together");
+		return cli_usage("--store and --motor NAME go together");
 	if (c->db && !c->store)
-		cli_usage_error("--db is the database of --store; give --store --motor NAME too");
+		return cli_usage("--db is the database of --store; give --store --motor NAME too");
 	if (c->an.mass_loss && !(c->an.prop_mass_kg > 0))
-		cli_usage_error("--mass-loss needs --prop-mass KG (the propellant mass)");
+		return cli_usage("--mass-loss needs --prop-mass-kg KG (the propellant mass)");
 	if (c->an.post_window_s > 0 && !c->an.drift_correction)
-		cli_usage_error("--post-window is the window of --drift; give --drift too");
+		return cli_usage("%s is the window of --drift; give --drift too",
+				 cli_typed(p, "post-window-s"));
 	if (c->eng_out || c->rse_out) {
 		/* every header value, before any work: never a placeholder */
 		char missing[256] = "";
 		const struct { int miss; const char *opt; } req[] = {
 			{ !c->hdr.name[0], "--name" }, { !(c->hdr.diameter_mm > 0), "--diameter-mm" },
 			{ !(c->hdr.length_mm > 0), "--length-mm" }, { !c->hdr.delays[0], "--delays" },
-			{ !(c->hdr.prop_mass_kg > 0), "--prop-mass" },
-			{ !(c->hdr.total_mass_kg > 0), "--total-mass" },
-			{ !c->hdr.manufacturer[0], "--mfr" },
+			{ !(c->hdr.prop_mass_kg > 0), "--prop-mass-kg" },
+			{ !(c->hdr.total_mass_kg > 0), "--motor-mass-kg" },
+			{ !c->hdr.manufacturer[0], "--manufacturer" },
 		};
 		for (size_t i = 0; i < AD_ARRAY_SIZE(req); i++)
 			if (req[i].miss) {
@@ -284,9 +214,40 @@ static void parse_args(int argc, char **argv, struct thrust_cli *c)
 					 req[i].opt);
 			}
 		if (missing[0])
-			cli_usage_error("%s needs the motor header values: missing %s",
-					c->eng_out ? "--eng" : "--rse", missing);
+			return cli_usage("%s needs the motor header values: missing %s",
+					 c->eng_out ? "--eng" : "--rse", missing);
 	}
+	return 0;
+}
+
+/* Options into c; 0 or 2. */
+static int parse_args(int argc, char **argv, struct thrust_cli *c, int *cal_given)
+{
+	struct cli_parsed p;
+	int rc;
+
+	memset(c, 0, sizeof(*c));
+	thrust_options_default(&c->an);
+	motor_curve_init(&c->hdr);
+	c->sopts.quantity = "force";
+	if ((rc = cli_parse(&spec_thrust, argc, argv, c, &p)))
+		return rc;
+	c->input = p.args[0];
+	*cal_given = cli_given(&p, "cal-uncertainty");
+	if (c->plugged)
+		c->an.delay_s = THRUST_DELAY_PLUGGED;
+	c->hdr.prop_mass_kg = c->an.prop_mass_kg;
+	if (c->name)
+		ad_strlcpy(c->hdr.name, c->name, sizeof(c->hdr.name));
+	if (c->manufacturer)
+		ad_strlcpy(c->hdr.manufacturer, c->manufacturer, sizeof(c->hdr.manufacturer));
+	if (c->delays)
+		ad_strlcpy(c->hdr.delays, c->delays, sizeof(c->hdr.delays));
+	if (c->type)
+		ad_strlcpy(c->hdr.type, c->type, sizeof(c->hdr.type));
+	rc = check_args(c, &p);
+	cli_parsed_free(&p);
+	return rc;
 }
 
 /* The data to analyse: a motor file's curve (with its (0,0)) or a series. */
@@ -410,39 +371,13 @@ static const char *filter_desc(const struct thrust_cli *c, char *buf, size_t siz
 	return buf;
 }
 
-/*
- * The exported curve: the corrected thrust between the total-impulse
- * region's zero crossings, time measured from the first crossing, with
- * exact zeros at both ends, reduced to --points points.
- */
+/* The exported curve (analysis/curve.h): between the zero crossings, --points points. */
 static int export_curve(const struct thrust_cli *c, const struct input *in,
 			const double *corr, const struct thrust_result *r,
 			struct motor_curve *out, struct ad_error *err)
 {
-	size_t cap = in->n + 2, k = 0;
-	double *t = malloc(cap * sizeof(double)), *f = malloc(cap * sizeof(double));
-	int rc;
-
-	if (!t || !f) {
-		free(t);
-		free(f);
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-	}
-	t[k] = 0;
-	f[k++] = 0;
-	for (size_t i = 0; i < in->n; i++)
-		if (in->t[i] > r->thrust_start_s && in->t[i] < r->thrust_end_s) {
-			t[k] = in->t[i] - r->thrust_start_s;
-			f[k++] = corr[i] > 0 ? corr[i] : 0;
-		}
-	if (r->thrust_end_s - r->thrust_start_s > t[k - 1]) {
-		t[k] = r->thrust_end_s - r->thrust_start_s;
-		f[k++] = 0;
-	}
-	rc = curve_reduce(t, f, k, (size_t)c->points, EXPORT_REL_TOL, out, err);
-	free(t);
-	free(f);
-	return rc;
+	return curve_export(in->t, corr, in->n, r->thrust_start_s, r->thrust_end_s,
+			    (size_t)c->points, EXPORT_REL_TOL, out, err);
 }
 
 static void provenance(const struct thrust_cli *c, const struct thrust_result *r,
@@ -536,42 +471,17 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 	double *rows, pk[2] = { r->peak_time_s, r->peak_thrust_n };
 	double av[4] = { r->ignition_time_s, r->average_thrust_n, r->burnout_time_s,
 			 r->average_thrust_n };
-	size_t nr = 0;
+	size_t nr;
 	int rc = plot_new(c->plot_out, &p, err);
 
 	if (rc)
 		return rc;
-	rows = malloc(2 * (in->n < PLOT_MAX_POINTS ? in->n : PLOT_MAX_POINTS + 2) * sizeof(double));
+	rows = malloc(2 * (PLOT_MAX_POINTS + 2) * sizeof(double));
 	if (!rows) {
 		plot_free(p);
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
-	if (in->n <= PLOT_MAX_POINTS) {
-		for (size_t i = 0; i < in->n; i++) {
-			rows[2 * nr] = in->t[i];
-			rows[2 * nr++ + 1] = corr[i];
-		}
-	} else {
-		/* min and max of each bucket, in time order: the envelope survives */
-		size_t buckets = PLOT_MAX_POINTS / 2;
-		for (size_t b = 0; b < buckets; b++) {
-			size_t a = b * in->n / buckets, e = (b + 1) * in->n / buckets;
-			size_t imin = a, imax = a;
-			for (size_t i = a; i < e; i++) {
-				if (corr[i] < corr[imin])
-					imin = i;
-				if (corr[i] > corr[imax])
-					imax = i;
-			}
-			size_t first = imin < imax ? imin : imax, second = imin < imax ? imax : imin;
-			rows[2 * nr] = in->t[first];
-			rows[2 * nr++ + 1] = corr[first];
-			if (second != first) {
-				rows[2 * nr] = in->t[second];
-				rows[2 * nr++ + 1] = corr[second];
-			}
-		}
-	}
+	nr = plot_envelope(in->t, corr, in->n, PLOT_MAX_POINTS, rows);
 	rc = plot_data(p, rows, nr, 2, &curve, err);
 	free(rows);
 	if (!rc)
@@ -584,11 +494,11 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 	}
 	{
 		const char *base = strrchr(c->input, '/');
-		char fd[96];
-		plot_cmd(p, "set title \"%s: %s, %.1f N s (class %s, %.0f %%); filter: %s\" "
-			    "noenhanced", base ? base + 1 : c->input, r->designation,
-			 r->total_impulse_ns, r->impulse_class, r->percent_of_class,
-			 filter_desc(c, fd, sizeof(fd)));
+		char fd[96], title[512], quoted[1100];
+		snprintf(title, sizeof(title), "%s: %s, %.1f N s (class %s, %.0f %%); filter: %s",
+			 base ? base + 1 : c->input, r->designation, r->total_impulse_ns,
+			 r->impulse_class, r->percent_of_class, filter_desc(c, fd, sizeof(fd)));
+		plot_cmd(p, "set title %s noenhanced", plot_quote(quoted, sizeof(quoted), title));
 		plot_cmd(p, "set offsets 0, 0, graph 0.05, graph 0.02");
 		plot_cmd(p, "set xlabel 'time (s)'");
 		plot_cmd(p, "set ylabel 'thrust (N)'");
@@ -611,64 +521,49 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 	return rc;
 }
 
-static cJSON *num_or_null(double v)
-{
-	return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull();
-}
-
-static void print_json(const struct thrust_cli *c, const struct input *in,
+static int print_json(const struct thrust_cli *c, const struct input *in,
 		       const struct thrust_result *r)
 {
 	cJSON *o = cJSON_CreateObject();
-	char fd[96], *s;
+	char fd[96];
 
-	cJSON_AddItemToObject(o, "total_impulse_ns", cJSON_CreateNumber(r->total_impulse_ns));
-	cJSON_AddItemToObject(o, "window_impulse_ns", cJSON_CreateNumber(r->window_impulse_ns));
-	cJSON_AddItemToObject(o, "burn_time_s", cJSON_CreateNumber(r->burn_time_s));
-	cJSON_AddItemToObject(o, "ignition_time_s", cJSON_CreateNumber(r->ignition_time_s));
-	cJSON_AddItemToObject(o, "burnout_time_s", cJSON_CreateNumber(r->burnout_time_s));
-	cJSON_AddItemToObject(o, "average_thrust_n", cJSON_CreateNumber(r->average_thrust_n));
-	cJSON_AddItemToObject(o, "peak_thrust_n", cJSON_CreateNumber(r->peak_thrust_n));
-	cJSON_AddItemToObject(o, "peak_time_s", cJSON_CreateNumber(r->peak_time_s));
+	cli_json_num(o, "total_impulse_ns", r->total_impulse_ns);
+	cli_json_num(o, "window_impulse_ns", r->window_impulse_ns);
+	cli_json_num(o, "burn_time_s", r->burn_time_s);
+	cli_json_num(o, "ignition_time_s", r->ignition_time_s);
+	cli_json_num(o, "burnout_time_s", r->burnout_time_s);
+	cli_json_num(o, "average_thrust_n", r->average_thrust_n);
+	cli_json_num(o, "peak_thrust_n", r->peak_thrust_n);
+	cli_json_num(o, "peak_time_s", r->peak_time_s);
 	cJSON_AddItemToObject(o, "impulse_class", cJSON_CreateString(r->impulse_class));
-	cJSON_AddItemToObject(o, "percent_of_class", cJSON_CreateNumber(r->percent_of_class));
+	cli_json_num(o, "percent_of_class", r->percent_of_class);
 	cJSON_AddItemToObject(o, "designation", cJSON_CreateString(r->designation));
-	cJSON_AddItemToObject(o, "isp_s", num_or_null(r->isp_s));
-	cJSON_AddItemToObject(o, "impulse_uncertainty_ns",
-			      cJSON_CreateNumber(r->impulse_uncertainty_ns));
-	cJSON_AddItemToObject(o, "stand_frequency_hz", num_or_null(r->stand_frequency_hz));
-	cJSON_AddItemToObject(o, "samples", cJSON_CreateNumber((double)r->samples));
-	cJSON_AddItemToObject(o, "rate_hz", cJSON_CreateNumber(r->rate_hz));
+	cli_json_num(o, "isp_s", r->isp_s);
+	cli_json_num(o, "impulse_uncertainty_ns", r->impulse_uncertainty_ns);
+	cli_json_num(o, "stand_frequency_hz", r->stand_frequency_hz);
+	cli_json_num(o, "samples", (double)r->samples);
+	cli_json_num(o, "rate_hz", r->rate_hz);
 	/* additions */
 	cJSON_AddItemToObject(o, "file", cJSON_CreateString(c->input));
 	cJSON_AddItemToObject(o, "column", cJSON_CreateString(in->column));
 	cJSON_AddItemToObject(o, "percent_of_class_convention",
 			      cJSON_CreateString("(I - lower) / (upper - lower)"));
-	cJSON_AddItemToObject(o, "class_lower_ns", cJSON_CreateNumber(r->class_lower_ns));
-	cJSON_AddItemToObject(o, "class_upper_ns", cJSON_CreateNumber(r->class_upper_ns));
-	cJSON_AddItemToObject(o, "thrust_start_s", cJSON_CreateNumber(r->thrust_start_s));
-	cJSON_AddItemToObject(o, "thrust_end_s", cJSON_CreateNumber(r->thrust_end_s));
-	cJSON_AddItemToObject(o, "tare_n", cJSON_CreateNumber(r->tare_n));
-	cJSON_AddItemToObject(o, "tare_samples", cJSON_CreateNumber((double)r->tare_samples));
-	cJSON_AddItemToObject(o, "noise_rms_n", num_or_null(r->noise_rms_n));
-	cJSON_AddItemToObject(o, "drift_n_per_s", c->an.drift_correction
-			      ? cJSON_CreateNumber(r->drift_n_per_s) : cJSON_CreateNull());
-	cJSON_AddItemToObject(o, "mass_loss_n", c->an.mass_loss
-			      ? cJSON_CreateNumber(r->mass_loss_n) : cJSON_CreateNull());
-	cJSON_AddItemToObject(o, "filter", c->an.filter_kind != THRUST_FILTER_NONE
-			      ? cJSON_CreateString(filter_desc(c, fd, sizeof(fd)))
-			      : cJSON_CreateNull());
-	cJSON_AddItemToObject(o, "cal_rel_uncertainty",
-			      cJSON_CreateNumber(c->an.cal_rel_uncertainty));
-	cJSON_AddItemToObject(o, "uncertainty_calibration_ns", cJSON_CreateNumber(r->u_cal_ns));
-	cJSON_AddItemToObject(o, "uncertainty_noise_ns", cJSON_CreateNumber(r->u_noise_ns));
-	cJSON_AddItemToObject(o, "uncertainty_baseline_ns", cJSON_CreateNumber(r->u_tare_ns));
-	s = cJSON_PrintUnformatted(o);
-	if (s) {
-		puts(s);
-		free(s);
-	}
-	cJSON_Delete(o);
+	cli_json_num(o, "class_lower_ns", r->class_lower_ns);
+	cli_json_num(o, "class_upper_ns", r->class_upper_ns);
+	cli_json_num(o, "thrust_start_s", r->thrust_start_s);
+	cli_json_num(o, "thrust_end_s", r->thrust_end_s);
+	cli_json_num(o, "tare_n", r->tare_n);
+	cli_json_num(o, "tare_samples", (double)r->tare_samples);
+	cli_json_num(o, "noise_rms_n", r->noise_rms_n);
+	cli_json_num(o, "drift_n_per_s", c->an.drift_correction ? r->drift_n_per_s : NAN);
+	cli_json_num(o, "mass_loss_n", c->an.mass_loss ? r->mass_loss_n : NAN);
+	cli_json_str(o, "filter", c->an.filter_kind != THRUST_FILTER_NONE
+				  ? filter_desc(c, fd, sizeof(fd)) : NULL);
+	cli_json_num(o, "cal_rel_uncertainty", c->an.cal_rel_uncertainty);
+	cli_json_num(o, "uncertainty_calibration_ns", r->u_cal_ns);
+	cli_json_num(o, "uncertainty_noise_ns", r->u_noise_ns);
+	cli_json_num(o, "uncertainty_baseline_ns", r->u_tare_ns);
+	return cli_json_print(o, 0);
 }
 
 static void print_summary(const struct thrust_cli *c, const struct input *in,
@@ -729,94 +624,90 @@ static void print_summary(const struct thrust_cli *c, const struct input *in,
 		printf("  Isp             unknown (give --prop-mass KG)\n");
 }
 
+/* The files asked for: .eng/.rse, the plot, the database; 0 or the exit status. */
+static int outputs(const struct thrust_cli *c, const struct input *in, const double *corr,
+		   const struct thrust_result *r, const char *cmdline, int *plot_rc,
+		   struct ad_error *plot_err, int64_t *test_id, char *db_path, size_t db_size)
+{
+	struct ad_error err = CLI_ERROR;
+
+	if ((c->eng_out || c->rse_out) && write_exports(c, in, corr, r, &err))
+		return cli_fail_err(&err);
+	*plot_rc = c->plot_out ? make_plot(c, in, corr, r, plot_err) : 0;
+	if (c->store && store_test(c, in, corr, r, cmdline, test_id, db_path, db_size, &err))
+		return cli_fail_err(&err);
+	return 0;
+}
+
+/* The summary's last lines: what was stored and written. */
+static void print_written(const struct thrust_cli *c, int plot_rc, int64_t test_id,
+			  const char *db_path)
+{
+	if (c->store)
+		printf("  stored          static test #%lld of %s in %s\n", (long long)test_id,
+		       c->motor, db_path);
+	if (c->eng_out)
+		printf("  wrote           %s\n", c->eng_out);
+	if (c->rse_out)
+		printf("  wrote           %s\n", c->rse_out);
+	if (c->plot_out && plot_rc == 0)
+		printf("  plot            %s (script and data beside it)\n", c->plot_out);
+}
+
+/* The analysis of the loaded input and everything after it; 0 or the exit status. */
+static int reduce(struct thrust_cli *c, struct input *in, int cal_given, const char *cmdline)
+{
+	struct thrust_result r;
+	struct ad_error err = CLI_ERROR, plot_err = CLI_ERROR;
+	double *corr, rel;
+	int64_t test_id = 0;
+	char db_path[4096] = "";
+	int rc, plot_rc = 0;
+
+	if (!cal_given && (rel = runfile_cal_rel(in)) >= 0)
+		c->an.cal_rel_uncertainty = rel;
+	if (!(corr = malloc(in->n * sizeof(double))))
+		return cli_fail(1, "out of memory");
+	if (thrust_analyse(in->t, in->f, in->n, &c->an, &r, corr, &err)) {
+		ad_error_prefix(&err, "%s", c->input);
+		free(corr);
+		return cli_fail_err(&err);
+	}
+	if (in->rate_hz > 0)
+		r.rate_hz = in->rate_hz;	/* the run file's own scan rate */
+	rc = outputs(c, in, corr, &r, cmdline, &plot_rc, &plot_err, &test_id, db_path,
+		     sizeof(db_path));
+	free(corr);
+	if (rc)
+		return rc;
+	if (c->json) {
+		rc = print_json(c, in, &r);
+	} else {
+		print_summary(c, in, &r);
+		print_written(c, plot_rc, test_id, db_path);
+	}
+	return cli_plot_finish(plot_rc, &plot_err) ? CLI_PLOT_FAILED : rc;
+}
+
 int cmd_thrust(int argc, char **argv);
 
 int cmd_thrust(int argc, char **argv)
 {
 	struct thrust_cli c;
 	struct input in;
-	struct thrust_result r;
 	struct ad_error err = CLI_ERROR;
-	double *corr = NULL, rel;
-	int rc, status = 0;
-	int64_t test_id = 0;
-	char db_path[4096] = "", cmdline[2048] = "aerodaq";
+	char cmdline[2048];
+	int rc, cal_given;
 
-	/* the command line as typed (getopt permutes argv), for --store */
-	for (int i = 0; i < argc; i++) {
-		size_t l = strlen(cmdline);
-		snprintf(cmdline + l, sizeof(cmdline) - l, strpbrk(argv[i], " \t\"$") ? " '%s'" : " %s",
-			 argv[i]);
-	}
-	parse_args(argc, argv, &c);
+	cli_command_line(argc, argv, cmdline, sizeof(cmdline));	/* as typed, for --store */
+	if ((rc = parse_args(argc, argv, &c, &cal_given)))
+		return rc;
 	cli_install_log(c.verbose);
-	rc = load_input(&c, &in, &err);
-	if (rc)
-		cli_die_err(&err);
-	if (!c.cal_given && (rel = runfile_cal_rel(&in)) >= 0)
-		c.an.cal_rel_uncertainty = rel;
-	corr = malloc(in.n * sizeof(double));
-	if (!corr)
-		cli_die(1, "out of memory");
-	rc = thrust_analyse(in.t, in.f, in.n, &c.an, &r, corr, &err);
-	if (rc) {
-		ad_error_prefix(&err, "%s", c.input);
-		free(corr);
-		free_input(&in);
-		cli_die_err(&err);
-	}
-	if (in.rate_hz > 0)
-		r.rate_hz = in.rate_hz;	/* the run file's own scan rate */
-	if (c.eng_out || c.rse_out) {
-		rc = write_exports(&c, &in, corr, &r, &err);
-		if (rc) {
-			free(corr);
-			free_input(&in);
-			cli_die_err(&err);
-		}
-	}
-	if (c.plot_out) {
-		rc = make_plot(&c, &in, corr, &r, &err);
-		if (rc == AD_ERR_EXTERNAL) {
-			/* the numbers still come out; say how to get the plot. A
-			 * missing gnuplot is not a failure of the analysis; gnuplot
-			 * failing on the script is (exit 1 after the numbers). */
-			fprintf(stderr, "%s: %s\n", cli_command(), err.msg);
-			if (plot_gnuplot_available())
-				status = 1;
-		} else if (rc) {
-			free(corr);
-			free_input(&in);
-			cli_die_err(&err);
-		}
-	}
-	if (c.store) {
-		rc = store_test(&c, &in, corr, &r, cmdline, &test_id, db_path, sizeof(db_path),
-				&err);
-		if (rc) {
-			free(corr);
-			free_input(&in);
-			cli_die_err(&err);
-		}
-	}
-	if (c.json)
-		print_json(&c, &in, &r);
-	else
-		print_summary(&c, &in, &r);
-	if (c.store && !c.json)
-		printf("  stored          static test #%lld of %s in %s\n", (long long)test_id,
-		       c.motor, db_path);
-	if (!c.json) {
-		if (c.eng_out)
-			printf("  wrote           %s\n", c.eng_out);
-		if (c.rse_out)
-			printf("  wrote           %s\n", c.rse_out);
-		if (c.plot_out && rc == 0)
-			printf("  plot            %s (script and data beside it)\n", c.plot_out);
-	}
-	free(corr);
+	if (load_input(&c, &in, &err))
+		return cli_fail_err(&err);
+	rc = reduce(&c, &in, cal_given, cmdline);
 	free_input(&in);
-	return status;
+	return rc;
 }
 
 AD_COMMAND(thrust, "static-test analysis: impulse, burn time, class, designation, exports");

@@ -158,6 +158,22 @@ test_plot_written() {
 	error_contains "--plot-release 9"
 }
 
+test_plot_without_gnuplot_keeps_numbers() {
+	# the same end of a plot as thrust and predict: numbers, one warning, exit 1
+	mkdir -p "$TMP/nobin"
+	run_prog env PATH="$TMP/nobin" "$AERODAQ" damping --inertia-kgm2 $I --plot "$TMP/ng.png" \
+		"$FIX/balance/dtv1-deg.csv"
+	status_is 1
+	output_contains "summary over 3 releases"
+	error_contains "warning: no plot: gnuplot not found"
+	[ -s "$TMP/ng.gp" ] || fail "script not written without gnuplot"
+	[ ! -e "$TMP/ng.png" ] || fail "an image appeared"
+	run_prog env PATH="$TMP/nobin" "$AERODAQ" damping --inertia-kgm2 $I --plot "$TMP/ng.png" --json \
+		"$FIX/balance/dtv1-deg.csv"
+	status_is 1
+	case "$out" in "{"*"}") ;; *) fail "--json not one object without gnuplot";; esac
+}
+
 test_text_report() {
 	run_prog "$AERODAQ" damping --inertia $I --airspeed 15 "$FIX/balance/dtv1-deg.csv"
 	status_is 0

@@ -310,15 +310,15 @@ test_no_liftoff() {
 test_bad_inputs() {
 	run_prog "$AERODAQ" predict "${I65[@]}" --mass 0.68 --diameter 0.062 --cd 0
 	status_is 2
-	error_contains "--cd: must be > 0, got '0'"
+	error_contains "--cd: expected a number > 0, got '0'"
 	run_prog "$AERODAQ" predict "${I65[@]}" --mass 0.68 --diameter 0.062 --cd -0.4
 	status_is 2
 	run_prog "$AERODAQ" predict "${I65[@]}" --mass -0.1 --diameter 0.062 --cd 0.4
 	status_is 2
-	error_contains "--mass: must be >= 0 kg"
+	error_contains "--mass: expected a number >= 0 (kg), got '-0.1'"
 	run_prog "$AERODAQ" predict --thrust 65 --burn-time -1 --motor-mass 0.755 --prop-mass 0.378 "${HYP[@]}"
 	status_is 2
-	error_contains "--burn-time: must be > 0 s"
+	error_contains "--burn-time: expected a number > 0 (s), got '-1'"
 	run_prog "$AERODAQ" predict "${I65[@]}" --mass 0.68 --diameter abc --cd 0.4
 	status_is 2
 	error_contains "expected a number, got 'abc'"
@@ -400,7 +400,7 @@ test_plot_without_gnuplot() {
 	run_prog env PATH="$TMP/nobin" "$AERODAQ" predict "${I65[@]}" "${HYP[@]}" --plot "$TMP/nog.png"
 	status_is 1
 	output_contains "apogee"
-	error_contains "gnuplot"
+	error_contains "warning: no plot: gnuplot not found"
 	[ -s "$TMP/nog.gp" ] || fail "script not written without gnuplot"
 }
 

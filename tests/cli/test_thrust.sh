@@ -182,7 +182,7 @@ test_export_missing_header_is_exit_2() {
 	[ ! -e "$TMP/x.eng" ] || fail "a file was written"
 	run_prog "$AERODAQ" thrust "$TMP/trap.csv" --rse "$TMP/x.rse" --name F41
 	status_is 2
-	error_contains "--diameter-mm, --length-mm, --delays, --prop-mass, --total-mass, --mfr"
+	error_contains "--diameter-mm, --length-mm, --delays, --prop-mass-kg, --motor-mass-kg, --manufacturer"
 }
 
 test_plot_with_gnuplot() {
@@ -202,9 +202,10 @@ test_plot_without_gnuplot_keeps_numbers() {
 	mkdir -p "$TMP/emptybin"
 	{ echo "time_s,thrust_n"; trapezoid 1 1 ,; } >"$TMP/trap.csv"
 	run_prog env PATH="$TMP/emptybin" "$AERODAQ" thrust "$TMP/trap.csv" --plot "$TMP/np.png"
-	status_is 0
+	# every command alike: the numbers, one warning, exit 1 (aerodaq-thrust(1), EXIT STATUS)
+	status_is 1
 	output_contains "total impulse"
-	error_contains "gnuplot not found; install it with: apt-get install gnuplot-nox"
+	error_contains "warning: no plot: gnuplot not found; install it with: apt-get install gnuplot-nox"
 	[ -s "$TMP/np.gp" ] || fail "no script written"
 	[ ! -e "$TMP/np.png" ] || fail "an image appeared"
 }
