@@ -21,9 +21,9 @@ step "1. Static fire: rigs/stand-50kgf.rig (simulated stand, AeroTech G80T, 5 kH
 "$A" fire --rig rigs/stand-50kgf.rig -o "$out/fire.csv" --note "make demo"
 
 step "2. Analysis: aerodaq thrust (tare, drift, 5 % window, class, designation, Isp, .eng, plot)"
-"$A" thrust "$out/fire.csv" --drift --prop-mass 0.0625 --delay 7 \
+"$A" thrust "$out/fire.csv" --drift --prop-mass-kg 0.0625 --delay-s 7 \
 	--eng "$out/G80T-sim.eng" --name G80T-sim --diameter-mm 29 --length-mm 124 \
-	--delays 6-7-8-9-10-11-12-13-14 --total-mass 0.1279 --mfr AT \
+	--delays 6-7-8-9-10-11-12-13-14 --motor-mass-kg 0.1279 --manufacturer AT \
 	--plot "$out/thrust.png" \
 	--store --db "$db" --motor G80T-sim
 
