@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "analysis/plot.h"
+#include "common/format/rig.h"
 #include "common/log.h"
 #include "common/util.h"
 
@@ -181,25 +182,43 @@ int cli_parse_plot(const char *value, void *target, char *expected, size_t size)
 
 /* ---- values ------------------------------------------------------------ */
 
-int cli_parse_time_unit(const char *v, void *target, char *expected, size_t size)
+/* A unit the unit table knows (factor() == 0): stored as typed, else what was expected. */
+static int parse_unit(int (*factor)(const char *, double *), const char *names, const char *v,
+		      void *target, char *expected, size_t size)
 {
 	double f;
 
-	snprintf(expected, size, "s, ms or us");
-	if (ad_time_unit_factor(v, &f) != 0)
+	snprintf(expected, size, "%s", names);
+	if (factor(v, &f) != 0)
 		return -1;
 	*(const char **)target = v;
 	return 0;
 }
 
+int cli_parse_time_unit(const char *v, void *target, char *expected, size_t size)
+{
+	return parse_unit(ad_time_unit_factor, "s, ms or us", v, target, expected, size);
+}
+
 int cli_parse_force_unit(const char *v, void *target, char *expected, size_t size)
 {
-	double f;
+	return parse_unit(ad_force_unit_factor, "N, kN, lbf, kgf or gf", v, target, expected, size);
+}
 
-	snprintf(expected, size, "N, kN, lbf, kgf or gf");
-	if (ad_force_unit_factor(v, &f) != 0)
-		return -1;
-	*(const char **)target = v;
+/* ---- rig files ----------------------------------------------------------- */
+
+int cli_rig_load(const char *path, struct rig **rig)
+{
+	struct ad_error err = CLI_ERROR;
+
+	*rig = calloc(1, sizeof(**rig));
+	if (!*rig)
+		return cli_fail(1, "out of memory");
+	if (rig_load(path, *rig, &err) != 0) {
+		free(*rig);
+		*rig = NULL;
+		return cli_fail_err(&err);
+	}
 	return 0;
 }
 

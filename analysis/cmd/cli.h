@@ -98,6 +98,29 @@ int cli_parse_time_unit(const char *value, void *target, char *expected, size_t 
 /* A force unit of the unit table (N, kN, lbf, kgf, gf): CLI_CUSTOM. */
 int cli_parse_force_unit(const char *value, void *target, char *expected, size_t size);
 
+/*
+ * The four options of a foreign balance record, the same in every command
+ * that reads one (docs/options.md): rows for a table whose struct T has
+ * the fields angle_unit, angle_col, time_col and time_unit.
+ */
+#define CLI_OPTS_ANGLE_RECORD(T)                                                              \
+	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad",                      \
+	  .off = offsetof(T, angle_unit), .arg = "deg|rad",                                 \
+	  .help = "angle unit of a foreign file" },                                            \
+	{ .name = "angle-column", .type = CLI_STRING, .off = offsetof(T, angle_col),        \
+	  .arg = "COL", .help = "angle column of a foreign file (name or 1-based index)" },    \
+	{ .name = "time-column", .type = CLI_STRING, .off = offsetof(T, time_col),          \
+	  .arg = "COL", .help = "time column of a foreign file (name or 1-based index)" },     \
+	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit,               \
+	  .off = offsetof(T, time_unit), .arg = "s|ms|us",                                  \
+	  .help = "time unit of a foreign file" }
+
+/* ---- rig files ------------------------------------------------------- */
+
+struct rig;
+/* The rig file at path, loaded into *rig (malloc'd; free it); 0 or the exit status. */
+int cli_rig_load(const char *path, struct rig **rig);
+
 /* ---- the database ---------------------------------------------------- */
 
 /*

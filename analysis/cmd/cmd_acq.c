@@ -67,3 +67,24 @@ int acq_cli_exit_status(int rc, const struct acq_result *res, const struct ad_er
 	}
 	return 0;
 }
+
+void acq_cli_options(const struct acq_cli *c, struct rig *rig, struct acq_options *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->status_interval_s = 0.1;
+	o->out_path = c->out_path;
+	o->overwrite = c->overwrite;
+	o->device = c->device;
+	o->duration_s = c->duration_s;
+	o->note = c->note;
+	o->rig = rig;
+}
+
+int acq_cli_end(int rc, const struct acq_result *res, const struct ad_error *err,
+		const char *path, int show_trigger)
+{
+	if (!res->finished)
+		return acq_cli_unfinished(rc, res, err);
+	acq_cli_print_result(path, res, show_trigger);
+	return acq_cli_exit_status(rc, res, err, path);
+}

@@ -409,7 +409,6 @@ int cmd_calibrate(int argc, char **argv)
 {
 	struct calibrate_cli o = { 0 };
 	struct cli_parsed p;
-	struct ad_error err = CLI_ERROR;
 	struct rig *rig;
 	char date_buf[32];
 	int rc;
@@ -421,13 +420,9 @@ int cmd_calibrate(int argc, char **argv)
 		today_utc(date_buf, sizeof(date_buf));
 		o.date = date_buf;
 	}
-	rig = calloc(1, sizeof(*rig));
-	if (!rig)
-		return cli_fail(1, "out of memory");
-	if (rig_load(o.rig_path, rig, &err))
-		rc = cli_fail_err(&err);
-	else
-		rc = calibrate(&o, rig);
+	if ((rc = cli_rig_load(o.rig_path, &rig)))
+		return rc;
+	rc = calibrate(&o, rig);
 	free(rig);
 	return rc;
 }

@@ -28,9 +28,10 @@ int cmd_damping(int argc, char **argv);
 struct opts {
 	const char *run_path, *rig, *tare_path, *coast_path, *plot;
 	const char *angle_col, *time_col, *angle_unit, *time_unit;
-	double inertia, inertia_se, airspeed, rho, pressure, area, length, threshold_deg, min_hold;
+	struct damping_options an;	/* I_L, air, reference, drift: the analysis' options */
+	double threshold_deg, min_hold;
 	long plot_release;
-	int json, drift, verbose;
+	int json, verbose;
 	int store;			/* --store --vehicle NAME [--db PATH] */
 	const char *vehicle, *db;
 };
@@ -41,47 +42,40 @@ static const struct cli_opt damping_opts[] = {
 	{ .name = "rig", .type = CLI_STRING, .off = OFF(rig), .arg = "FILE",
 	  .help = "rig with a [balance] section (default: the run's rig_file)" },
 	{ .name = "inertia-kgm2", .type = CLI_NUMBER, .unit = "kg m^2", .min = 1e-9, .max = 1e3,
-	  .off = OFF(inertia), .arg = "KGM2", .alias = { { "inertia" } },
+	  .off = OFF(an.inertia_kgm2), .arg = "KGM2", .alias = { { "inertia" } },
 	  .help = "I_L of model plus balance (else the rig's inertia_kgm2)" },
 	{ .name = "inertia-stderr-kgm2", .type = CLI_NUMBER, .unit = "kg m^2", .min = 0, .max = 1e3,
-	  .off = OFF(inertia_se), .arg = "KGM2", .alias = { { "inertia-stderr" } },
+	  .off = OFF(an.inertia_stderr_kgm2), .arg = "KGM2", .alias = { { "inertia-stderr" } },
 	  .help = "its standard uncertainty (propagated)" },
 	{ .name = "airspeed-mps", .type = CLI_NUMBER, .unit = "m/s", .min = 0, .max = 1000,
-	  .off = OFF(airspeed), .arg = "MPS", .alias = { { "airspeed" } },
+	  .off = OFF(an.airspeed_mps), .arg = "MPS", .alias = { { "airspeed" } },
 	  .help = "tunnel airspeed (else from the pitot channel)" },
 	{ .name = "rho-kg-m3", .type = CLI_NUMBER, .unit = "kg/m^3", .min = 1e-3, .max = 100,
-	  .off = OFF(rho), .arg = "KGM3", .alias = { { "rho" } },
+	  .off = OFF(an.rho_kg_m3), .arg = "KGM3", .alias = { { "rho" } },
 	  .help = "air density (else p / (R T) from --pressure-pa and the temperature channel, "
 		  "or 15 degC)" },
 	{ .name = "pressure-pa", .type = CLI_NUMBER, .unit = "Pa", .min = 100, .max = 1e7,
-	  .def = "101325", .off = OFF(pressure), .arg = "PA", .alias = { { "pressure" } },
+	  .def = "101325", .off = OFF(an.pressure_pa), .arg = "PA", .alias = { { "pressure" } },
 	  .help = "static pressure for the density" },
 	{ .name = "ref-area-m2", .type = CLI_NUMBER, .unit = "m^2", .min = 1e-9, .max = 100,
-	  .off = OFF(area), .arg = "M2", .alias = { { "ref-area" } },
+	  .off = OFF(an.ref_area_m2), .arg = "M2", .alias = { { "ref-area" } },
 	  .help = "reference area, for Cm_alpha and Cm_q + Cm_alphadot (else the rig's)" },
 	{ .name = "ref-length-m", .type = CLI_NUMBER, .unit = "m", .min = 1e-6, .max = 100,
-	  .off = OFF(length), .arg = "M", .alias = { { "ref-length" } },
+	  .off = OFF(an.ref_length_m), .arg = "M", .alias = { { "ref-length" } },
 	  .help = "reference length, for the same (else the rig's)" },
 	{ .name = "tare", .type = CLI_STRING, .off = OFF(tare_path), .arg = "RUN", .group = 1,
 	  .help = "wind-off record with a spring: subtract its stiffness and damping" },
 	{ .name = "coast-down", .type = CLI_STRING, .off = OFF(coast_path), .arg = "RUN", .group = 1,
 	  .help = "wind-off spin-down: subtract the mechanical viscous damping, report the "
 		  "bearing's Coulomb moment" },
-	{ .name = "angle-column", .type = CLI_STRING, .off = OFF(angle_col), .arg = "COL",
-	  .help = "angle column of a foreign file (name or 1-based index)" },
-	{ .name = "time-column", .type = CLI_STRING, .off = OFF(time_col), .arg = "COL",
-	  .help = "time column of a foreign file (name or 1-based index)" },
-	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad", .off = OFF(angle_unit),
-	  .arg = "deg|rad", .help = "angle unit of a foreign file" },
-	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit, .off = OFF(time_unit),
-	  .arg = "s|ms|us", .help = "time unit of a foreign file" },
+	CLI_OPTS_ANGLE_RECORD(struct opts),
 	{ .name = "threshold-deg", .type = CLI_NUMBER, .unit = "deg", .min = 0.01, .max = 45,
 	  .off = OFF(threshold_deg), .arg = "DEG", .alias = { { "threshold" } },
 	  .help = "a hold is at least this far from rest (else the rig's, else 3)" },
 	{ .name = "min-hold-s", .type = CLI_NUMBER, .unit = "s", .min = 0.01, .max = 60,
 	  .off = OFF(min_hold), .arg = "S", .alias = { { "min-hold" } },
 	  .help = "shortest hold that counts (0.3)" },
-	{ .name = "drift", .type = CLI_FLAG, .off = OFF(drift),
+	{ .name = "drift", .type = CLI_FLAG, .off = OFF(an.fit_drift),
 	  .help = "fit a linear drift as well as the offset" },
 	{ .name = "plot", .type = CLI_CUSTOM, .parse = cli_parse_plot, .off = OFF(plot), .arg = "OUT",
 	  .help = "decay + fit, spectrum, residuals (.png .svg .pdf .txt)" },
@@ -336,7 +330,7 @@ static int coast_from(const struct opts *o, struct damping_coast *cd)
 	int rc = 0;
 
 	if (record_read(o, o->coast_path, &r, &err) ||
-	    damping_coast_of(&r.d, o->inertia > 0 ? o->inertia : 0, cd, &err))
+	    damping_coast_of(&r.d, o->an.inertia_kgm2 > 0 ? o->an.inertia_kgm2 : 0, cd, &err))
 		rc = cli_fail_err(&err);
 	record_free(&r);
 	return rc;
@@ -382,7 +376,7 @@ static int air_columns(const struct opts *o, const struct rig *rig, int have_rig
 	ct = ct >= 0 ? table_column(*aux, tcol) : -1;
 	air->pitot_pa = cp >= 0 ? (*aux)->cols[cp] : NULL;
 	air->temperature = ct >= 0 ? (*aux)->cols[ct] : NULL;
-	if (o->airspeed < 0 && !air->pitot_pa)
+	if (o->an.airspeed_mps < 0 && !air->pitot_pa)
 		cli_warn("%s: no pitot column and no --airspeed-mps: K1, K2 not computed", o->run_path);
 	return 0;
 }
@@ -731,14 +725,14 @@ static double apply_rig(struct opts *o, const struct rig *rig, int have_rig)
 	int bal = have_rig && rig->balance.present;
 
 	if (bal) {
-		if (o->inertia < 0 && rig->balance.inertia_kgm2 > 0)
-			o->inertia = rig->balance.inertia_kgm2;
-		if (o->area <= 0)
-			o->area = rig->balance.ref_area_m2;
-		if (o->length <= 0)
-			o->length = rig->balance.ref_length_m;
+		if (o->an.inertia_kgm2 < 0 && rig->balance.inertia_kgm2 > 0)
+			o->an.inertia_kgm2 = rig->balance.inertia_kgm2;
+		if (o->an.ref_area_m2 <= 0)
+			o->an.ref_area_m2 = rig->balance.ref_area_m2;
+		if (o->an.ref_length_m <= 0)
+			o->an.ref_length_m = rig->balance.ref_length_m;
 	}
-	if (o->inertia < 0)
+	if (o->an.inertia_kgm2 < 0)
 		cli_warn("no inertia (give --inertia-kgm2 KGM2, or a rig with [balance] inertia_kgm2; "
 			 "'aerodaq inertia' measures it): C1, C2, K1, K2 not computed");
 	if (o->threshold_deg > 0)
@@ -751,7 +745,6 @@ static double apply_rig(struct opts *o, const struct rig *rig, int have_rig)
 static int analyse(struct opts *o, const struct rig *rig, int have_rig, struct record *r,
 		   struct damping_report *rep)
 {
-	struct damping_options dop = { 0 };
 	struct damping_tare tare;
 	struct damping_coast coast;
 	struct damping_air air;
@@ -760,23 +753,15 @@ static int analyse(struct opts *o, const struct rig *rig, int have_rig, struct r
 	double threshold_deg = apply_rig(o, rig, have_rig);
 	int rc;
 
-	dop.inertia_kgm2 = o->inertia;
-	dop.inertia_stderr_kgm2 = o->inertia_se;
-	dop.airspeed_mps = o->airspeed;
-	dop.rho_kg_m3 = o->rho;
-	dop.pressure_pa = o->pressure;
-	dop.ref_area_m2 = o->area;
-	dop.ref_length_m = o->length;
-	dop.fit_drift = o->drift;
 	if ((rc = record_releases(o, threshold_deg, r)) ||
-	    (o->tare_path && (rc = tare_from(o, &dop, threshold_deg, &tare))) ||
+	    (o->tare_path && (rc = tare_from(o, &o->an, threshold_deg, &tare))) ||
 	    (o->coast_path && (rc = coast_from(o, &coast))))
 		return rc;
 	if (air_columns(o, rig, have_rig, r, &aux, &air, &err)) {
 		table_free(aux);
 		return cli_fail_err(&err);
 	}
-	rc = damping_analyse(&r->d, &air, &dop, o->tare_path ? &tare : NULL,
+	rc = damping_analyse(&r->d, &air, &o->an, o->tare_path ? &tare : NULL,
 			     o->coast_path ? &coast : NULL, rep, &err);
 	table_free(aux);
 	if (rc) {
@@ -827,8 +812,8 @@ int cmd_damping(int argc, char **argv)
 	int rc, have_rig = 0;
 
 	cli_command_line(argc, argv, cmdline, sizeof(cmdline));	/* as typed, for --store */
-	o.inertia = -1;		/* not given: the rig's, else none */
-	o.airspeed = -1;	/* not given: from the pitot */
+	o.an.inertia_kgm2 = -1;		/* not given: the rig's, else none */
+	o.an.airspeed_mps = -1;	/* not given: from the pitot */
 	if ((rc = cli_parse(&spec_damping, argc, argv, &o, &p)))
 		return rc;
 	o.run_path = p.args[0];

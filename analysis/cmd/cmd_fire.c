@@ -23,29 +23,16 @@
 int cmd_fire(int argc, char **argv);
 
 struct fire_cli {
-	const char *rig_path, *out_path, *device, *note;
-	double duration_s;
-	int overwrite, quiet, arm, yes;
+	struct acq_cli acq;
+	int arm, yes;
 };
 
 #define OFF(f) offsetof(struct fire_cli, f)
 
 static const struct cli_opt fire_opts[] = {
-	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(rig_path), .arg = "RIG",
+	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(acq.rig_path), .arg = "RIG",
 	  .flags = CLI_REQUIRED, .help = "rig file (rigs/*.rig)" },
-	{ .name = "output", .short_name = 'o', .type = CLI_STRING, .off = OFF(out_path),
-	  .arg = "RUN", .flags = CLI_REQUIRED, .help = "run file to write (refuses to overwrite)" },
-	{ .name = "force", .short_name = 'f', .type = CLI_FLAG, .off = OFF(overwrite),
-	  .help = "overwrite RUN if it exists", .alias = { { "overwrite", .synonym = 1 } } },
-	{ .name = "device", .short_name = 'd', .type = CLI_STRING, .off = OFF(device), .arg = "URI",
-	  .help = "use this device instead of the rig's [rig] device" },
-	{ .name = "duration-s", .type = CLI_NUMBER, .unit = "s", .min = 1e-3, .max = 86400 * 7,
-	  .off = OFF(duration_s), .arg = "S", .help = "stop after S seconds (instead of max_duration_s)",
-	  .alias = { { "duration" } } },
-	{ .name = "note", .short_name = 'n', .type = CLI_STRING, .off = OFF(note), .arg = "TEXT",
-	  .help = "a note written into the run file" },
-	{ .name = "quiet", .short_name = 'q', .type = CLI_FLAG, .off = OFF(quiet),
-	  .help = "no live display or log lines, only the summary" },
+	ACQ_CLI_OPTS(struct fire_cli),
 	{ .name = "arm", .type = CLI_FLAG, .off = OFF(arm),
 	  .help = "run the igniter safety sequence ([igniter] section): type the rig's name, "
 		  "continuity check, countdown, firing pulse (t = 0); any key or Ctrl-C aborts" },
@@ -120,7 +107,7 @@ static int arm_setup(const struct fire_cli *c, const struct rig *rig, struct acq
 		return cli_usage("--yes only goes with --arm");
 	if (!c->arm)
 		return 0;
-	if (fire_arm_new(rig, c->device ? c->device : rig->device, c->yes, fa, &err))
+	if (fire_arm_new(rig, c->acq.device ? c->acq.device : rig->device, c->yes, fa, &err))
 		return cli_fail_err(&err);
 	fire_arm_attach(*fa, o);
 	return 0;
@@ -136,14 +123,8 @@ static int record(const struct fire_cli *c, struct rig *rig)
 	struct fire_arm *fa = NULL;
 	int rc;
 
-	o.status_interval_s = 0.1;
-	o.out_path = c->out_path;
-	o.overwrite = c->overwrite;
-	o.device = c->device;
-	o.duration_s = c->duration_s;
-	o.note = c->note;
-	o.rig = rig;
-	lv.quiet = c->quiet;
+	acq_cli_options(&c->acq, rig, &o);
+	lv.quiet = c->acq.quiet;
 	if ((rc = arm_setup(c, rig, &o, &fa)))
 		return rc;
 	if (fa)
@@ -169,33 +150,25 @@ static int record(const struct fire_cli *c, struct rig *rig)
 		fputc('\n', stderr);
 	acq_cli_signals_restore();
 	/* nothing recorded: a setup error names the rig key to fix */
-	if (!res.finished)
-		return acq_cli_unfinished(rc, &res, &err);
-	acq_cli_print_result(o.out_path, &res, 1);
-	return acq_cli_exit_status(rc, &res, &err, o.out_path);
+	return acq_cli_end(rc, &res, &err, o.out_path, 1);
 }
 
 int cmd_fire(int argc, char **argv)
 {
 	struct fire_cli c = { 0 };
 	struct cli_parsed p;
-	struct ad_error err = CLI_ERROR;
 	struct rig *rig;
 	int rc;
 
 	if ((rc = cli_parse(&spec_fire, argc, argv, &c, &p)))
 		return rc;
 	cli_parsed_free(&p);
-	if (!c.overwrite && access(c.out_path, F_OK) == 0)
+	if (!c.acq.overwrite && access(c.acq.out_path, F_OK) == 0)
 		return cli_fail(2, "%s exists; choose another name or use --force to overwrite it",
-				c.out_path);
-	rig = calloc(1, sizeof(*rig));
-	if (!rig)
-		return cli_fail(1, "out of memory");
-	if (rig_load(c.rig_path, rig, &err))
-		rc = cli_fail_err(&err);
-	else
-		rc = record(&c, rig);
+				c.acq.out_path);
+	if ((rc = cli_rig_load(c.acq.rig_path, &rig)))
+		return rc;
+	rc = record(&c, rig);
 	free(rig);
 	return rc;
 }

@@ -40,14 +40,7 @@ static const struct cli_opt inertia_opts[] = {
 	{ .name = "period-stderr-s", .type = CLI_NUMBER, .unit = "s", .min = 0, .max = 1e5,
 	  .off = OFF(period_se), .arg = "S", .help = "standard uncertainty of --period-s",
 	  .alias = { { "period-stderr" } } },
-	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad", .off = OFF(angle_unit),
-	  .arg = "deg|rad", .help = "angle unit of a foreign file" },
-	{ .name = "angle-column", .type = CLI_STRING, .off = OFF(angle_col), .arg = "COL",
-	  .help = "angle column of a foreign file (name or 1-based index)" },
-	{ .name = "time-column", .type = CLI_STRING, .off = OFF(time_col), .arg = "COL",
-	  .help = "time column of a foreign file (name or 1-based index)" },
-	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit, .off = OFF(time_unit),
-	  .arg = "s|ms|us", .help = "time unit of a foreign file" },
+	CLI_OPTS_ANGLE_RECORD(struct inertia_cli),
 	{ .name = "json", .type = CLI_FLAG, .off = OFF(json), .help = "one JSON object on stdout" },
 };
 

@@ -33,41 +33,20 @@
 int cmd_swing(int argc, char **argv);
 
 struct swing_cli {
-	const char *rig_path, *out_path, *device, *note, *from;
+	struct acq_cli acq;
+	const char *from;
 	const char *angle_unit, *angle_col, *time_col, *time_unit;
-	double duration_s;
-	int overwrite, quiet;
 };
 
 #define OFF(f) offsetof(struct swing_cli, f)
 
 static const struct cli_opt swing_opts[] = {
-	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(rig_path), .arg = "RIG",
+	{ .name = "rig", .short_name = 'r', .type = CLI_STRING, .off = OFF(acq.rig_path), .arg = "RIG",
 	  .group = 1, .help = "rig file with [channel] and [balance] sections" },
 	{ .name = "from", .type = CLI_STRING, .off = OFF(from), .arg = "FILE", .group = 1,
 	  .help = "convert a foreign file instead of acquiring" },
-	{ .name = "output", .short_name = 'o', .type = CLI_STRING, .off = OFF(out_path),
-	  .arg = "RUN", .flags = CLI_REQUIRED, .help = "run file to write (not overwritten without -f)" },
-	{ .name = "force", .short_name = 'f', .type = CLI_FLAG, .off = OFF(overwrite),
-	  .help = "overwrite RUN", .alias = { { "overwrite", .synonym = 1 } } },
-	{ .name = "device", .short_name = 'd', .type = CLI_STRING, .off = OFF(device), .arg = "URI",
-	  .help = "device overriding the rig's" },
-	{ .name = "duration-s", .short_name = 'D', .type = CLI_NUMBER, .unit = "s", .min = 1e-3,
-	  .max = 86400 * 7, .off = OFF(duration_s), .arg = "S",
-	  .help = "stop after S seconds (default: the rig's max_duration_s)",
-	  .alias = { { "duration" } } },
-	{ .name = "note", .short_name = 'n', .type = CLI_STRING, .off = OFF(note), .arg = "TEXT",
-	  .help = "a note in the run file" },
-	{ .name = "quiet", .short_name = 'q', .type = CLI_FLAG, .off = OFF(quiet),
-	  .help = "no live display" },
-	{ .name = "angle-unit", .type = CLI_CHOICE, .choices = "deg|rad", .off = OFF(angle_unit),
-	  .arg = "deg|rad", .help = "angle unit of a foreign file" },
-	{ .name = "angle-column", .type = CLI_STRING, .off = OFF(angle_col), .arg = "COL",
-	  .help = "angle column of a foreign file (name or 1-based index)" },
-	{ .name = "time-column", .type = CLI_STRING, .off = OFF(time_col), .arg = "COL",
-	  .help = "time column of a foreign file (name or 1-based index)" },
-	{ .name = "time-unit", .type = CLI_CUSTOM, .parse = cli_parse_time_unit, .off = OFF(time_unit),
-	  .arg = "s|ms|us", .help = "time unit of a foreign file" },
+	ACQ_CLI_OPTS(struct swing_cli),
+	CLI_OPTS_ANGLE_RECORD(struct swing_cli),
 };
 
 static const struct cli_group swing_groups[] = { { 1, NULL, 1, NULL } };
@@ -302,7 +281,7 @@ static int convert(const struct swing_cli *c)
 
 	if (load_angle(c->from, c->angle_unit, c->angle_col, c->time_col, c->time_unit, &s, &err))
 		return cli_fail_err(&err);
-	rc = write_run(c->from, c->out_path, c->overwrite, c->note, &s);
+	rc = write_run(c->from, c->acq.out_path, c->acq.overwrite, c->acq.note, &s);
 	series_free(&s);
 	return rc;
 }
@@ -322,15 +301,15 @@ static int live_setup(const struct swing_cli *c, struct rig *rig, struct live *l
 
 	if (ch_angle < 0)
 		return cli_fail(2, "%s: no angle channel (a [channel] with quantity = angle, or [balance] angle_channel)",
-				c->rig_path);
+				c->acq.rig_path);
 	if (strcmp(rig->channels[ch_angle].unit, "deg") != 0 &&
 	    strcmp(rig->channels[ch_angle].unit, "rad") != 0)
-		return cli_fail(2, "%s: [channel %s] unit = %s: an angle is in deg or rad", c->rig_path,
+		return cli_fail(2, "%s: [channel %s] unit = %s: an angle is in deg or rad", c->acq.rig_path,
 				rig->channels[ch_angle].name, rig->channels[ch_angle].unit);
 	/* the live display follows the angle (the acquisition's "trigger channel") */
 	ad_strlcpy(rig->trigger_channel, rig->channels[ch_angle].name, sizeof(rig->trigger_channel));
 	lv->rig = rig;
-	lv->quiet = c->quiet;
+	lv->quiet = c->acq.quiet;
 	lv->ch_pitot = rig->balance.pitot_channel[0] ? rig_find_channel(rig, rig->balance.pitot_channel)
 						     : rig_find_quantity(rig, "pressure");
 	lv->ch_temp = rig->balance.temperature_channel[0]
@@ -355,13 +334,7 @@ static int record(const struct swing_cli *c, struct rig *rig)
 
 	if ((rc = live_setup(c, rig, &lv)))
 		return rc;
-	o.status_interval_s = 0.1;
-	o.out_path = c->out_path;
-	o.overwrite = c->overwrite;
-	o.device = c->device;
-	o.duration_s = c->duration_s;
-	o.note = c->note;
-	o.rig = rig;
+	acq_cli_options(&c->acq, rig, &o);
 	o.hook = live_hook;
 	o.hook_user = &lv;
 	lv.tty = isatty(STDERR_FILENO);
@@ -372,18 +345,16 @@ static int record(const struct swing_cli *c, struct rig *rig)
 	if (lv.tty && lv.printed && !lv.quiet)
 		fputc('\n', stderr);
 	acq_cli_signals_restore();
-	if (!res.finished)
-		return acq_cli_unfinished(rc, &res, &err);
-	acq_cli_print_result(o.out_path, &res, 0);
-	report_releases(o.out_path, threshold_of(rig));
-	return acq_cli_exit_status(rc, &res, &err, o.out_path);
+	rc = acq_cli_end(rc, &res, &err, o.out_path, 0);
+	if (res.finished)
+		report_releases(o.out_path, threshold_of(rig));
+	return rc;
 }
 
 int cmd_swing(int argc, char **argv)
 {
 	struct swing_cli c = { 0 };
 	struct cli_parsed p;
-	struct ad_error err = CLI_ERROR;
 	struct rig *rig;
 	int rc;
 
@@ -391,22 +362,18 @@ int cmd_swing(int argc, char **argv)
 		return rc;
 	cli_parsed_free(&p);
 	if (c.from) {
-		if (c.device)
+		if (c.acq.device)
 			return cli_usage("--from converts a file: --rig and --device do not apply");
 		if ((rc = convert(&c)))
 			return rc;
-		report_releases(c.out_path, DAMPING_DEFAULT_THRESHOLD_DEG);
+		report_releases(c.acq.out_path, DAMPING_DEFAULT_THRESHOLD_DEG);
 		return 0;
 	}
-	if (!c.rig_path)
+	if (!c.acq.rig_path)
 		return cli_usage("--rig RIG is required (or --from FILE)");
-	rig = calloc(1, sizeof(*rig));
-	if (!rig)
-		return cli_fail(1, "out of memory");
-	if (rig_load(c.rig_path, rig, &err) < 0)
-		rc = cli_fail_err(&err);
-	else
-		rc = record(&c, rig);
+	if ((rc = cli_rig_load(c.acq.rig_path, &rig)))
+		return rc;
+	rc = record(&c, rig);
 	free(rig);
 	return rc;
 }
