@@ -66,7 +66,8 @@ struct cli_opt {
 	const char *help;	/* one line (wrapped by cli_help) */
 	const char *def;	/* default as text, set before parsing and shown in --help */
 	const char *unit;	/* CLI_NUMBER: "mm", "kg", "" for a pure number */
-	double min, max;	/* CLI_NUMBER, CLI_INTEGER: the range (in unit) */
+	double min, max;	/* CLI_NUMBER, CLI_INTEGER: the range in unit (both 0: any;
+				   +-INFINITY: open on that side) */
 	unsigned flags;		/* CLI_MIN_OPEN ... */
 	double scale;		/* the field gets value * scale (0: 1): mm into metres */
 	const char *choices;	/* CLI_CHOICE: "single-use|reload|hybrid" */
