@@ -455,8 +455,9 @@ int cli_parse(const struct cli_spec *spec, int argc, char **argv, void *target,
 	out->args = calloc((size_t)argc + 1, sizeof(*out->args));
 	out->given = calloc((size_t)argc + 1, sizeof(*out->given));
 	out->typed = calloc((size_t)argc + 1, sizeof(*out->typed));
+	/* every spelling kept: a long one is at most its token, -abc makes three of 3 bytes */
 	for (int i = 0; i < argc; i++)
-		c.size_names += strlen(argv[i]) + 3;
+		c.size_names += 3 * strlen(argv[i]) + 3;
 	out->names = malloc(c.size_names);
 	if (!out->args || !out->given || !out->typed || !out->names) {
 		cli_parsed_free(out);
