@@ -19,6 +19,7 @@
 #include "daq/wiring.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,38 +28,6 @@
 #include "common/log.h"
 #include "common/util.h"
 #include "common/format/runfile.h"
-
-static volatile sig_atomic_t stop_requests;
-
-void acq_request_stop(void)
-{
-	if (stop_requests < 1000)
-		stop_requests = stop_requests + 1;
-}
-
-int acq_stop_requests(void)
-{
-	return (int)stop_requests;
-}
-
-void acq_reset_stop(void)
-{
-	stop_requests = 0;
-}
-
-const char *acq_stop_name(enum acq_stop s)
-{
-	switch (s) {
-	case ACQ_STOP_BURNOUT: return "burnout";
-	case ACQ_STOP_DURATION: return "maximum duration";
-	case ACQ_STOP_USER: return "stopped by the user";
-	case ACQ_STOP_CANCEL: return "cancelled";
-	case ACQ_STOP_END: return "end of data";
-	case ACQ_STOP_HOOK: return "stopped by the sequence";
-	case ACQ_STOP_ERROR: return "error";
-	}
-	return "?";
-}
 
 void acq_column_name(const struct rig_channel *ch, char *buf, size_t size)
 {
@@ -76,6 +45,11 @@ void acq_column_name(const struct rig_channel *ch, char *buf, size_t size)
 	else
 		snprintf(buf, size, "%s", ch->name);
 }
+
+/* A read waits at most this long, so stop requests and the hook run meanwhile. */
+#define ACQ_READ_TIMEOUT_MS 200
+/* Default of acq_options.status_interval_s. */
+#define ACQ_STATUS_INTERVAL_S 0.1
 
 /* Raw count -> physical value of one channel, in the cheapest exact way. */
 enum conv_mode { CONV_LINEAR, CONV_TABLE, CONV_FULL };
@@ -142,6 +116,13 @@ struct acq {
 	int stop;		/* 0 running, else enum acq_stop + 1 */
 	uint64_t stop_scan;
 	char start_utc[40];
+	/* the latest scan in range units, for the hook (acq_iter.volts_now) */
+	double volts_now[RIG_MAX_CHANNELS];
+	int have_volts;
+	/* a failure the run file records: the code acq_run returns and the reason */
+	int rc_run;
+	const char *detail;
+	char detail_buf[300];
 };
 
 static int setup_conversions(struct acq *a, struct ad_error *err)
@@ -473,10 +454,10 @@ static int setup(struct acq *a, struct ad_error *err)
 				    "%s: [rig] trigger = threshold needs trigger_threshold > 0 (in %s)",
 				    r->path, r->channels[a->trig_ch].unit);
 	if (r->trigger == RIG_TRIGGER_COMMAND && !a->o->hook_triggers &&
-	    strcmp(daq_backend(a->dev), "sim") != 0)
+	    !daq_can(a->dev, DAQ_CAP_SIM_FIRE))
 		return ad_error_set(err, AD_ERR_ARG,
-				    "%s: [rig] trigger = command: only the simulated stand has a fire command (device %s is '%s'); set trigger = threshold (motor lit by another system) or use the igniter sequence",
-				    r->path, a->uri, daq_backend(a->dev));
+				    "%s: [rig] trigger = command: only a simulated stand with a motor has a fire command (device %s is '%s'); set trigger = threshold (motor lit by another system) or use the igniter sequence",
+				    r->path, a->uri, daq_board_name(a->dev));
 
 	cfg.rate_hz = r->rate_hz;
 	cfg.n_channels = a->nch;
@@ -570,14 +551,243 @@ static void finish_reason(struct acq *a, enum acq_stop s, const char *detail)
 	}
 }
 
+/*
+ * Ends the loop on a failure that the run file records (finished as
+ * incomplete with this reason); acq_run then returns rc.
+ */
+static void fail_run(struct acq *a, int rc, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static void fail_run(struct acq *a, int rc, const char *fmt, ...)
+{
+	va_list ap;
+
+	a->rc_run = rc;
+	va_start(ap, fmt);
+	vsnprintf(a->detail_buf, sizeof(a->detail_buf), fmt, ap);
+	va_end(ap);
+	a->detail = a->detail_buf;
+	set_stop(a, ACQ_STOP_ERROR, a->scan);
+}
+
+/*
+ * The caller's stop requests (acquire.h): the first stops cleanly after
+ * the tail (the post-burn window), at once before the trigger; the
+ * second cancels.
+ */
+static void check_stop_requests(struct acq *a)
+{
+	int req = a->o->stop_requests ? (int)*a->o->stop_requests : 0;
+
+	if (req >= 2) {
+		set_stop(a, ACQ_STOP_CANCEL, a->scan);
+	} else if (req == 1 && !a->user_stop_scan) {
+		if (a->triggered && a->tail_scans > 0)
+			a->user_stop_scan = a->scan + a->tail_scans;
+		else
+			set_stop(a, ACQ_STOP_USER, a->scan);
+	}
+}
+
+/* trigger = command without the igniter sequence: the simulated launch controller fires. */
+static int fires_by_command(const struct acq *a)
+{
+	return !a->triggered && a->rig->trigger == RIG_TRIGGER_COMMAND && !a->o->hook_triggers;
+}
+
+/*
+ * The loop's steps return < 0 to abort (the file is kept as incomplete
+ * if its header was written), 1 to leave the loop at once (a->stop is
+ * set), 0 to go on.
+ */
+
+/* The fire command, exactly when the pre-trigger ring is full. */
+static int fire_when_ring_full(struct acq *a, struct ad_error *err)
+{
+	struct ad_error rerr = AD_ERROR_INIT(ad_error_log(err));
+	uint64_t at = a->scan;
+	int rc;
+
+	if (!fires_by_command(a) || a->ring_count < a->ring_cap)
+		return 0;
+	rc = daq_fire(a->dev, &at, &rerr);
+	if (rc) {
+		fail_run(a, rc, "fire command failed: %.250s", rerr.msg);
+		return 1;
+	}
+	return do_trigger(a, at, err);
+}
+
+/* One chunk from the device into the ring or the run file. */
+static int read_chunk(struct acq *a, struct ad_error *err)
+{
+	struct ad_error rerr = AD_ERROR_INIT(ad_error_log(err));
+	size_t want = a->chunk;
+	long n;
+	int rc;
+
+	if (fires_by_command(a) && a->ring_cap - a->ring_count < want)
+		want = a->ring_cap - a->ring_count;	/* fire exactly when the ring is full */
+	n = daq_stream_read(a->dev, a->buf, want, ACQ_READ_TIMEOUT_MS, &rerr);
+	if (n == 0) {
+		set_stop(a, ACQ_STOP_END, a->scan);
+		return 1;
+	}
+	if (n == AD_ERR_AGAIN)
+		return 0;
+	if (n < 0) {
+		double t = a->triggered ? ((double)a->scan - (double)a->trig_scan) * a->dt
+					: (double)a->scan * a->dt;
+		if (n == AD_ERR_OVERRUN) {
+			/* the backend's plain account of the loss, then the short reason */
+			ad_warn(err, "%s", rerr.msg);
+			fail_run(a, (int)n, "overrun at t=%.3f s", t);
+		} else {
+			fail_run(a, (int)n, "device error at t=%.3f s: %.200s", t, rerr.msg);
+		}
+		return 1;
+	}
+	const uint32_t *last = a->buf + (size_t)(n - 1) * a->nch;
+	for (size_t c = 0; c < a->nch; c++)
+		a->volts_now[c] = daq_raw_to_range(&a->info[c].conv, last[c]);
+	a->have_volts = 1;
+	rc = process_chunk(a, a->buf, (size_t)n, err);
+	if (rc)
+		return rc;
+	a->scan += (uint64_t)n;
+	a->res->scans_read = a->scan;
+	return 0;
+}
+
+/* The per-iteration hook (the igniter sequence): may trigger or stop. */
+static int run_hook(struct acq *a, struct ad_error *err)
+{
+	struct ad_error rerr = AD_ERROR_INIT(ad_error_log(err));
+	struct acq_iter it = { a->dev, a->scan, (double)a->scan * a->dt, a->triggered,
+			       a->force_now, 0, 0, a->have_volts ? a->volts_now : NULL, a->nch };
+	int rc;
+
+	if (!a->o->hook)
+		return 0;
+	rc = a->o->hook(&it, a->o->hook_user, &rerr);
+	if (rc) {
+		fail_run(a, rc, "%.290s", rerr.msg);
+		return 1;
+	}
+	if (it.trigger && !a->triggered) {
+		rc = do_trigger(a, a->scan, err);
+		if (rc)
+			return rc;
+	}
+	if (it.stop)
+		set_stop(a, ACQ_STOP_HOOK, a->scan);
+	return 0;
+}
+
+/* Reads until a stop rule, a request, the hook or a failure ends the run. */
+static int run_loop(struct acq *a, struct ad_error *err)
+{
+	double interval = a->o->status_interval_s > 0 ? a->o->status_interval_s
+						       : ACQ_STATUS_INTERVAL_S;
+	double next_status = ad_now_s();
+	int rc;
+
+	for (;;) {
+		check_stop_requests(a);
+		if (a->stop)
+			return 0;
+		if ((rc = fire_when_ring_full(a, err)) != 0 || (rc = read_chunk(a, err)) != 0 ||
+		    (rc = run_hook(a, err)) != 0)
+			return rc < 0 ? rc : 0;
+		double now = ad_now_s();
+		if (now >= next_status) {
+			report(a, a->res->rows_written);
+			next_status = now + interval;
+		}
+	}
+}
+
+/* Device, run file, stream; trigger = none triggers at scan 0. */
+static int begin(struct acq *a, struct ad_error *err)
+{
+	int rc = setup(a, err);
+
+	if (rc)
+		return rc;
+	rc = runfile_create(a->o->out_path, a->o->overwrite, &a->w, err);
+	if (rc)
+		return rc;
+	ad_utc_iso8601(a->start_utc, sizeof(a->start_utc));
+	rc = daq_stream_start(a->dev, err);
+	if (rc) {
+		ad_error_prefix(err, "%s", a->rig->path);
+		return rc;
+	}
+	if (a->rig->trigger == RIG_TRIGGER_NONE)
+		return do_trigger(a, 0, err);
+	return 0;
+}
+
+/* After a failure mid-run: keep what was written, marked incomplete with the reason. */
+static void abort_file(struct acq *a, struct ad_error *err)
+{
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+
+	if (!a->w)
+		return;
+	if (a->header_done) {
+		runfile_finish(a->w, 0, err->msg, &e2);
+		a->res->finished = 1;
+	} else {
+		runfile_abort(a->w);
+	}
+	a->w = NULL;
+}
+
+/* The loop ended: the header if the trigger never came, the result, the trailer. */
+static int finish(struct acq *a, struct ad_error *err)
+{
+	struct acq_result *res = a->res;
+	enum acq_stop why;
+	int rc;
+
+	daq_stream_stop(a->dev);
+	why = (enum acq_stop)(a->stop - 1);
+	if (!a->header_done) {
+		/* never triggered: keep what the ring holds, times from the start */
+		a->trig_scan = 0;
+		rc = write_header(a, err);
+		if (!rc)
+			rc = ring_flush(a, err);
+		if (rc) {
+			abort_file(a, err);
+			return rc;
+		}
+	}
+	res->stop = why;
+	res->complete = why != ACQ_STOP_CANCEL && why != ACQ_STOP_ERROR;
+	res->peak = a->triggered ? a->peak : NAN;
+	res->peak_time_s = a->triggered ? ((double)a->peak_scan - (double)a->trig_scan) * a->dt : NAN;
+	finish_reason(a, why, a->detail);
+	if (res->clipped)
+		ad_warn(err, "%s: %llu samples at the ends of the ADC range (clipped)", a->o->out_path,
+			(unsigned long long)res->clipped);
+	report(a, res->rows_written);
+	rc = runfile_finish(a->w, res->complete, res->complete && !res->clipped &&
+				  why == ACQ_STOP_END ? NULL : res->reason, err);
+	a->w = NULL;
+	res->finished = rc == 0;
+	if (!rc && a->rc_run) {
+		rc = a->rc_run;
+		ad_error_set(err, a->rc_run, "%s (data up to it kept in %s, marked incomplete)",
+			     res->reason, a->o->out_path);
+	}
+	return rc;
+}
+
 int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error *err)
 {
 	struct acq a;
-	struct ad_error rerr = AD_ERROR_INIT(ad_error_log(err));
-	int rc, rc_run = 0;
-	enum acq_stop why;
-	const char *detail = NULL;
-	char detail_buf[300];
+	int rc;
 
 	memset(&a, 0, sizeof(a));
 	memset(res, 0, sizeof(*res));
@@ -587,161 +797,14 @@ int acq_run(const struct acq_options *o, struct acq_result *res, struct ad_error
 	a.uri = o->device ? o->device : o->rig->device;
 	a.peak = -INFINITY;
 
-	rc = setup(&a, err);
-	if (rc)
-		goto out;
-	rc = runfile_create(o->out_path, o->overwrite, &a.w, err);
-	if (rc)
-		goto out;
-	ad_utc_iso8601(a.start_utc, sizeof(a.start_utc));
-	rc = daq_stream_start(a.dev, err);
-	if (rc) {
-		ad_error_prefix(err, "%s", a.rig->path);
-		goto out;
-	}
-	if (a.rig->trigger == RIG_TRIGGER_NONE) {
-		rc = do_trigger(&a, 0, err);
+	rc = begin(&a, err);
+	if (!rc) {
+		rc = run_loop(&a, err);
 		if (rc)
-			goto out;
+			abort_file(&a, err);
+		else
+			rc = finish(&a, err);
 	}
-
-	double volts_now[RIG_MAX_CHANNELS];
-	int have_volts = 0;
-	double interval = o->status_interval_s > 0 ? o->status_interval_s : 0.1;
-	double next_status = ad_now_s();
-	for (;;) {
-		int req = acq_stop_requests();
-		if (req >= 2) {
-			set_stop(&a, ACQ_STOP_CANCEL, a.scan);
-		} else if (req == 1 && !a.user_stop_scan) {
-			/* stop cleanly: record the tail (post-burn window), then finish */
-			if (a.triggered && a.tail_scans > 0)
-				a.user_stop_scan = a.scan + a.tail_scans;
-			else
-				set_stop(&a, ACQ_STOP_USER, a.scan);
-		}
-		if (a.stop)
-			break;
-		/* the simulated launch controller's fire command, ring buffer full */
-		if (!a.triggered && a.rig->trigger == RIG_TRIGGER_COMMAND && !o->hook_triggers &&
-		    a.ring_count >= a.ring_cap) {
-			uint64_t at = a.scan;
-			rc = daq_fire(a.dev, &at, &rerr);
-			if (rc) {
-				rc_run = rc;
-				snprintf(detail_buf, sizeof(detail_buf), "fire command failed: %.250s", rerr.msg);
-				detail = detail_buf;
-				set_stop(&a, ACQ_STOP_ERROR, a.scan);
-				break;
-			}
-			rc = do_trigger(&a, at, err);
-			if (rc)
-				goto out_abort;
-		}
-		size_t want = a.chunk;
-		if (!a.triggered && a.rig->trigger == RIG_TRIGGER_COMMAND && !o->hook_triggers &&
-		    a.ring_cap - a.ring_count < want)
-			want = a.ring_cap - a.ring_count;	/* fire exactly when the ring is full */
-		long n = daq_stream_read(a.dev, a.buf, want, 200, &rerr);
-		if (n == 0) {
-			set_stop(&a, ACQ_STOP_END, a.scan);
-			break;
-		}
-		if (n < 0 && n != AD_ERR_AGAIN) {
-			rc_run = (int)n;
-			double t = a.triggered ? ((double)a.scan - (double)a.trig_scan) * a.dt
-					       : (double)a.scan * a.dt;
-			if (n == AD_ERR_OVERRUN) {
-				/* the backend's plain account of the loss, then the short reason */
-				ad_warn(err, "%s", rerr.msg);
-				snprintf(detail_buf, sizeof(detail_buf), "overrun at t=%.3f s", t);
-			}
-			else
-				snprintf(detail_buf, sizeof(detail_buf), "device error at t=%.3f s: %.200s",
-					 t, rerr.msg);
-			detail = detail_buf;
-			set_stop(&a, ACQ_STOP_ERROR, a.scan);
-			break;
-		}
-		if (n > 0) {
-			const uint32_t *last = a.buf + (size_t)(n - 1) * a.nch;
-			for (size_t c = 0; c < a.nch; c++)
-				volts_now[c] = daq_raw_to_range(&a.info[c].conv, last[c]);
-			have_volts = 1;
-			rc = process_chunk(&a, a.buf, (size_t)n, err);
-			if (rc)
-				goto out_abort;
-			a.scan += (uint64_t)n;
-			res->scans_read = a.scan;
-		}
-		if (o->hook) {
-			struct acq_iter it = { a.dev, a.scan, (double)a.scan * a.dt, a.triggered,
-					       a.force_now, 0, 0, have_volts ? volts_now : NULL,
-					       a.nch };
-			rc = o->hook(&it, o->hook_user, &rerr);
-			if (rc) {
-				rc_run = rc;
-				snprintf(detail_buf, sizeof(detail_buf), "%.290s", rerr.msg);
-				detail = detail_buf;
-				set_stop(&a, ACQ_STOP_ERROR, a.scan);
-				break;
-			}
-			if (it.trigger && !a.triggered) {
-				rc = do_trigger(&a, a.scan, err);
-				if (rc)
-					goto out_abort;
-			}
-			if (it.stop)
-				set_stop(&a, ACQ_STOP_HOOK, a.scan);
-		}
-		double now = ad_now_s();
-		if (now >= next_status) {
-			report(&a, res->rows_written);
-			next_status = now + interval;
-		}
-	}
-	daq_stream_stop(a.dev);
-	why = (enum acq_stop)(a.stop - 1);
-	if (!a.header_done) {
-		/* never triggered: keep what the ring holds, times from the start */
-		a.trig_scan = 0;
-		rc = write_header(&a, err);
-		if (!rc)
-			rc = ring_flush(&a, err);
-		if (rc)
-			goto out_abort;
-	}
-	res->stop = why;
-	res->complete = why != ACQ_STOP_CANCEL && why != ACQ_STOP_ERROR;
-	res->peak = a.triggered ? a.peak : NAN;
-	res->peak_time_s = a.triggered ? ((double)a.peak_scan - (double)a.trig_scan) * a.dt : NAN;
-	finish_reason(&a, why, detail);
-	if (res->clipped)
-		ad_warn(err, "%s: %llu samples at the ends of the ADC range (clipped)", o->out_path,
-			(unsigned long long)res->clipped);
-	report(&a, res->rows_written);
-	rc = runfile_finish(a.w, res->complete, res->complete && !res->clipped &&
-				 why == ACQ_STOP_END ? NULL : res->reason, err);
-	a.w = NULL;
-	res->finished = rc == 0;
-	if (!rc && rc_run) {
-		rc = rc_run;
-		ad_error_set(err, rc_run, "%s (data up to it kept in %s, marked incomplete)",
-			     res->reason, o->out_path);
-	}
-	goto out;
-out_abort:
-	if (a.w) {
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		/* keep what was written; mark it incomplete with the reason */
-		if (a.header_done) {
-			runfile_finish(a.w, 0, err->msg, &e2);
-			res->finished = 1;
-		} else
-			runfile_abort(a.w);
-		a.w = NULL;
-	}
-out:
 	if (a.w) {
 		runfile_abort(a.w);
 		unlink(o->out_path);	/* nothing recorded: no empty run file */

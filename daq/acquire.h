@@ -5,16 +5,20 @@
  * file incrementally (docs/runfile.md), and stops after burnout plus the
  * tail, at the maximum duration, or on request.
  *
- * Used by `aerodaq fire` (daq/cmd_fire.c) and, for the igniter safety
- * sequence, through the per-iteration hook.
+ * Used by `aerodaq fire` and `aerodaq swing` (analysis/cmd/) and, for
+ * the igniter safety sequence, through the per-iteration hook.
  *
- * Stop requests (STYLE.md §7): acq_request_stop() is async-signal-safe;
- * a command's SIGINT/SIGTERM handler calls it. The first request stops
- * cleanly and keeps the data: after the trigger it records tail_s more
- * (the post-burn window the analysis needs), then finishes with status
- * complete, reason "stopped by the user at t=..."; before the trigger it
- * stops at once. A second request cancels at once: the file is still
- * closed properly, status incomplete, reason "cancelled".
+ * Stop requests (STYLE.md §7) belong to the caller: acq_options points
+ * at its counter, which its SIGINT/SIGTERM handler raises with the
+ * async-signal-safe acq_request_stop() (the handler's own static
+ * sig_atomic_t is the one global a signal needs; two acquisitions, or
+ * two tests, never share one). The loop reads the counter between
+ * reads. The first request stops cleanly and keeps the data: after the
+ * trigger it records tail_s more (the post-burn window the analysis
+ * needs), then finishes with status complete, reason "stopped by the
+ * user at t=..."; before the trigger it stops at once. A second request
+ * cancels at once: the file is still closed properly, status incomplete,
+ * reason "cancelled".
  */
 #ifndef DAQ_ACQUIRE_H
 #define DAQ_ACQUIRE_H
@@ -25,6 +29,9 @@
 #include "common/err.h"
 #include "daq/device.h"
 #include "common/format/rig.h"
+
+/* A stop-request counter saturates here (a held-down Ctrl-C cannot wrap it). */
+#define ACQ_MAX_STOP_REQUESTS 1000
 
 /* Stop at burnout: force below this fraction of the running peak ... */
 #define ACQ_BURNOUT_FRACTION 0.05	/* the 5 %-of-peak rule, reference/static-test.md */
@@ -90,6 +97,8 @@ struct acq_options {
 	 * trigger = command needs no simulated fire command.
 	 */
 	int hook_triggers;
+	/* The caller's count of stop requests (see the top); NULL: none come. */
+	volatile sig_atomic_t *stop_requests;
 };
 
 enum acq_stop {
@@ -128,14 +137,15 @@ struct acq_result {
  */
 int acq_run(const struct acq_options *opts, struct acq_result *res, struct ad_error *err);
 
-/* Async-signal-safe: one call per Ctrl-C (see the top of this file). */
-void acq_request_stop(void);
-/* Number of stop requests since the last acq_reset_stop(). */
-int acq_stop_requests(void);
-void acq_reset_stop(void);
-
-/* Human text of a stop reason ("burnout", "maximum duration", ...). */
-const char *acq_stop_name(enum acq_stop s);
+/*
+ * One stop request on the caller's counter (see the top of this file):
+ * async-signal-safe, one call per Ctrl-C.
+ */
+static inline void acq_request_stop(volatile sig_atomic_t *requests)
+{
+	if (*requests < ACQ_MAX_STOP_REQUESTS)
+		*requests = *requests + 1;
+}
 
 /*
  * Column name of a channel's physical value: "NAME_UNIT" with the unit

@@ -10,10 +10,19 @@
 
 struct daq_backend_ops {
 	const char *scheme;	/* URI prefix without ':' ("sim") */
+	/* enum daq_cap bits every device of this backend has (daq_uri_caps) */
+	unsigned caps;
+	/* optional: the bits of this open device beyond caps (a sim model's) */
+	unsigned (*device_caps)(void *priv);
 	/* rest: the URI after "scheme:"; *priv receives the backend state */
 	int (*open)(const char *rest, void **priv, struct ad_error *err);
 	void (*close)(void *priv);
 	const char *(*board_name)(void *priv);
+	/*
+	 * Adds the backend's description to root (daq_describe's keys; "uri"
+	 * and "backend" are there already). Every backend has it.
+	 */
+	int (*describe)(void *priv, cJSON *root, struct ad_error *err);
 	int (*configure)(void *priv, const struct daq_stream_config *cfg,
 			 double *actual_rate_hz, struct daq_channel_info *infos,
 			 struct ad_error *err);
@@ -21,14 +30,17 @@ struct daq_backend_ops {
 	long (*read)(void *priv, uint32_t *buf, size_t max_scans, int timeout_ms,
 		     struct ad_error *err);
 	int (*stop)(void *priv);
-	/* optional (NULL: AD_ERR_UNSUPPORTED) */
-	int (*fire)(void *priv, uint64_t *scan, struct ad_error *err);
+	/*
+	 * The capabilities' operations: called only when the device has the
+	 * bit (daq/device.c checks), so each must be set where a bit may be.
+	 */
+	int (*fire)(void *priv, uint64_t *scan, struct ad_error *err);	/* SIM_FIRE */
 	int (*output_configure)(void *priv, const struct daq_output_req *req,
-				struct ad_error *err);
-	int (*output_set)(void *priv, int on, struct ad_error *err);
+				struct ad_error *err);			/* OUTPUT */
+	int (*output_set)(void *priv, int on, struct ad_error *err);	/* OUTPUT */
 	int (*read_single)(void *priv, const struct daq_channel_req *ch,
-			   double *value, struct ad_error *err);
-	int (*sim_set_load_kg)(void *priv, double kg, struct ad_error *err);
+			   double *value, struct ad_error *err);	/* READ_SINGLE */
+	int (*sim_set_load_kg)(void *priv, double kg, struct ad_error *err);	/* SIM_LOAD */
 };
 
 extern const struct daq_backend_ops daq_sim_ops;
@@ -57,5 +69,24 @@ int daq_uri_check_known(const struct daq_uri_opts *o, const char *const *allowed
  */
 int daq_uri_split(const char *rest, char *path, size_t size, const char **query,
 		  struct ad_error *err);
+
+/*
+ * The description of one channel of fixed facts for describe ops:
+ * { "channel", "name", "maxdata", "range_min", "range_max", "unit",
+ * "conversion" } (name NULL: none). NULL when out of memory.
+ */
+cJSON *daq_describe_channel(int channel, const char *name,
+			    const struct daq_channel_info *info);
+/* A subdevice entry { "index", "type", "n_channels" } added to root's "subdevices". */
+cJSON *daq_describe_subdevice(cJSON *root, int index, const char *type, int n_channels);
+/* A range entry { "index", "min", "max", "unit" } added to subdevice's "ranges". */
+void daq_describe_range(cJSON *subdevice, int index, double min, double max, const char *unit);
+
+/*
+ * Sleeps s seconds. Returns 0, or AD_ERR_INTERRUPTED when a signal ended
+ * the sleep early (the caller decides: wait the rest, or return so that
+ * its own caller sees a stop request at once).
+ */
+int daq_sleep_s(double s);
 
 #endif

@@ -882,22 +882,6 @@ static int comedi_read_single_op(void *p, const struct daq_channel_req *ch, doub
 	return 0;
 }
 
-const struct daq_backend_ops daq_comedi_ops = {
-	.scheme = "comedi",
-	.open = comedi_open_op,
-	.close = comedi_close_op,
-	.board_name = comedi_board_op,
-	.configure = comedi_configure_op,
-	.start = comedi_start_op,
-	.read = comedi_read_op,
-	.stop = comedi_stop_op,
-	.fire = NULL,
-	.output_configure = comedi_output_configure_op,
-	.output_set = comedi_output_set_op,
-	.read_single = comedi_read_single_op,
-	.sim_set_load_kg = NULL,
-};
-
 /* ---- description for `aerodaq devices` ------------------------------- */
 
 /*
@@ -941,6 +925,69 @@ static void add_streaming(cJSON *o, comedi_t *dev, unsigned sub, int flags, int 
 	cJSON_AddNumberToObject(s, "max_buffer_bytes", comedi_get_max_buffer_size(dev, sub));
 }
 
+/* One subdevice: type, flags, channels, maxdata, aref, channel 0's ranges, streaming. */
+static cJSON *describe_subdevice(comedi_t *dev, int s)
+{
+	static const struct { int bit; const char *name; } fnames[] = {
+		{ SDF_READABLE, "readable" }, { SDF_WRITABLE, "writable" },
+		{ SDF_CMD_READ, "cmd_read" }, { SDF_CMD_WRITE, "cmd_write" },
+		{ SDF_LSAMPL, "lsampl" }, { SDF_SOFT_CALIBRATED, "soft_calibrated" },
+		{ SDF_MAXDATA, "maxdata_per_channel" }, { SDF_RANGETYPE, "range_per_channel" },
+		{ SDF_INTERNAL, "internal" }, { SDF_MMAP, "mmap" },
+	};
+	static const int aflags[] = { SDF_GROUND, SDF_COMMON, SDF_DIFF, SDF_OTHER };
+	cJSON *so = cJSON_CreateObject();
+	int type = comedi_get_subdevice_type(dev, (unsigned)s);
+	int flags = comedi_get_subdevice_flags(dev, (unsigned)s);
+	int nch = comedi_get_n_channels(dev, (unsigned)s);
+
+	cJSON_AddNumberToObject(so, "index", s);
+	cJSON_AddStringToObject(so, "type", subdev_type_name(type));
+	cJSON *fl = cJSON_AddArrayToObject(so, "flags");
+	if (flags > 0)
+		for (size_t i = 0; i < AD_ARRAY_SIZE(fnames); i++)
+			if (flags & fnames[i].bit)
+				cJSON_AddItemToArray(fl, cJSON_CreateString(fnames[i].name));
+	cJSON_AddNumberToObject(so, "n_channels", nch);
+	if (type == COMEDI_SUBD_UNUSED || nch <= 0)
+		return so;
+	cJSON_AddNumberToObject(so, "maxdata", comedi_get_maxdata(dev, (unsigned)s, 0));
+	cJSON_AddBoolToObject(so, "maxdata_per_channel", flags > 0 && (flags & SDF_MAXDATA));
+	cJSON_AddNumberToObject(so, "sample_bytes", flags > 0 && (flags & SDF_LSAMPL) ? 4 : 2);
+	cJSON *ar = cJSON_AddArrayToObject(so, "aref");
+	for (int i = 0; i < 4; i++)
+		if (flags > 0 && (flags & aflags[i]))
+			cJSON_AddItemToArray(ar, cJSON_CreateString(rig_aref_name((enum rig_aref)i)));
+	cJSON_AddArrayToObject(so, "ranges");
+	int nr = comedi_get_n_ranges(dev, (unsigned)s, 0);
+	for (int r = 0; r < nr; r++) {
+		comedi_range *rg = comedi_get_range(dev, (unsigned)s, 0, (unsigned)r);
+		if (rg)
+			daq_describe_range(so, r, rg->min, rg->max, unit_name(rg->unit));
+	}
+	cJSON_AddBoolToObject(so, "ranges_per_channel", flags > 0 && (flags & SDF_RANGETYPE));
+	if (flags > 0 && (flags & (SDF_CMD_READ | SDF_CMD_WRITE)))
+		add_streaming(so, dev, (unsigned)s, flags, nch);
+	return so;
+}
+
+/* The board behind dev (opened from path) into root (daq_comedi_describe's keys). */
+static void describe_board(comedi_t *dev, const char *path, cJSON *root)
+{
+	char vbuf[32];
+	int v = comedi_get_version_code(dev);
+
+	cJSON_AddStringToObject(root, "path", path);
+	cJSON_AddStringToObject(root, "board", comedi_get_board_name(dev));
+	cJSON_AddStringToObject(root, "driver", comedi_get_driver_name(dev));
+	snprintf(vbuf, sizeof(vbuf), "%d.%d.%d", (v >> 16) & 0xff, (v >> 8) & 0xff, v & 0xff);
+	cJSON_AddStringToObject(root, "version", vbuf);
+	cJSON *subs = cJSON_AddArrayToObject(root, "subdevices");
+	int nsub = comedi_get_n_subdevices(dev);
+	for (int s = 0; s < nsub; s++)
+		cJSON_AddItemToArray(subs, describe_subdevice(dev, s));
+}
+
 int daq_comedi_describe(const char *path_in, cJSON **out, struct ad_error *err)
 {
 	char path[256];
@@ -952,74 +999,24 @@ int daq_comedi_describe(const char *path_in, cJSON **out, struct ad_error *err)
 	if (!dev)
 		return AD_ERR_DEVICE;
 	cJSON *root = cJSON_CreateObject();
-	cJSON_AddStringToObject(root, "path", path);
-	cJSON_AddStringToObject(root, "board", comedi_get_board_name(dev));
-	cJSON_AddStringToObject(root, "driver", comedi_get_driver_name(dev));
-	int v = comedi_get_version_code(dev);
-	char vbuf[32];
-	snprintf(vbuf, sizeof(vbuf), "%d.%d.%d", (v >> 16) & 0xff, (v >> 8) & 0xff, v & 0xff);
-	cJSON_AddStringToObject(root, "version", vbuf);
-	cJSON *subs = cJSON_AddArrayToObject(root, "subdevices");
-	int nsub = comedi_get_n_subdevices(dev);
-	for (int s = 0; s < nsub; s++) {
-		cJSON *so = cJSON_CreateObject();
-		int type = comedi_get_subdevice_type(dev, (unsigned)s);
-		int flags = comedi_get_subdevice_flags(dev, (unsigned)s);
-		int nch = comedi_get_n_channels(dev, (unsigned)s);
-		cJSON_AddNumberToObject(so, "index", s);
-		cJSON_AddStringToObject(so, "type", subdev_type_name(type));
-		cJSON *fl = cJSON_AddArrayToObject(so, "flags");
-		static const struct { int bit; const char *name; } fnames[] = {
-			{ SDF_READABLE, "readable" }, { SDF_WRITABLE, "writable" },
-			{ SDF_CMD_READ, "cmd_read" }, { SDF_CMD_WRITE, "cmd_write" },
-			{ SDF_LSAMPL, "lsampl" }, { SDF_SOFT_CALIBRATED, "soft_calibrated" },
-			{ SDF_MAXDATA, "maxdata_per_channel" }, { SDF_RANGETYPE, "range_per_channel" },
-			{ SDF_INTERNAL, "internal" }, { SDF_MMAP, "mmap" },
-		};
-		if (flags > 0)
-			for (size_t i = 0; i < AD_ARRAY_SIZE(fnames); i++)
-				if (flags & fnames[i].bit)
-					cJSON_AddItemToArray(fl, cJSON_CreateString(fnames[i].name));
-		cJSON_AddNumberToObject(so, "n_channels", nch);
-		if (type == COMEDI_SUBD_UNUSED || nch <= 0) {
-			cJSON_AddItemToArray(subs, so);
-			continue;
-		}
-		cJSON_AddNumberToObject(so, "maxdata", comedi_get_maxdata(dev, (unsigned)s, 0));
-		cJSON_AddBoolToObject(so, "maxdata_per_channel", flags > 0 && (flags & SDF_MAXDATA));
-		cJSON_AddNumberToObject(so, "sample_bytes",
-					flags > 0 && (flags & SDF_LSAMPL) ? 4 : 2);
-		cJSON *ar = cJSON_AddArrayToObject(so, "aref");
-		static const int aflags[] = { SDF_GROUND, SDF_COMMON, SDF_DIFF, SDF_OTHER };
-		for (int i = 0; i < 4; i++)
-			if (flags > 0 && (flags & aflags[i]))
-				cJSON_AddItemToArray(ar, cJSON_CreateString(rig_aref_name((enum rig_aref)i)));
-		cJSON *rs = cJSON_AddArrayToObject(so, "ranges");
-		int nr = comedi_get_n_ranges(dev, (unsigned)s, 0);
-		for (int r = 0; r < nr; r++) {
-			comedi_range *rg = comedi_get_range(dev, (unsigned)s, 0, (unsigned)r);
-			if (!rg)
-				continue;
-			cJSON *ro = cJSON_CreateObject();
-			cJSON_AddNumberToObject(ro, "index", r);
-			cJSON_AddNumberToObject(ro, "min", rg->min);
-			cJSON_AddNumberToObject(ro, "max", rg->max);
-			cJSON_AddStringToObject(ro, "unit", unit_name(rg->unit));
-			cJSON_AddItemToArray(rs, ro);
-		}
-		cJSON_AddBoolToObject(so, "ranges_per_channel", flags > 0 && (flags & SDF_RANGETYPE));
-		if (flags > 0 && (flags & (SDF_CMD_READ | SDF_CMD_WRITE)))
-			add_streaming(so, dev, (unsigned)s, flags, nch);
-		cJSON_AddItemToArray(subs, so);
-	}
+	describe_board(dev, path, root);
 	comedi_close(dev);
 	*out = root;
 	return 0;
 }
 
+static int comedi_describe_op(void *p, cJSON *root, struct ad_error *err)
+{
+	struct comedi_priv *c = p;
+
+	(void)err;
+	describe_board(c->dev, c->path, root);
+	return 0;
+}
+
 /* ---- benchmark ceiling ---------------------------------------------- */
 
-int daq_comedi_bare_read(const char *path_in, unsigned n_channels, double rate_hz,
+int daq_comedi_bare_read(const char *uri, unsigned n_channels, double rate_hz,
 			 uint64_t n_scans, uint64_t *scans_read, int *overrun,
 			 double *actual_rate_hz, struct ad_error *err)
 {
@@ -1027,7 +1024,12 @@ int daq_comedi_bare_read(const char *path_in, unsigned n_channels, double rate_h
 	struct daq_uri_opts o;
 	unsigned chans[COMEDI_MAX_CHANNELS];
 	comedi_cmd cmd;
-	int rc = split_uri(path_in, path, sizeof(path), &o, err);
+	size_t scheme_len = strlen(daq_comedi_ops.scheme);
+	if (strncmp(uri, daq_comedi_ops.scheme, scheme_len) != 0 || uri[scheme_len] != ':')
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s: the bare read loop reads a comedi board (comedi:/dev/comediN)",
+				    uri);
+	int rc = split_uri(uri + scheme_len + 1, path, sizeof(path), &o, err);
 	if (rc < 0)
 		return rc;
 	if (n_channels == 0 || n_channels > COMEDI_MAX_CHANNELS || n_scans > UINT_MAX ||
@@ -1094,3 +1096,20 @@ out:
 	comedi_close(dev);
 	return rc;
 }
+
+const struct daq_backend_ops daq_comedi_ops = {
+	.scheme = "comedi",
+	/* a board without an output subdevice says so when one is configured */
+	.caps = DAQ_CAP_OUTPUT | DAQ_CAP_READ_SINGLE,
+	.open = comedi_open_op,
+	.close = comedi_close_op,
+	.board_name = comedi_board_op,
+	.describe = comedi_describe_op,
+	.configure = comedi_configure_op,
+	.start = comedi_start_op,
+	.read = comedi_read_op,
+	.stop = comedi_stop_op,
+	.output_configure = comedi_output_configure_op,
+	.output_set = comedi_output_set_op,
+	.read_single = comedi_read_single_op,
+};

@@ -4,7 +4,8 @@
  * rig file) and a bare read loop used as the benchmark ceiling.
  *
  * The backend itself is daq_comedi_ops (daq/backend.h), chosen by the
- * URI "comedi:/dev/comediN[?buffer_kb=N]". Only daq/comedi.c includes
+ * URI "comedi:/dev/comediN[?buffer_kb=N]"; an open device describes its
+ * board the same way through daq_describe. Only daq/comedi.c includes
  * comedilib.h.
  */
 #ifndef DAQ_COMEDI_H
@@ -42,10 +43,10 @@ int daq_comedi_describe(const char *path, cJSON **out, struct ad_error *err);
  * The benchmark ceiling: streams n_channels channels (0..n-1, range 0) of
  * the board's streaming AI subdevice at rate_hz for n_scans scans with a
  * bare read() loop (no conversion, no file), returning the scans actually
- * received and whether the kernel buffer overran. buffer_bytes 0: 1 s of
- * data.
+ * received and whether the kernel buffer overran. The kernel buffer holds
+ * 1 s of data. uri is "comedi:/dev/comediN"; any other is AD_ERR_ARG.
  */
-int daq_comedi_bare_read(const char *path, unsigned n_channels, double rate_hz,
+int daq_comedi_bare_read(const char *uri, unsigned n_channels, double rate_hz,
 			 uint64_t n_scans, uint64_t *scans_read, int *overrun,
 			 double *actual_rate_hz, struct ad_error *err);
 

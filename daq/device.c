@@ -7,10 +7,12 @@
  */
 #include "daq/backend.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "common/log.h"
 #include "common/util.h"
@@ -39,34 +41,56 @@ struct daq_device {
 	int configured;
 	int running;
 	int output_configured;
+	unsigned caps;		/* enum daq_cap: the backend's and this device's */
 	struct ad_log *log;	/* the opener's sink (daq_open's err), for what close says */
 };
 
+/*
+ * The refusal of a call the device has no capability for, naming the
+ * board and the backend ("replay of sim stand (replay backend) ...").
+ */
 static int unsupported(const struct daq_device *dev, const char *what,
 		       struct ad_error *err)
 {
 	return ad_error_set(err, AD_ERR_UNSUPPORTED,
-			    "%s: the %s backend does not support %s", dev->uri,
-			    dev->ops->scheme, what);
+			    "%s: %s (%s backend) does not support %s", dev->uri,
+			    daq_board_name(dev), dev->ops->scheme, what);
+}
+
+/* The backend whose scheme starts uri ("sim:..."), or NULL. */
+static const struct daq_backend_ops *find_backend(const char *uri, const char **rest)
+{
+	const char *colon = uri ? strchr(uri, ':') : NULL;
+	size_t scheme_len = colon ? (size_t)(colon - uri) : 0;
+
+	for (size_t i = 0; colon && i < AD_ARRAY_SIZE(backends); i++)
+		if (strlen(backends[i]->scheme) == scheme_len &&
+		    strncmp(backends[i]->scheme, uri, scheme_len) == 0) {
+			*rest = colon + 1;
+			return backends[i];
+		}
+	return NULL;
+}
+
+unsigned daq_uri_caps(const char *uri)
+{
+	const char *rest;
+	const struct daq_backend_ops *ops = find_backend(uri, &rest);
+
+	return ops ? ops->caps : 0;
 }
 
 int daq_open(const char *uri, struct daq_device **out, struct ad_error *err)
 {
-	const struct daq_backend_ops *ops = NULL;
+	const struct daq_backend_ops *ops;
 	struct daq_device *dev;
-	const char *colon;
-	size_t scheme_len;
+	const char *rest = NULL;
 	int rc;
 
 	*out = NULL;
 	if (!uri || !*uri)
 		return ad_error_set(err, AD_ERR_ARG, "empty device URI");
-	colon = strchr(uri, ':');
-	scheme_len = colon ? (size_t)(colon - uri) : 0;
-	for (size_t i = 0; colon && i < AD_ARRAY_SIZE(backends); i++)
-		if (strlen(backends[i]->scheme) == scheme_len &&
-		    strncmp(backends[i]->scheme, uri, scheme_len) == 0)
-			ops = backends[i];
+	ops = find_backend(uri, &rest);
 	if (!ops) {
 		char known[256] = "";
 		size_t len = 0;
@@ -86,12 +110,13 @@ int daq_open(const char *uri, struct daq_device **out, struct ad_error *err)
 	}
 	dev->ops = ops;
 	dev->log = ad_error_log(err);
-	rc = ops->open(colon + 1, &dev->priv, err);
+	rc = ops->open(rest, &dev->priv, err);
 	if (rc) {
 		free(dev->uri);
 		free(dev);
 		return rc;
 	}
+	dev->caps = ops->caps | (ops->device_caps ? ops->device_caps(dev->priv) : 0);
 	*out = dev;
 	return 0;
 }
@@ -129,6 +154,84 @@ const char *daq_board_name(const struct daq_device *dev)
 {
 	const char *b = dev->ops->board_name ? dev->ops->board_name(dev->priv) : NULL;
 	return b ? b : dev->ops->scheme;
+}
+
+unsigned daq_caps(const struct daq_device *dev)
+{
+	return dev->caps;
+}
+
+int daq_describe(struct daq_device *dev, cJSON **out, struct ad_error *err)
+{
+	cJSON *root = cJSON_CreateObject();
+	int rc;
+
+	*out = NULL;
+	if (!root || !cJSON_AddStringToObject(root, "uri", dev->uri) ||
+	    !cJSON_AddStringToObject(root, "backend", dev->ops->scheme)) {
+		cJSON_Delete(root);
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	}
+	rc = dev->ops->describe(dev->priv, root, err);
+	if (rc == 0 && !cJSON_GetObjectItemCaseSensitive(root, "board") &&
+	    !cJSON_AddStringToObject(root, "board", daq_board_name(dev)))
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if (rc) {
+		cJSON_Delete(root);
+		return rc;
+	}
+	*out = root;
+	return 0;
+}
+
+cJSON *daq_describe_channel(int channel, const char *name,
+			    const struct daq_channel_info *info)
+{
+	cJSON *o = cJSON_CreateObject();
+
+	if (!o)
+		return NULL;
+	cJSON_AddNumberToObject(o, "channel", channel);
+	if (name)
+		cJSON_AddStringToObject(o, "name", name);
+	cJSON_AddNumberToObject(o, "maxdata", info->maxdata);
+	cJSON_AddNumberToObject(o, "range_min", info->range_min);
+	cJSON_AddNumberToObject(o, "range_max", info->range_max);
+	cJSON_AddStringToObject(o, "unit", info->range_unit);
+	cJSON_AddStringToObject(o, "conversion", info->conv_source);
+	return o;
+}
+
+cJSON *daq_describe_subdevice(cJSON *root, int index, const char *type, int n_channels)
+{
+	cJSON *subs = cJSON_GetObjectItemCaseSensitive(root, "subdevices");
+	cJSON *o;
+
+	if (!subs && !(subs = cJSON_AddArrayToObject(root, "subdevices")))
+		return NULL;
+	if (!(o = cJSON_CreateObject()))
+		return NULL;
+	cJSON_AddNumberToObject(o, "index", index);
+	cJSON_AddStringToObject(o, "type", type);
+	cJSON_AddNumberToObject(o, "n_channels", n_channels);
+	cJSON_AddItemToArray(subs, o);
+	return o;
+}
+
+void daq_describe_range(cJSON *subdevice, int index, double min, double max, const char *unit)
+{
+	cJSON *rs = cJSON_GetObjectItemCaseSensitive(subdevice, "ranges");
+	cJSON *o;
+
+	if (!rs && !(rs = cJSON_AddArrayToObject(subdevice, "ranges")))
+		return;
+	if (!(o = cJSON_CreateObject()))
+		return;
+	cJSON_AddNumberToObject(o, "index", index);
+	cJSON_AddNumberToObject(o, "min", min);
+	cJSON_AddNumberToObject(o, "max", max);
+	cJSON_AddStringToObject(o, "unit", unit);
+	cJSON_AddItemToArray(rs, o);
 }
 
 int daq_stream_configure(struct daq_device *dev, const struct daq_stream_config *cfg,
@@ -232,7 +335,7 @@ int daq_stream_stop(struct daq_device *dev)
 
 int daq_fire(struct daq_device *dev, uint64_t *scan, struct ad_error *err)
 {
-	if (!dev->ops->fire)
+	if (!daq_can(dev, DAQ_CAP_SIM_FIRE))
 		return unsupported(dev, "the simulated fire command", err);
 	return dev->ops->fire(dev->priv, scan, err);
 }
@@ -242,7 +345,7 @@ int daq_output_configure(struct daq_device *dev, const struct daq_output_req *re
 {
 	int rc;
 
-	if (!dev->ops->output_configure || !dev->ops->output_set)
+	if (!daq_can(dev, DAQ_CAP_OUTPUT))
 		return unsupported(dev, "an igniter output", err);
 	rc = dev->ops->output_configure(dev->priv, req, err);
 	if (rc)
@@ -254,7 +357,7 @@ int daq_output_configure(struct daq_device *dev, const struct daq_output_req *re
 
 int daq_output_set(struct daq_device *dev, int on, struct ad_error *err)
 {
-	if (!dev->ops->output_set)
+	if (!daq_can(dev, DAQ_CAP_OUTPUT))
 		return unsupported(dev, "an igniter output", err);
 	if (!dev->output_configured)
 		return ad_error_set(err, AD_ERR_ARG,
@@ -265,14 +368,30 @@ int daq_output_set(struct daq_device *dev, int on, struct ad_error *err)
 int daq_read_single(struct daq_device *dev, const struct daq_channel_req *ch,
 		    double *value, struct ad_error *err)
 {
-	if (!dev->ops->read_single)
+	if (!daq_can(dev, DAQ_CAP_READ_SINGLE))
 		return unsupported(dev, "single readings", err);
 	return dev->ops->read_single(dev->priv, ch, value, err);
 }
 
 int daq_sim_set_load_kg(struct daq_device *dev, double kg, struct ad_error *err)
 {
-	if (!dev->ops->sim_set_load_kg)
+	if (!daq_can(dev, DAQ_CAP_SIM_LOAD))
 		return unsupported(dev, "a simulated load", err);
+	if (!isfinite(kg))
+		return ad_error_set(err, AD_ERR_RANGE, "%s: load %g kg is not a number",
+				    dev->uri, kg);
 	return dev->ops->sim_set_load_kg(dev->priv, kg, err);
+}
+
+int daq_sleep_s(double s)
+{
+	struct timespec ts;
+
+	if (!(s > 0))
+		return 0;
+	ts.tv_sec = (time_t)s;
+	ts.tv_nsec = (long)((s - (double)ts.tv_sec) * 1e9);
+	if (nanosleep(&ts, NULL) != 0 && errno == EINTR)
+		return AD_ERR_INTERRUPTED;
+	return 0;
 }

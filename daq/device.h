@@ -10,7 +10,7 @@
  * The interface carries what Comedi gives: raw integer counts per
  * channel with maxdata, a range and the device's own conversion to range
  * units (volts), a fixed scan rate, multi-channel scans interleaved
- * scan-major. The rig's calibration (daq/rig.h) then takes range units
+ * scan-major. The rig's calibration (common/format/rig.h) then takes range units
  * to the physical quantity.
  *
  * Lifecycle (comedilib's demo/cmd.c order, see reference/comedi.md):
@@ -22,6 +22,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#include <cJSON.h>
 
 #include "common/err.h"
 
@@ -81,6 +83,24 @@ struct daq_output_req {
 };
 
 /*
+ * What a device can do beyond streaming (libiio describes a context by
+ * its attributes; here a backend says it with these bits, so that no
+ * caller needs to know which backend it talks to). Each names the calls
+ * it guards: on a device without it they return AD_ERR_UNSUPPORTED.
+ */
+enum daq_cap {
+	DAQ_CAP_SIM_FIRE = 1u << 0,	/* daq_fire: a simulated launch controller lights a motor */
+	DAQ_CAP_SIM_LOAD = 1u << 1,	/* daq_sim_set_load_kg: a simulated static load */
+	DAQ_CAP_OUTPUT = 1u << 2,	/* daq_output_*: an output line for the igniter relay */
+	DAQ_CAP_READ_SINGLE = 1u << 3,	/* daq_read_single: software-timed single readings */
+	/*
+	 * A simulator: no output of it energises anything physical, so a
+	 * command may skip a confirmation that protects people (fire --yes).
+	 */
+	DAQ_CAP_SIMULATED = 1u << 4,
+};
+
+/*
  * Opens the device named by uri. Errors (unknown scheme, bad option,
  * missing file or device node, permission) are described in err.
  */
@@ -89,10 +109,36 @@ int daq_open(const char *uri, struct daq_device **out, struct ad_error *err);
 void daq_close(struct daq_device *dev);
 
 const char *daq_uri(const struct daq_device *dev);
-/* "sim", "replay", "comedi". */
+/* The backend's name for messages and run-file metadata ("sim", "replay", "comedi"). */
 const char *daq_backend(const struct daq_device *dev);
 /* Board/driver description for run-file metadata ("comedi_test", "sim stand"). */
 const char *daq_board_name(const struct daq_device *dev);
+
+/* The enum daq_cap bits this open device has. */
+unsigned daq_caps(const struct daq_device *dev);
+static inline int daq_can(const struct daq_device *dev, enum daq_cap cap)
+{
+	return (daq_caps(dev) & (unsigned)cap) != 0;
+}
+/*
+ * The bits every device a URI can name has, known from its scheme
+ * without opening anything (a command refuses an option before it
+ * touches hardware); 0 for an unknown scheme. An open device may have
+ * more (daq_caps: a sim:stand with a motor can fire it).
+ */
+unsigned daq_uri_caps(const char *uri);
+
+/*
+ * The device describing itself for `aerodaq devices` (as libiio's
+ * iio_context_get_xml): a JSON object, caller frees with cJSON_Delete.
+ * Every backend gives "uri", "backend", "board" and "subdevices", each
+ * { "index", "type" ("ai", "ao", "dio", "do", ...), "n_channels", and for
+ * inputs and outputs "maxdata" and "ranges": [ {"index","min","max","unit"} ] };
+ * a backend with fixed channels adds "channels": [ {"channel", "name",
+ * "maxdata", "range_min", "range_max", "unit", "conversion"} ], the
+ * comedi backend the driver and the streaming limits (daq/comedi.h).
+ */
+int daq_describe(struct daq_device *dev, cJSON **out, struct ad_error *err);
 
 /*
  * Sets up a streaming acquisition. The backend may adjust the rate
@@ -124,28 +170,33 @@ long daq_stream_read(struct daq_device *dev, uint32_t *buf, size_t max_scans,
 int daq_stream_stop(struct daq_device *dev);
 
 /*
- * The simulated launch controller's fire command (sim only; other
- * backends return AD_ERR_UNSUPPORTED): the motor ignites after the sim's
- * igniter delay. The scan index at which the command took effect is
- * returned in *scan. This is not the igniter output: see daq_output_*.
+ * The simulated launch controller's fire command (DAQ_CAP_SIM_FIRE): the
+ * motor ignites after the sim's igniter delay. The scan index at which
+ * the command took effect is returned in *scan. This is not the igniter
+ * output: see daq_output_*.
  */
 int daq_fire(struct daq_device *dev, uint64_t *scan, struct ad_error *err);
 
-/* Igniter output: configure once, then set on/off. daq_close drives it low. */
+/*
+ * Igniter output (DAQ_CAP_OUTPUT): configure once, then set on/off.
+ * daq_close drives it low.
+ */
 int daq_output_configure(struct daq_device *dev, const struct daq_output_req *req,
 			 struct ad_error *err);
 int daq_output_set(struct daq_device *dev, int on, struct ad_error *err);
 
 /*
- * One software-timed reading of a channel in range units (continuity
- * sense, calibration window outside a stream).
+ * One software-timed reading of a channel in range units
+ * (DAQ_CAP_READ_SINGLE: continuity sense, calibration window outside a
+ * stream).
  */
 int daq_read_single(struct daq_device *dev, const struct daq_channel_req *ch,
 		    double *value, struct ad_error *err);
 
 /*
- * Simulation control (sim only, else AD_ERR_UNSUPPORTED): the static
- * load in kg a user places on the simulated load cell (calibrate).
+ * Simulation control (DAQ_CAP_SIM_LOAD): the static load in kg a user
+ * places on the simulated load cell (calibrate). A load that is not a
+ * finite number is AD_ERR_RANGE.
  */
 int daq_sim_set_load_kg(struct daq_device *dev, double kg, struct ad_error *err);
 

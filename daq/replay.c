@@ -10,12 +10,10 @@
  */
 #include "daq/backend.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "common/util.h"
 #include "common/format/runfile.h"
@@ -293,6 +291,34 @@ static const char *replay_board_name(void *priv)
 	return ((struct replay *)priv)->board;
 }
 
+/* The file's channels, in file order, as one analog-input subdevice. */
+static int replay_describe(void *priv, cJSON *root, struct ad_error *err)
+{
+	const struct replay *r = priv;
+	cJSON *ai, *chans;
+
+	cJSON_AddStringToObject(root, "board", r->board);
+	cJSON_AddStringToObject(root, "path", r->path);
+	cJSON_AddNumberToObject(root, "rate_hz", r->rate_hz);
+	cJSON_AddNumberToObject(root, "scans", (double)r->n_rows);
+	ai = daq_describe_subdevice(root, 0, "ai", (int)r->n_file_ch);
+	chans = cJSON_AddArrayToObject(root, "channels");
+	if (!ai || !chans)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if (r->n_file_ch) {
+		/* channels differ in maxdata and range: channel 0's, as comedi lists them */
+		const struct daq_channel_info *in = &r->ch[0].info;
+		cJSON_AddNumberToObject(ai, "maxdata", in->maxdata);
+		cJSON_AddBoolToObject(ai, "maxdata_per_channel", 1);
+		daq_describe_range(ai, 0, in->range_min, in->range_max, in->range_unit);
+		cJSON_AddBoolToObject(ai, "ranges_per_channel", 1);
+	}
+	for (size_t i = 0; i < r->n_file_ch; i++)
+		cJSON_AddItemToArray(chans, daq_describe_channel((int)i, r->ch[i].name,
+								 &r->ch[i].info));
+	return 0;
+}
+
 static int replay_configure(void *priv, const struct daq_stream_config *cfg,
 			    double *actual_rate_hz, struct daq_channel_info *infos,
 			    struct ad_error *err)
@@ -338,17 +364,6 @@ static int replay_start(void *priv, struct ad_error *err)
 	return 0;
 }
 
-static void sleep_s(double s)
-{
-	struct timespec ts;
-	if (s <= 0)
-		return;
-	ts.tv_sec = (time_t)s;
-	ts.tv_nsec = (long)((s - (double)ts.tv_sec) * 1e9);
-	while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
-		;
-}
-
 static long replay_read(void *priv, uint32_t *buf, size_t max_scans, int timeout_ms,
 			struct ad_error *err)
 {
@@ -367,10 +382,18 @@ static long replay_read(void *priv, uint32_t *buf, size_t max_scans, int timeout
 			double next = r->t0_s + (double)(r->pos + 1) / r->rate_hz;
 			double wait = next - now;
 			if (timeout_ms >= 0 && wait > timeout_ms / 1000.0) {
-				sleep_s(timeout_ms / 1000.0);
+				/* a signal ends this wait: the caller sees its stop
+				 * request at once (as the comedi backend's poll) */
+				(void)daq_sleep_s(timeout_ms / 1000.0);
 				return AD_ERR_AGAIN;
 			}
-			sleep_s(wait);
+			/*
+			 * Nothing is due before next: a signal that ends the
+			 * sleep early must not hand out a scan ahead of its time,
+			 * so sleep the rest (at most the read's timeout).
+			 */
+			while (daq_sleep_s(next - ad_now_s()) == AD_ERR_INTERRUPTED)
+				;
 			now = ad_now_s();
 			due = (uint64_t)((now - r->t0_s) * r->rate_hz);
 			if (due <= r->pos)
@@ -399,6 +422,7 @@ const struct daq_backend_ops daq_replay_ops = {
 	.open = replay_open,
 	.close = replay_close,
 	.board_name = replay_board_name,
+	.describe = replay_describe,
 	.configure = replay_configure,
 	.start = replay_start,
 	.read = replay_read,

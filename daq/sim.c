@@ -9,11 +9,9 @@
 
 #include <limits.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "common/util.h"
 
@@ -50,36 +48,7 @@ void sim_rng_seed(struct sim_rng *r, uint64_t seed)
 		r->s[i] = splitmix64(&x);
 }
 
-/* ---- ziggurat tables (Marsaglia & Tsang 2000, RNOR with 128 layers) -- */
-
-uint32_t sim_zig_k[SIM_ZIG_LAYERS];
-double sim_zig_w[SIM_ZIG_LAYERS];
-static double sim_zig_f[SIM_ZIG_LAYERS];
-static pthread_once_t sim_zig_once = PTHREAD_ONCE_INIT;
-
-/* Right edge of the base layer and the common layer area (paper, §2). */
-#define ZIG_R 3.442619855899
-#define ZIG_V 9.91256303526217e-3
-#define ZIG_M 2147483648.0	/* 2^31: j is a signed 32-bit draw */
-
-static void sim_zig_build(void)
-{
-	double dn = ZIG_R, tn = dn, q = ZIG_V / exp(-0.5 * dn * dn);
-
-	sim_zig_k[0] = (uint32_t)((dn / q) * ZIG_M);
-	sim_zig_k[1] = 0;
-	sim_zig_w[0] = q / ZIG_M;
-	sim_zig_w[SIM_ZIG_LAYERS - 1] = dn / ZIG_M;
-	sim_zig_f[0] = 1.0;
-	sim_zig_f[SIM_ZIG_LAYERS - 1] = exp(-0.5 * dn * dn);
-	for (int i = SIM_ZIG_LAYERS - 2; i >= 1; i--) {
-		dn = sqrt(-2.0 * log(ZIG_V / dn + exp(-0.5 * dn * dn)));
-		sim_zig_k[i + 1] = (uint32_t)((dn / tn) * ZIG_M);
-		tn = dn;
-		sim_zig_f[i] = exp(-0.5 * dn * dn);
-		sim_zig_w[i] = dn / ZIG_M;
-	}
-}
+/* ---- the ziggurat's slow path (tables: daq/sim_ziggurat.c) --------- */
 
 /* Uniform in (0, 1): never 0, so log() is finite. */
 static double uniform_open(struct sim_rng *r)
@@ -93,13 +62,13 @@ double sim_gauss_slow(struct sim_rng *r, unsigned layer, int32_t j)
 	for (;;) {
 		double x = j * sim_zig_w[layer];
 		if (layer == 0) {
-			/* Marsaglia's tail algorithm beyond ZIG_R. */
+			/* Marsaglia's tail algorithm beyond SIM_ZIG_R. */
 			double xt, y;
 			do {
-				xt = -log(uniform_open(r)) / ZIG_R;
+				xt = -log(uniform_open(r)) / SIM_ZIG_R;
 				y = -log(uniform_open(r));
 			} while (y + y < xt * xt);
-			return j > 0 ? ZIG_R + xt : -ZIG_R - xt;
+			return j > 0 ? SIM_ZIG_R + xt : -SIM_ZIG_R - xt;
 		}
 		if (sim_zig_f[layer] + uniform_open(r) * (sim_zig_f[layer - 1] - sim_zig_f[layer])
 		    < exp(-0.5 * x * x))
@@ -231,11 +200,6 @@ struct sim_ctx *sim_priv_ctx(void *priv)
 	return &((struct sim_dev *)priv)->ctx;
 }
 
-void *sim_priv_state(void *priv)
-{
-	return ((struct sim_dev *)priv)->state;
-}
-
 static void sim_close(void *priv)
 {
 	struct sim_dev *d = priv;
@@ -261,7 +225,6 @@ static int sim_open(const char *rest, void **priv, struct ad_error *err)
 	int speed, rc;
 	char models[128] = "";
 
-	pthread_once(&sim_zig_once, sim_zig_build);
 	for (size_t i = 0; i < AD_ARRAY_SIZE(sim_models); i++) {
 		if (strlen(sim_models[i]->name) == nlen &&
 		    strncmp(rest, sim_models[i]->name, nlen) == 0)
@@ -341,6 +304,59 @@ fail:
 static const char *sim_board_name(void *priv)
 {
 	return ((struct sim_dev *)priv)->model->board;
+}
+
+static unsigned sim_device_caps(void *priv)
+{
+	const struct sim_dev *d = priv;
+
+	return d->model->caps(d->state);
+}
+
+/* What every channel of the simulated card has: the ADC's linear conversion. */
+static void sim_channel_info(const struct sim_dev *d, struct daq_channel_info *inf)
+{
+	memset(inf, 0, sizeof(*inf));
+	inf->maxdata = d->ctx.adc.maxdata;
+	inf->range_min = -d->ctx.adc.range_v;
+	inf->range_max = d->ctx.adc.range_v;
+	ad_strlcpy(inf->range_unit, "V", sizeof(inf->range_unit));
+	inf->conv.order = 1;
+	inf->conv.origin = 0.0;
+	inf->conv.coef[0] = -d->ctx.adc.range_v;
+	inf->conv.coef[1] = d->ctx.adc.lsb_v;
+	ad_strlcpy(inf->conv_source, "linear", sizeof(inf->conv_source));
+}
+
+/*
+ * The simulated card: analog-input subdevice 0 with the model's named
+ * channels and one range, and the model's digital outputs on subdevice
+ * SIM_OUTPUT_SUBDEVICE.
+ */
+static int sim_describe(void *priv, cJSON *root, struct ad_error *err)
+{
+	const struct sim_dev *d = priv;
+	const struct sim_model *m = d->model;
+	struct daq_channel_info info;
+	cJSON *ai, *chans, *ar;
+
+	sim_channel_info(d, &info);
+	cJSON_AddStringToObject(root, "board", m->board);
+	cJSON_AddStringToObject(root, "model", m->name);
+	ai = daq_describe_subdevice(root, 0, "ai", (int)m->n_channels);
+	chans = cJSON_AddArrayToObject(root, "channels");
+	if (!ai || !chans)
+		return ad_error_set(err, AD_ERR_NOMEM, "sim: out of memory");
+	cJSON_AddNumberToObject(ai, "maxdata", info.maxdata);
+	daq_describe_range(ai, 0, info.range_min, info.range_max, info.range_unit);
+	ar = cJSON_AddArrayToObject(ai, "aref");
+	cJSON_AddItemToArray(ar, cJSON_CreateString("ground"));
+	for (size_t i = 0; i < m->n_channels; i++)
+		cJSON_AddItemToArray(chans, daq_describe_channel((int)i, m->channel_names[i], &info));
+	if (m->n_outputs && !daq_describe_subdevice(root, SIM_OUTPUT_SUBDEVICE, "do",
+						     (int)m->n_outputs))
+		return ad_error_set(err, AD_ERR_NOMEM, "sim: out of memory");
+	return 0;
 }
 
 /* Channel list of the model for messages: "0 load cell, 1 chamber pressure". */
@@ -428,19 +444,8 @@ static int sim_configure(void *priv, const struct daq_stream_config *cfg,
 	rc = d->model->configure(d->state, err);
 	if (rc)
 		return rc;
-	for (size_t i = 0; i < cfg->n_channels; i++) {
-		struct daq_channel_info *inf = &infos[i];
-		memset(inf, 0, sizeof(*inf));
-		inf->maxdata = d->ctx.adc.maxdata;
-		inf->range_min = -d->ctx.adc.range_v;
-		inf->range_max = d->ctx.adc.range_v;
-		ad_strlcpy(inf->range_unit, "V", sizeof(inf->range_unit));
-		inf->conv.order = 1;
-		inf->conv.origin = 0.0;
-		inf->conv.coef[0] = -d->ctx.adc.range_v;
-		inf->conv.coef[1] = d->ctx.adc.lsb_v;
-		ad_strlcpy(inf->conv_source, "linear", sizeof(inf->conv_source));
-	}
+	for (size_t i = 0; i < cfg->n_channels; i++)
+		sim_channel_info(d, &infos[i]);
 	*actual_rate_hz = d->ctx.rate_hz;
 	d->configured = 1;
 	return 0;
@@ -458,18 +463,6 @@ static int sim_start(void *priv, struct ad_error *err)
 	d->t_start = ad_now_s();
 	d->running = 1;
 	return 0;
-}
-
-static void sleep_s(double s)
-{
-	struct timespec ts;
-
-	if (s <= 0)
-		return;
-	ts.tv_sec = (time_t)s;
-	ts.tv_nsec = (long)((s - (double)ts.tv_sec) * 1e9);
-	/* EINTR (a signal) ends the sleep: the caller looks at its run flag */
-	(void)nanosleep(&ts, NULL);
 }
 
 static int sim_overrun(const struct sim_dev *d, struct ad_error *err)
@@ -534,7 +527,13 @@ static long sim_read(void *priv, uint32_t *buf, size_t max_scans, int timeout_ms
 			double wait = (double)(d->produced + want) * d->ctx.dt_s - (now - d->t_start);
 			if (wait > deadline - now)
 				wait = deadline - now;
-			sleep_s(wait);	/* a signal ends it early: at most 10 ms late */
+			/*
+			 * A signal ends the wait early and the loop asks the
+			 * clock again what is due, so pacing holds; the caller
+			 * sees its stop request when this block (at most
+			 * SIM_MIN_BLOCK_S) has come.
+			 */
+			(void)daq_sleep_s(wait);
 		}
 	}
 	if (n == 0)
@@ -594,7 +593,6 @@ static int sim_read_single(void *priv, const struct daq_channel_req *ch, double 
 	struct sim_dev *d = priv;
 	int rc;
 
-	pthread_once(&sim_zig_once, sim_zig_build);
 	if (!d->model->read_single)
 		return sim_unsupported(d, "a single reading", err);
 	rc = sim_check_channel(d, ch, err);
@@ -614,9 +612,12 @@ static int sim_set_load_kg(void *priv, double kg, struct ad_error *err)
 
 const struct daq_backend_ops daq_sim_ops = {
 	.scheme = "sim",
+	.caps = DAQ_CAP_SIMULATED,
+	.device_caps = sim_device_caps,
 	.open = sim_open,
 	.close = sim_close,
 	.board_name = sim_board_name,
+	.describe = sim_describe,
 	.configure = sim_configure,
 	.start = sim_start,
 	.read = sim_read,

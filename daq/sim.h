@@ -79,12 +79,17 @@ static inline double sim_rng_uniform(struct sim_rng *r)
 
 /*
  * Standard normal deviate by the ziggurat method (Marsaglia & Tsang 2000,
- * J. Stat. Softw. 5(8), 128 layers; tables built once in sim.c). The fast
- * path (≈ 99 % of calls) is one RNG draw, one compare and one multiply.
+ * J. Stat. Softw. 5(8), 128 layers; the constant tables are in
+ * daq/sim_ziggurat.c). The fast path (≈ 99 % of calls) is one RNG draw,
+ * one compare and one multiply.
  */
 #define SIM_ZIG_LAYERS 128
-extern uint32_t sim_zig_k[SIM_ZIG_LAYERS];
-extern double sim_zig_w[SIM_ZIG_LAYERS];
+extern const uint32_t sim_zig_k[SIM_ZIG_LAYERS];	/* fast-path bounds */
+extern const double sim_zig_w[SIM_ZIG_LAYERS];		/* layer widths / 2^31 */
+extern const double sim_zig_f[SIM_ZIG_LAYERS];		/* exp(-x_i^2 / 2) */
+/* Right edge of the base layer and the common layer area (paper, §2). */
+#define SIM_ZIG_R 3.442619855899
+#define SIM_ZIG_V 9.91256303526217e-3
 double sim_gauss_slow(struct sim_rng *r, unsigned layer, int32_t j);
 
 static inline double sim_gauss(struct sim_rng *r)
@@ -206,12 +211,19 @@ int sim_opt_choice(const struct daq_uri_opts *o, const char *model,
 
 /* ---- a model --------------------------------------------------------- */
 
+/* The simulated card's digital-output subdevice (the igniter line). */
+#define SIM_OUTPUT_SUBDEVICE 1
+
 struct sim_model {
 	const char *name;		/* "stand": the URI is sim:stand?... */
 	const char *board;		/* daq_board_name(): "sim stand" */
 	const char *const *keys;	/* the model's own option keys, NULL-terminated */
 	size_t n_channels;		/* AI channels 0 .. n_channels-1 */
-	const char *const *channel_names;	/* for messages and docs */
+	const char *const *channel_names;	/* for messages, docs and describe */
+	size_t n_outputs;		/* digital outputs on SIM_OUTPUT_SUBDEVICE */
+
+	/* The enum daq_cap bits of an open model (daq_caps; the op it names must be set). */
+	unsigned (*caps)(const void *state);
 
 	/*
 	 * Reads the model's options (the common ones are already in ctx,
@@ -258,11 +270,10 @@ extern const struct sim_model sim_stand_model;
 extern const struct sim_model sim_balance_model;
 
 /*
- * Test access: the sim_ctx / model state behind a priv pointer that
- * daq_sim_ops.open returned (unit tests drive daq_sim_ops directly and
- * inspect the clip counter, the model's state).
+ * Test access: the sim_ctx behind a priv pointer that daq_sim_ops.open
+ * returned (unit tests drive daq_sim_ops directly and inspect the clip
+ * counter).
  */
 struct sim_ctx *sim_priv_ctx(void *priv);
-void *sim_priv_state(void *priv);
 
 #endif

@@ -324,12 +324,20 @@ static int balance_read_single(void *state, unsigned chan, double *volts, struct
 	return 0;
 }
 
+/* The balance has no igniter, no load cell and no motor: single readings only. */
+static unsigned balance_caps(const void *state)
+{
+	(void)state;
+	return DAQ_CAP_READ_SINGLE;
+}
+
 const struct sim_model sim_balance_model = {
 	.name = "balance",
 	.board = "sim balance",
 	.keys = balance_keys,
 	.n_channels = CH_COUNT,
 	.channel_names = balance_channel_names,
+	.caps = balance_caps,
 	.open = balance_open,
 	.configure = balance_configure,
 	.generate = balance_generate,

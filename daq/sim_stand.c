@@ -106,7 +106,7 @@ struct stand {
 /* ---- motor curve ----------------------------------------------------- */
 
 /*
- * The motor curve through analysis/motor.c's reader (every rule of
+ * The motor curve through common/format/motor.c's reader (every rule of
  * reference/static-test.md is checked there, errors name file:line),
  * copied with the implied (0, 0) point made explicit.
  */
@@ -501,10 +501,10 @@ static int stand_output_configure(void *state, const struct daq_output_req *req,
 {
 	struct stand *st = state;
 
-	if (req->channel != 0 || (req->subdevice != -1 && req->subdevice != 1))
+	if (req->channel != 0 || (req->subdevice != -1 && req->subdevice != SIM_OUTPUT_SUBDEVICE))
 		return ad_error_set(err, AD_ERR_DEVICE,
-				    "sim:stand: the igniter output is subdevice 1 (or -1) channel 0, got subdevice %d channel %d",
-				    req->subdevice, req->channel);
+				    "sim:stand: the igniter output is subdevice %d (or -1) channel 0, got subdevice %d channel %d",
+				    SIM_OUTPUT_SUBDEVICE, req->subdevice, req->channel);
 	st->out_configured = 1;
 	st->out_on = 0;
 	return 0;
@@ -538,12 +538,23 @@ static int stand_set_load_kg(void *state, double kg, struct ad_error *err)
 	return 0;
 }
 
+/* A stand takes a load and has the igniter line; it fires only with a motor. */
+static unsigned stand_caps(const void *state)
+{
+	const struct stand *st = state;
+
+	return DAQ_CAP_SIM_LOAD | DAQ_CAP_OUTPUT | DAQ_CAP_READ_SINGLE |
+	       (st->has_motor ? DAQ_CAP_SIM_FIRE : 0u);
+}
+
 const struct sim_model sim_stand_model = {
 	.name = "stand",
 	.board = "sim stand",
 	.keys = stand_keys,
 	.n_channels = CH_COUNT,
 	.channel_names = stand_channel_names,
+	.n_outputs = 1,
+	.caps = stand_caps,
 	.open = stand_open,
 	.configure = stand_configure,
 	.generate = stand_generate,

@@ -7,13 +7,16 @@
 
 #include "analysis/cmd/cli.h"
 
+/* The command's stop requests: a signal handler's counter is the one global it needs. */
+static volatile sig_atomic_t stop_requests;
+
 static void on_signal(int sig)
 {
 	(void)sig;
-	acq_request_stop();
+	acq_request_stop(&stop_requests);
 }
 
-void acq_cli_signals_install(void)
+volatile sig_atomic_t *acq_cli_signals_install(void)
 {
 	struct sigaction sa;
 
@@ -23,7 +26,8 @@ void acq_cli_signals_install(void)
 	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
-	acq_reset_stop();
+	stop_requests = 0;
+	return &stop_requests;
 }
 
 void acq_cli_signals_restore(void)

@@ -13,9 +13,10 @@
 /*
  * SIGINT and SIGTERM ask the loop to stop (the first Ctrl-C keeps the
  * data, a second cancels: acquire.h). No SA_RESTART, so a blocked read
- * returns at once. _restore puts the default handlers back.
+ * returns at once. Returns the counter the handler raises, for
+ * acq_options.stop_requests. _restore puts the default handlers back.
  */
-void acq_cli_signals_install(void);
+volatile sig_atomic_t *acq_cli_signals_install(void);
 void acq_cli_signals_restore(void);
 
 /*

@@ -401,7 +401,7 @@ int cmd_calibrate(int argc, char **argv)
 			ad_error_prefix(&err, "%s: %s = %s", rig_path, device ? "--device" : "[rig] device", uri);
 			cli_die(2, "%s", err.msg);
 		}
-		is_sim = strcmp(daq_backend(m.dev), "sim") == 0;
+		is_sim = daq_can(m.dev, DAQ_CAP_SIM_LOAD);
 		m.req = daq_req_of_channel(ch);
 		m.rate = rig->rate_hz;
 		m.buf_scans = 65536;

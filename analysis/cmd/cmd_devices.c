@@ -2,8 +2,7 @@
  * cmd_devices.c - `aerodaq devices [URI] [--json]`: what a device offers,
  * so that a user can write a rig file (board, driver, subdevices,
  * channels, ranges, maxdata, streaming limits). Without a URI it lists the
- * comedi nodes present. On sim: and replay: URIs it describes those
- * through the device interface (channels probed one by one).
+ * comedi nodes present. Every device describes itself (daq_describe).
  *
  * Two more modes, documented in the man page:
  *   --read SUB/CHAN[/RANGE]  one software-timed reading in range units
@@ -26,9 +25,6 @@
 #include "common/util.h"
 #include "daq/comedi.h"
 #include "daq/device.h"
-
-/* Channels probed on a sim/replay device (rigs allow no more). */
-#define DEVICES_PROBE_CHANNELS 16
 
 int cmd_devices(int argc, char **argv);
 void help_devices(FILE *out);
@@ -148,36 +144,17 @@ static void print_comedi(const cJSON *d)
 	}
 }
 
-/* ---- sim / replay through the device interface ----------------------- */
+/* ---- any device: its own description (daq_describe) ------------------ */
 
-static cJSON *describe_generic(const char *uri, struct ad_error *err)
+static cJSON *describe_device(const char *uri, struct ad_error *err)
 {
 	struct daq_device *dev;
+	cJSON *root;
 	if (daq_open(uri, &dev, err) < 0)
 		return NULL;
-	cJSON *root = cJSON_CreateObject();
-	cJSON_AddStringToObject(root, "uri", daq_uri(dev));
-	cJSON_AddStringToObject(root, "backend", daq_backend(dev));
-	cJSON_AddStringToObject(root, "board", daq_board_name(dev));
-	cJSON *chans = cJSON_AddArrayToObject(root, "channels");
-	for (int c = 0; c < DEVICES_PROBE_CHANNELS; c++) {
-		struct daq_channel_req req = { "probe", -1, c, 0, DAQ_AREF_GROUND };
-		struct daq_stream_config cfg = { 1000.0, 1, &req, 1, 0 };
-		struct daq_channel_info info;
-		struct ad_error e2 = CLI_ERROR;
-		if (daq_stream_configure(dev, &cfg, &e2) < 0 || daq_channel_info(dev, 0, &info) < 0)
-			break;
-		cJSON *o = cJSON_CreateObject();
-		cJSON_AddNumberToObject(o, "channel", c);
-		cJSON_AddNumberToObject(o, "maxdata", info.maxdata);
-		cJSON_AddNumberToObject(o, "range_min", info.range_min);
-		cJSON_AddNumberToObject(o, "range_max", info.range_max);
-		cJSON_AddStringToObject(o, "unit", info.range_unit);
-		cJSON_AddStringToObject(o, "conversion", info.conv_source);
-		cJSON_AddItemToArray(chans, o);
-	}
+	int rc = daq_describe(dev, &root, err);
 	daq_close(dev);
-	return root;
+	return rc < 0 ? NULL : root;
 }
 
 static void print_generic(const cJSON *d)
@@ -186,9 +163,15 @@ static void print_generic(const cJSON *d)
 	printf("%s\n  backend: %s\n  board: %s\n", str(d, "uri"), str(d, "backend"),
 	       str(d, "board"));
 	cJSON_ArrayForEach(c, cJSON_GetObjectItemCaseSensitive(d, "channels"))
-		printf("  channel %d: maxdata %.0f, range %g..%g %s, %s conversion\n",
+		printf("  channel %d: maxdata %.0f, range %g..%g %s, %s conversion%s%s%s\n",
 		       (int)num(c, "channel"), num(c, "maxdata"), num(c, "range_min"),
-		       num(c, "range_max"), str(c, "unit"), str(c, "conversion"));
+		       num(c, "range_max"), str(c, "unit"), str(c, "conversion"),
+		       *str(c, "name") ? " (" : "", str(c, "name"), *str(c, "name") ? ")" : "");
+	cJSON_ArrayForEach(c, cJSON_GetObjectItemCaseSensitive(d, "subdevices"))
+		if (strcmp(str(c, "type"), "ai") != 0)
+			printf("  subdevice %d: %s, %d channel%s\n", (int)num(c, "index"),
+			       str(c, "type"), (int)num(c, "n_channels"),
+			       num(c, "n_channels") == 1 ? "" : "s");
 }
 
 /* ---- list of comedi nodes -------------------------------------------- */
@@ -349,15 +332,13 @@ static int do_bench(const char *uri, const char *spec, int json)
 		cli_usage_error("--read-bench: expected CHANNELS,RATE_HZ,SECONDS, got '%s'", spec);
 	}
 	free(copy);
-	if (strncmp(uri, "comedi:", 7) != 0)
-		cli_usage_error("--read-bench needs a comedi: URI");
 	struct ad_error err = CLI_ERROR;
 	uint64_t got = 0;
 	int overrun = 0;
 	double actual = 0;
 	uint64_t want = (uint64_t)(rate * secs + 0.5);
 	double t0 = ad_now_s();
-	if (daq_comedi_bare_read(uri + 7, (unsigned)ch, rate, want, &got, &overrun, &actual,
+	if (daq_comedi_bare_read(uri, (unsigned)ch, rate, want, &got, &overrun, &actual,
 				 &err) < 0)
 		cli_die_err(&err);
 	double dt = ad_now_s() - t0;
@@ -412,15 +393,10 @@ int cmd_devices(int argc, char **argv)
 
 	struct ad_error err = CLI_ERROR;
 	cJSON *d = NULL;
-	int comedi = 0;
 	if (!uri) {
 		d = list_nodes();
-	} else if (strncmp(uri, "comedi:", 7) == 0) {
-		comedi = 1;
-		if (daq_comedi_describe(uri + 7, &d, &err) < 0)
-			cli_die_err(&err);
 	} else {
-		d = describe_generic(uri, &err);
+		d = describe_device(uri, &err);
 		if (!d)
 			cli_die_err(&err);
 	}
@@ -430,8 +406,8 @@ int cmd_devices(int argc, char **argv)
 		free(s);
 	} else if (!uri) {
 		print_nodes(d);
-	} else if (comedi) {
-		print_comedi(d);
+	} else if (cJSON_GetObjectItemCaseSensitive(d, "driver")) {
+		print_comedi(d);	/* a board with a driver: subdevices and streaming limits */
 	} else {
 		print_generic(d);
 	}

@@ -162,9 +162,9 @@ int cmd_fire(int argc, char **argv)
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
-	acq_cli_signals_install();
+	o.stop_requests = acq_cli_signals_install();
 	if (fa)
-		fire_arm_install_signals();
+		fire_arm_install_signals(o.stop_requests);
 
 	rc = acq_run(&o, &res, &err);
 	if (fa) {

@@ -49,20 +49,22 @@ struct fire_arm {
 
 static volatile sig_atomic_t arm_signal;	/* last signal number */
 static volatile sig_atomic_t arm_signals;	/* how many */
+static volatile sig_atomic_t *arm_stop_requests;	/* the acquisition's counter */
 
 static void on_arm_signal(int sig)
 {
 	arm_signal = sig;
 	arm_signals++;
 	/* The second signal cancels the acquisition outright (acquire.h). */
-	if (arm_signals >= 2) {
-		acq_request_stop();
-		acq_request_stop();
+	if (arm_signals >= 2 && arm_stop_requests) {
+		acq_request_stop(arm_stop_requests);
+		acq_request_stop(arm_stop_requests);
 	}
 }
 
-void fire_arm_install_signals(void)
+void fire_arm_install_signals(volatile sig_atomic_t *stop_requests)
 {
+	arm_stop_requests = stop_requests;
 	struct sigaction sa;
 	memset(&sa, 0, sizeof(sa));
 	sa.sa_handler = on_arm_signal;
@@ -185,7 +187,7 @@ int fire_arm_new(const struct rig *rig, const char *uri, int yes, struct fire_ar
 		return ad_error_set(err, AD_ERR_ARG,
 				    "%s: --arm needs an [igniter] section (output, continuity "
 				    "channel, countdown; docs/hardware.md)", rig->path);
-	if (yes && strncmp(uri, "sim:", 4) != 0)
+	if (yes && !(daq_uri_caps(uri) & DAQ_CAP_SIMULATED))
 		return ad_error_set(err, AD_ERR_ARG,
 				    "--yes is accepted only on a simulated device (sim:...); on %s "
 				    "type the rig's name when asked", uri);

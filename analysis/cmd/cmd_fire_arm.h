@@ -30,9 +30,10 @@ void fire_arm_attach(struct fire_arm *fa, struct acq_options *o);
 /*
  * Installs the SIGINT/SIGTERM/SIGHUP/SIGQUIT/SIGTSTP handlers of the armed run:
  * the first signal aborts the sequence (output low first, reported) and
- * stops the acquisition cleanly through the hook; a second cancels.
+ * stops the acquisition cleanly through the hook; a second cancels it
+ * through stop_requests (acq_options.stop_requests).
  */
-void fire_arm_install_signals(void);
+void fire_arm_install_signals(volatile sig_atomic_t *stop_requests);
 /*
  * After acq_run: if the run ended on a device error the igniter never saw
  * (an overrun, a lost device), the device has been closed, and daq_close

@@ -361,7 +361,7 @@ int cmd_swing(int argc, char **argv)
 	lv.tty = isatty(STDERR_FILENO);
 	o.status = show_status;
 	o.status_user = &lv;
-	acq_cli_signals_install();
+	o.stop_requests = acq_cli_signals_install();
 
 	rc = acq_run(&o, &res, &err);
 	if (lv.tty && lv.printed && !lv.quiet)

@@ -42,7 +42,6 @@ static int run(struct rig *r, struct acq_options *o, struct acq_result *res, str
 	o->rig = r;
 	o->out_path = run_path;
 	o->overwrite = 1;
-	acq_reset_stop();
 	return acq_run(o, res, err);
 }
 
@@ -214,6 +213,7 @@ TEST(overrun_keeps_the_data_and_marks_the_file)
 struct hook_state {
 	uint64_t stop_at, cancel_at, trigger_at;
 	int calls;
+	volatile sig_atomic_t requests;	/* the run's stop requests (acq_options) */
 };
 
 static int test_hook(struct acq_iter *it, void *user, struct ad_error *err)
@@ -221,11 +221,11 @@ static int test_hook(struct acq_iter *it, void *user, struct ad_error *err)
 	struct hook_state *h = user;
 	(void)err;
 	h->calls++;
-	if (h->stop_at && it->scan >= h->stop_at && acq_stop_requests() == 0)
-		acq_request_stop();
-	if (h->cancel_at && it->scan >= h->cancel_at && acq_stop_requests() == 0) {
-		acq_request_stop();	/* two Ctrl-C before the loop looks again */
-		acq_request_stop();
+	if (h->stop_at && it->scan >= h->stop_at && h->requests == 0)
+		acq_request_stop(&h->requests);
+	if (h->cancel_at && it->scan >= h->cancel_at && h->requests == 0) {
+		acq_request_stop(&h->requests);	/* two Ctrl-C before the loop looks again */
+		acq_request_stop(&h->requests);
 	}
 	if (h->trigger_at && it->scan >= h->trigger_at)
 		it->trigger = 1;
@@ -244,6 +244,7 @@ TEST(first_stop_request_keeps_data_second_cancels)
 	h.stop_at = 200000;
 	o.hook = test_hook;
 	o.hook_user = &h;
+	o.stop_requests = &h.requests;
 	CHECK_INT(run(&r, &o, &res, &err), 0);
 	CHECK_INT(res.stop, ACQ_STOP_USER);
 	CHECK(res.complete);
@@ -269,7 +270,6 @@ TEST(first_stop_request_keeps_data_second_cancels)
 		CHECK_STR(table_meta(t, "reason"), "cancelled");
 		table_free(t);
 	}
-	acq_reset_stop();
 }
 
 TEST(hook_triggers_for_the_igniter_sequence)
