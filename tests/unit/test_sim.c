@@ -14,6 +14,7 @@
 
 #include "common/util.h"
 #include "daq/backend.h"
+#include "daq/device.h"
 #include "daq/sim.h"
 
 /* The default stand: 2 mV/V, 10 V excitation, 50 kgf cell, gain 250. */
@@ -250,12 +251,7 @@ TEST(gaussian_moments_and_tail)
 	double sum = 0, sum2 = 0, sum4 = 0;
 	long beyond3 = 0;
 	const long n = 2000000;
-	struct simdev s;
-	int ch0 = 0;
 
-	/* the ziggurat tables are built when a sim device opens */
-	CHECK_INT(sim_up(&s, "stand?speed=max", 100, &ch0, 1, 0), 0);
-	sim_down(&s);
 	sim_rng_seed(&r, 7);
 	for (long i = 0; i < n; i++) {
 		double x = sim_gauss(&r);
@@ -272,6 +268,75 @@ TEST(gaussian_moments_and_tail)
 	CHECK_NEAR(sum4 / n, 3, 0.03);	/* kurtosis of a normal */
 	/* P(|x| > 3) = 0.0026998 */
 	CHECK_NEAR((double)beyond3 / n, 0.0026998, 0.0002);
+}
+
+/*
+ * The constant tables of daq/sim_ziggurat.c are Marsaglia & Tsang's
+ * recurrence, evaluated again here entry by entry; and, independently of
+ * it, every layer of the ziggurat has the same area v: the rectangles
+ * x_{i+1} (f(x_i) - f(x_{i+1})), and the base r f(r) plus the normal tail
+ * beyond r, sqrt(pi/2) erfc(r / sqrt 2) (the paper's r and v, §2).
+ */
+TEST(ziggurat_tables_follow_the_recurrence)
+{
+	const double m = 2147483648.0;	/* 2^31 */
+	double dn = SIM_ZIG_R, tn = dn, q = SIM_ZIG_V / exp(-0.5 * dn * dn);
+	int bad = 0;
+
+	CHECK_INT(sim_zig_k[0], (uint32_t)((dn / q) * m));
+	CHECK_INT(sim_zig_k[1], 0);
+	CHECK(sim_zig_w[0] == q / m);
+	CHECK(sim_zig_w[SIM_ZIG_LAYERS - 1] == dn / m);
+	CHECK(sim_zig_f[0] == 1.0);
+	CHECK(sim_zig_f[SIM_ZIG_LAYERS - 1] == exp(-0.5 * dn * dn));
+	for (int i = SIM_ZIG_LAYERS - 2; i >= 1 && bad < 3; i--) {
+		dn = sqrt(-2.0 * log(SIM_ZIG_V / dn + exp(-0.5 * dn * dn)));
+		if (sim_zig_k[i + 1] != (uint32_t)((dn / tn) * m) || sim_zig_f[i] != exp(-0.5 * dn * dn) ||
+		    sim_zig_w[i] != dn / m) {
+			CHECK_MSG(0, "layer %d differs from the recurrence", i);
+			bad++;
+		}
+		tn = dn;
+	}
+	double r = SIM_ZIG_R;
+	CHECK_REL(r * exp(-0.5 * r * r) + sqrt(AD_PI / 2) * erfc(r / sqrt(2.0)), SIM_ZIG_V, 1e-9);
+	/* the top layer (i = 0) takes what the 13 digits of r and v leave: 1.2e-9 off */
+	for (int i = 0; i + 1 < SIM_ZIG_LAYERS; i++)
+		CHECK_REL(sim_zig_w[i + 1] * m * (sim_zig_f[i] - sim_zig_f[i + 1]), SIM_ZIG_V,
+			  i == 0 ? 2e-9 : 1e-9);
+}
+
+/* sim:stand names its channels and its igniter line in its description (docs/sim.md). */
+TEST(stand_describes_its_channels)
+{
+	static const char *const names[] = { "load cell", "chamber pressure",
+					     "igniter continuity", "case temperature" };
+	struct ad_error err = TEST_ERROR;
+	struct daq_device *dev = NULL;
+	cJSON *d = NULL, *c;
+	size_t n = 0;
+
+	CHECK_INT(daq_open("sim:stand?bits=12&range_v=5", &dev, &err), 0);
+	if (!dev)
+		return;
+	CHECK_INT(daq_describe(dev, &d, &err), 0);
+	daq_close(dev);
+	if (!d)
+		return;
+	CHECK_STR(cJSON_GetObjectItem(d, "board")->valuestring, "sim stand");
+	cJSON_ArrayForEach(c, cJSON_GetObjectItem(d, "channels")) {
+		CHECK(n < 4 && strcmp(cJSON_GetObjectItem(c, "name")->valuestring, names[n]) == 0);
+		CHECK_INT(cJSON_GetObjectItem(c, "maxdata")->valueint, 4095);
+		CHECK_NEAR(cJSON_GetObjectItem(c, "range_min")->valuedouble, -5, 0);
+		n++;
+	}
+	CHECK_INT(n, 4);
+	cJSON *subs = cJSON_GetObjectItem(d, "subdevices");
+	CHECK_INT(cJSON_GetArraySize(subs), 2);
+	CHECK_STR(cJSON_GetObjectItem(cJSON_GetArrayItem(subs, 1), "type")->valuestring, "do");
+	CHECK_INT(cJSON_GetObjectItem(cJSON_GetArrayItem(subs, 1), "index")->valueint,
+		  SIM_OUTPUT_SUBDEVICE);
+	cJSON_Delete(d);
 }
 
 TEST(noise_standard_deviation)
