@@ -489,17 +489,9 @@ static void size_buffer(struct comedi_priv *c, size_t want_caller, struct ad_err
 			c->rate_hz, c->n_chan, COMEDI_BUFFER_MIN_S, c->path);
 }
 
-static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
-			       double *actual_rate_hz, struct daq_channel_info *infos,
-			       struct ad_error *err)
+/* What one comedi command can carry: channel count, scan period, scan count. */
+static int check_stream_config(const struct daq_stream_config *cfg, struct ad_error *err)
 {
-	struct comedi_priv *c = p;
-	int rc;
-	if (c->running) {
-		comedi_cancel(c->dev, c->subdev);
-		c->running = 0;
-	}
-	c->configured = 0;
 	if (cfg->n_channels == 0 || cfg->n_channels > COMEDI_MAX_CHANNELS)
 		return ad_error_set(err, AD_ERR_ARG, "comedi: %zu channels (expected 1..%d)",
 				    cfg->n_channels, COMEDI_MAX_CHANNELS);
@@ -511,8 +503,21 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 				    "comedi: %llu scans exceed the board's counted-acquisition limit "
 				    "(%u); shorten the run or acquire continuously",
 				    (unsigned long long)cfg->n_scans, UINT_MAX);
+	return 0;
+}
 
+/*
+ * The channel list: every request checked against the board and on one
+ * streaming subdevice (one comedi command streams one subdevice), packed
+ * as CR_PACK, with its conversion in infos; the subdevice in c->subdev.
+ */
+static int build_chanlist(struct comedi_priv *c, const struct daq_stream_config *cfg,
+			  struct daq_channel_info *infos, struct ad_error *err)
+{
+	char key[96];
 	unsigned sub0 = 0;
+	int rc;
+
 	for (size_t i = 0; i < cfg->n_channels; i++) {
 		const struct daq_channel_req *ch = &cfg->channels[i];
 		unsigned sub;
@@ -522,9 +527,7 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		if (i == 0) {
 			sub0 = sub;
 		} else if (sub != sub0) {
-			char key[96];
 			key_of(ch, "subdevice", key, sizeof(key));
-			/* One comedi command streams one subdevice. */
 			return ad_error_set(err, AD_ERR_RANGE,
 					    "%s = %u: every streamed channel must be on one subdevice "
 					    "(channel %s is on %u)", key, sub, cfg->channels[0].name,
@@ -539,7 +542,6 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	}
 	int flags = comedi_get_subdevice_flags(c->dev, sub0);
 	if (flags < 0 || !(flags & SDF_CMD_READ)) {
-		char key[96];
 		key_of(&cfg->channels[0], "subdevice", key, sizeof(key));
 		return ad_error_set(err, AD_ERR_DEVICE,
 				    "%s = %u: subdevice %u of %s cannot stream (no SDF_CMD_READ); "
@@ -549,30 +551,38 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	c->subdev = sub0;
 	c->n_chan = (unsigned)cfg->n_channels;
 	c->sample_bytes = (flags & SDF_LSAMPL) ? sizeof(lsampl_t) : sizeof(sampl_t);
+	return 0;
+}
 
+/*
+ * The timed command for cfg (demo/cmd.c): the generic timed command
+ * paced by the scan timer, counted or continuous, through the command
+ * test; the scan rate the driver accepted in *rate (0 if none).
+ * Returns the last command test (0 accepted, > 0 the stage that failed).
+ */
+static int build_command(struct comedi_priv *c, const struct daq_stream_config *cfg,
+			 double *rate, struct ad_error *err)
+{
 	unsigned period_ns = (unsigned)llround(1e9 / cfg->rate_hz);
+	int rc;
+
 	memset(&c->cmd, 0, sizeof(c->cmd));
-	if (comedi_get_cmd_generic_timed(c->dev, sub0, &c->cmd, c->n_chan, period_ns) < 0)
+	if (comedi_get_cmd_generic_timed(c->dev, c->subdev, &c->cmd, c->n_chan, period_ns) < 0)
 		return ad_error_set(err, AD_ERR_DEVICE,
 				    "%s: subdevice %u cannot do timed acquisitions: %s",
-				    c->path, sub0, cmderr());
-	pace_by_scan_timer(c->dev, sub0, &c->cmd, period_ns);
+				    c->path, c->subdev, cmderr());
+	pace_by_scan_timer(c->dev, c->subdev, &c->cmd, period_ns);
 	c->cmd.chanlist = c->chanlist;
 	c->cmd.chanlist_len = c->n_chan;
 	c->cmd.scan_end_arg = c->n_chan;
-	if (cfg->n_scans > 0) {
-		c->cmd.stop_src = TRIG_COUNT;
-		c->cmd.stop_arg = (unsigned)cfg->n_scans;
-	} else {
-		c->cmd.stop_src = TRIG_NONE;
-		c->cmd.stop_arg = 0;
-	}
+	c->cmd.stop_src = cfg->n_scans > 0 ? TRIG_COUNT : TRIG_NONE;
+	c->cmd.stop_arg = cfg->n_scans > 0 ? (unsigned)cfg->n_scans : 0;
 	rc = cmd_test_loop(c->dev, &c->cmd);
 	if (rc < 0)
 		return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s", c->path,
 				    cmderr());
-	double rate = cmd_rate_hz(&c->cmd);
-	if (rc == 0 && fabs(rate - cfg->rate_hz) > COMEDI_RATE_TOLERANCE * cfg->rate_hz &&
+	*rate = cmd_rate_hz(&c->cmd);
+	if (rc == 0 && fabs(*rate - cfg->rate_hz) > COMEDI_RATE_TOLERANCE * cfg->rate_hz &&
 	    c->cmd.scan_begin_src == TRIG_TIMER && c->cmd.convert_src == TRIG_TIMER) {
 		/*
 		 * The conversion period (scan period / n) was rounded up and n
@@ -588,8 +598,43 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		if (rc < 0)
 			return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s",
 					    c->path, cmderr());
-		rate = cmd_rate_hz(&c->cmd);
+		*rate = cmd_rate_hz(&c->cmd);
 	}
+	return rc;
+}
+
+/* The user-space buffer: whole scans, at most COMEDI_READ_CHUNK bytes. */
+static int size_read_buffer(struct comedi_priv *c, struct ad_error *err)
+{
+	size_t scan_bytes = c->n_chan * c->sample_bytes;
+	size_t cap = COMEDI_READ_CHUNK - COMEDI_READ_CHUNK % scan_bytes;
+	if (cap < scan_bytes)
+		cap = scan_bytes;
+	unsigned char *nb = realloc(c->ibuf, cap);
+	if (!nb)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	c->ibuf = nb;
+	c->ibuf_cap = cap;
+	c->ibuf_fill = 0;
+	return 0;
+}
+
+static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
+			       double *actual_rate_hz, struct daq_channel_info *infos,
+			       struct ad_error *err)
+{
+	struct comedi_priv *c = p;
+	double rate = 0.0;
+	int rc;
+	if (c->running) {
+		comedi_cancel(c->dev, c->subdev);
+		c->running = 0;
+	}
+	c->configured = 0;
+	if ((rc = check_stream_config(cfg, err)) < 0 ||
+	    (rc = build_chanlist(c, cfg, infos, err)) < 0 ||
+	    (rc = build_command(c, cfg, &rate, err)) < 0)
+		return rc;
 	if (rc > 0 || rate <= 0)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "[rig] rate_hz = %g: %s refuses %u channels at this rate "
@@ -608,17 +653,9 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 			c->path, cfg->rate_hz, rate, 1e9 / rate);
 
 	size_buffer(c, cfg->buffer_bytes, err);
-
-	size_t scan_bytes = c->n_chan * c->sample_bytes;
-	size_t cap = COMEDI_READ_CHUNK - COMEDI_READ_CHUNK % scan_bytes;
-	if (cap < scan_bytes)
-		cap = scan_bytes;
-	unsigned char *nb = realloc(c->ibuf, cap);
-	if (!nb)
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-	c->ibuf = nb;
-	c->ibuf_cap = cap;
-	c->ibuf_fill = 0;
+	rc = size_read_buffer(c, err);
+	if (rc < 0)
+		return rc;
 	c->configured = 1;
 	return 0;
 }
