@@ -243,20 +243,38 @@ int oscill_fft_frequency(const double *x, size_t n, double rate_hz, double fmin_
  * and value, or -1 if the parabola is not an extremum of the expected
  * kind inside the window.
  */
+/*
+ * The sums of a least-squares parabola through x over u = -q..q samples
+ * around i, with the abscissa in steps of du and the values taken
+ * relative to x0: S_j = sum u^j (j = 0, 2, 4), and sum x, u x, u^2 x.
+ */
+struct quad_sums {
+	double s0, s2, s4, sx, sux, su2x;
+};
+
+static struct quad_sums quad_sums(const double *x, size_t i, size_t q, double du, double x0)
+{
+	struct quad_sums m = { 0, 0, 0, 0, 0, 0 };
+
+	for (long u = -(long)q; u <= (long)q; u++) {
+		double uu = (double)u * du, v = x[(long)i + u] - x0;
+		m.s0 += 1;
+		m.s2 += uu * uu;
+		m.s4 += uu * uu * uu * uu;
+		m.sx += v;
+		m.sux += uu * v;
+		m.su2x += uu * uu * v;
+	}
+	return m;
+}
+
 static int parabola(const double *x, size_t i, size_t q, int is_max, double *du, double *val,
 		    double *rms)
 {
-	double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, a, b, c, det, rss = 0;
+	struct quad_sums m = quad_sums(x, i, q, 1.0, 0.0);
+	double s0 = m.s0, s2 = m.s2, s4 = m.s4, sx = m.sx, sux = m.sux, su2x = m.su2x;
+	double a, b, c, det, rss = 0;
 
-	for (long u = -(long)q; u <= (long)q; u++) {
-		double v = x[(long)i + u], uu = (double)u;
-		s0 += 1;
-		s2 += uu * uu;
-		s4 += uu * uu * uu * uu;
-		sx += v;
-		sux += uu * v;
-		su2x += uu * uu * v;
-	}
 	b = sux / s2;
 	det = s0 * s4 - s2 * s2;
 	a = (sx * s4 - s2 * su2x) / det;
@@ -797,16 +815,270 @@ void oscill_result_free(struct oscill_result *res)
 	res->n_extrema = 0;
 }
 
+/*
+ * Block averaging of an oversampled record (exact for the model, undone
+ * by undo_block_average): blocks of *M samples when the record holds more
+ * than 2 spp samples per rough period. *xb is malloc'd (NULL: no
+ * averaging, x_in is used as it is).
+ */
+static int block_average(const double *x_in, size_t n_in, double rate_hz, int spp,
+			 double **xb, size_t *n, unsigned *M, struct ad_error *err)
+{
+	double fr = rough_freq_hz(x_in, n_in, rate_hz);
+
+	*xb = NULL;
+	*n = n_in;
+	*M = 1;
+	if (!(spp > 0 && fr > 0 && rate_hz / fr > 2.0 * spp))
+		return 0;
+	*M = (unsigned)(rate_hz / (fr * spp));
+	*n = n_in / *M;
+	*xb = malloc(*n * sizeof(**xb));
+	if (!*xb)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t j = 0; j < *n; j++) {
+		double s = 0;
+		for (unsigned k = 0; k < *M; k++)
+			s += x_in[j * *M + k];
+		(*xb)[j] = s / *M;
+	}
+	return 0;
+}
+
+/*
+ * The noise (pass 1): the median parabola residual over candidate
+ * extrema, the smallest third (late extrema, where misfit of the shape is
+ * least), as the standard deviation of a peak-to-peak amplitude: a
+ * parabola's value near its centre has var(a) = sigma^2 S4 / (S0 S4 - S2^2)
+ * with S_j = sum u^j over u = -q..q, a peak-to-peak amplitude sqrt 2 times
+ * that. q is the parabola's half width in samples.
+ */
+static int noise_pp(const double *x, size_t n, double rate_hz, struct oscill_result *res,
+		    size_t q, double *sigma_pp, struct ad_error *err)
+{
+	size_t m = res->n_extrema, k = 0;
+	double *r = malloc((m + 1) * sizeof(*r)), sigma, s0 = 0, s2 = 0, s4 = 0;
+
+	if (!r)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t j = 0; j < m; j++) {
+		double du, val, rms;
+		size_t i = (size_t)lround(res->extrema[j].t_s * rate_hz);
+		if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
+			r[k++] = rms;
+	}
+	qsort(r, k, sizeof(*r), cmp_double);
+	sigma = k ? r[k / 3] : 0.0;
+	free(r);
+	for (long u = -(long)q; u <= (long)q; u++) {
+		s0 += 1;
+		s2 += (double)(u * u);
+		s4 += (double)(u * u) * (double)(u * u);
+	}
+	*sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
+	return 0;
+}
+
+/*
+ * The extrema the decrements use (pass 2). The search reaches below the
+ * floor; the cut is then made where the fitted envelope (not the noisy
+ * amplitude itself) meets the floor, so that the last pairs kept are not
+ * selected for upward noise. The sequence also ends at the first
+ * extremum lost in the noise (a gap: successive extrema must be half a
+ * period apart).
+ */
+static int select_extrema(const double *x, size_t n, double rate_hz, double pp_floor,
+			  double min_cycles, struct oscill_result *res, struct ad_error *err)
+{
+	double half_s = 0.5 / res->fft.freq_hz;
+	size_t k = 1;
+	int rc;
+
+	free(res->extrema);
+	res->extrema = NULL;
+	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.5 * pp_floor, &res->extrema,
+				 &res->n_extrema, err);
+	if (rc < 0)
+		return rc;
+	res->cycles = res->n_extrema > 0 ? (double)(res->n_extrema - 1) / 2.0 : 0.0;
+	if (res->n_extrema < 4 || res->cycles < min_cycles)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "%.1f cycles above the noise (need %.0f): the decay is overdamped, "
+				    "too short or too noisy for a damping estimate",
+				    res->cycles, min_cycles);
+	while (k < res->n_extrema && res->extrema[k].t_s - res->extrema[k - 1].t_s < 1.5 * half_s)
+		k++;
+	res->n_extrema = k;
+	if (res->n_extrema >= 4) {
+		struct oscill_method m0;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
+			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
+			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
+			size_t keep = 1;
+			while (keep < res->n_extrema) {
+				double tk = 0.5 * (res->extrema[keep - 1].t_s + res->extrema[keep].t_s);
+				if (p0 * exp(-m0.damping_per_s * (tk - t0)) < pp_floor)
+					break;
+				keep++;
+			}
+			res->n_extrema = keep < 4 ? 4 : keep;
+		}
+	}
+	return 0;
+}
+
+/* Lag-1 autocorrelation of the fit's residuals: about 0 white, about 1 turbulence. */
+static double residual_lag1(const double *x, size_t n, double rate_hz,
+			    const struct oscill_result *res)
+{
+	double r0 = 0, r1 = 0, prev = 0;
+
+	for (size_t i = 0; i < n; i++) {
+		double t = (double)i / rate_hz;
+		double e = x[i] - (res->amplitude_rad * exp(-res->damping_per_s * t) *
+					   sin(res->omega_d_rad_s * t + res->phase_rad) +
+				   res->offset_rad + res->drift_rad_per_s * t);
+		r0 += e * e;
+		if (i)
+			r1 += e * prev;
+		prev = e;
+	}
+	return r0 > 0 ? r1 / r0 : 0;
+}
+
+/*
+ * Residual whiteness (reference: turbulence is process noise filtered
+ * into a narrow band at w_n). Correlated residuals mean the decay ends in
+ * a random oscillation rather than in sensor noise: the amplitude floor
+ * is then that of the residual itself (no averaging gain over a
+ * parabola), and the decrement stops above it (Coulomb and the thirds see
+ * all extrema). Raises *sigma_pp accordingly.
+ */
+static void turbulence_floor(struct oscill_result *res, double *sigma_pp, struct ad_error *err)
+{
+	size_t keep = 0;
+
+	if (!(res->residual_lag1 > OSCILL_WHITE_LAG1 && sqrt(2.0) * res->residual_rms_rad > *sigma_pp))
+		return;
+	*sigma_pp = sqrt(2.0) * res->residual_rms_rad;
+	while (keep + 1 < res->n_extrema &&
+	       2.0 * res->amplitude_rad *
+			       exp(-res->damping_per_s *
+				   0.5 * (res->extrema[keep].t_s + res->extrema[keep + 1].t_s)) >=
+		       LOGDEC_MIN_PP_SIGMA * *sigma_pp)
+		keep++;
+	keep++;	/* extrema = pairs + 1 */
+	if (keep >= 4 && keep < res->n_extrema) {
+		struct oscill_method m1;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+		if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
+			res->logdec = m1;
+	}
+}
+
+/*
+ * Block k averages t_k + u, u = 0..M-1 samples: the mean of
+ * A e^{-Dt} sin(wt + phi) is A e^{-Dt_k} Im(e^{i(w t_k + phi)} G) with
+ * G = (1/M) sum_u e^{(-D + i w) u dt}; undo the factor |G| and its phase
+ * so A and phi refer to the raw samples. rate_hz is the averaged rate.
+ */
+static void undo_block_average(struct oscill_result *res, double rate_hz, unsigned M)
+{
+	double dt = 1.0 / (rate_hz * M), gr = 0, gi = 0;
+
+	for (unsigned u = 0; u < M; u++) {
+		double e = exp(-res->damping_per_s * u * dt);
+		gr += e * cos(res->omega_d_rad_s * u * dt);
+		gi += e * sin(res->omega_d_rad_s * u * dt);
+	}
+	gr /= M;
+	gi /= M;
+	res->amplitude_rad /= hypot(gr, gi);
+	res->amplitude_stderr_rad /= hypot(gr, gi);
+	res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
+	/* a block's mean of s t sits at its centre, (M - 1)/2 samples in */
+	res->offset_rad -= res->drift_rad_per_s * (M - 1) * dt / 2.0;
+}
+
+/* The fit as one of the methods, and the record's signal-to-noise ratio. */
+static void nls_method(struct oscill_result *res, unsigned M, int fit_drift)
+{
+	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
+				   (2.0 * sq(res->residual_rms_rad) * M));
+	res->nls.valid = 1;
+	res->nls.has_damping = 1;
+	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
+	res->nls.freq_stderr_hz = res->omega_d_stderr_rad_s / (2.0 * AD_PI);
+	res->nls.damping_per_s = res->damping_per_s;
+	res->nls.damping_stderr_per_s = res->damping_stderr_per_s;
+	snprintf(res->nls.note, sizeof(res->nls.note), "Levenberg-Marquardt, %zu iterations%s",
+		 res->nls_iterations, fit_drift ? ", with drift" : "");
+}
+
+/*
+ * The early/late consistency check: D from the first and the last third
+ * of the peak-to-peak amplitudes, each standard error at least what their
+ * scatter about a smooth curve gives (sigma_pp_white: the white-noise
+ * floor).
+ */
+static void consistency_thirds(struct oscill_result *res, double sigma_pp_white)
+{
+	size_t m = res->n_extrema - 1, third = m / 3;
+	double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
+
+	if (t && p) {
+		peak_to_peak(res->extrema, res->n_extrema, t, p);
+		s2q = quadratic_scatter(t, p, m);
+		if (logdec_fit(t, p, third, sigma_pp_white, &res->early_damping_per_s,
+			       &res->early_stderr_per_s) == 0 &&
+		    logdec_fit(t + m - third, p + m - third, third, sigma_pp_white,
+			       &res->late_damping_per_s, &res->late_stderr_per_s) == 0) {
+			double s;
+			res->early_stderr_per_s = fmax(res->early_stderr_per_s,
+						       third_stderr(t, p, third, s2q));
+			res->late_stderr_per_s = fmax(res->late_stderr_per_s,
+						      third_stderr(t + m - third, p + m - third,
+								   third, s2q));
+			s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
+			res->consistency_valid = 1;
+			res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
+					    OSCILL_CONSISTENCY_SIGMA * s;
+		}
+	}
+	free(t);
+	free(p);
+}
+
+/* The optional results: the FFT frequency's standard error, Feeny-Liang, the thirds. */
+static void secondary_estimates(const double *x, size_t n, double rate_hz, double fmin,
+				double fmax_hz, double sigma_pp_white, struct oscill_result *res,
+				struct ad_error *err)
+{
+	struct oscill_method fm;
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+
+	/* FFT frequency standard error with the fitted noise level */
+	if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
+		res->fft.freq_stderr_hz = fm.freq_stderr_hz;
+	if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
+			   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
+			   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
+		res->coulomb_valid = 1;
+	if (res->n_extrema >= 10)
+		consistency_thirds(res, sigma_pp_white);
+}
+
 int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		   const struct oscill_opts *opts, struct oscill_result *res,
 		   struct ad_error *err)
 {
 	struct oscill_opts o = { 0 };
-	double *xb = NULL, fmin, fmax_hz, fr, sigma, sigma_pp, sigma_pp_white, pp_floor, w0, d0;
-	const double *x = x_in;
-	size_t n = n_in, q;
-	unsigned M = 1;
-	int rc = 0, spp;
+	double *xb = NULL, fmin, fmax_hz, sigma_pp = 0, sigma_pp_white, w0, d0;
+	const double *x;
+	size_t n;
+	unsigned M;
+	int rc, spp;
 
 	gsl_set_error_handler_off();	/* GSL must return codes, never abort */
 	if (opts)
@@ -818,24 +1090,11 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	if (!(rate_hz > 0) || n_in < 32)
 		return ad_error_set(err, AD_ERR_NUMERIC,
 				    "decay too short: %zu samples (need at least 32)", n_in);
-
-	/* block averaging of oversampled records (exact for the model) */
-	fr = rough_freq_hz(x_in, n_in, rate_hz);
-	if (spp > 0 && fr > 0 && rate_hz / fr > 2.0 * spp) {
-		M = (unsigned)(rate_hz / (fr * spp));
-		n = n_in / M;
-		xb = malloc(n * sizeof(*xb));
-		if (!xb)
-			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		for (size_t j = 0; j < n; j++) {
-			double s = 0;
-			for (unsigned k = 0; k < M; k++)
-				s += x_in[j * M + k];
-			xb[j] = s / M;
-		}
-		x = xb;
-		rate_hz /= M;
-	}
+	rc = block_average(x_in, n_in, rate_hz, spp, &xb, &n, &M, err);
+	if (rc < 0)
+		return rc;
+	x = xb ? xb : x_in;
+	rate_hz /= M;
 	res->decimation = M;
 	res->rate_hz = rate_hz;
 	res->n_samples = n;
@@ -854,93 +1113,15 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		ad_error_prefix(err, "spectrum");
 		goto out;
 	}
-
-	/* noise: median parabola residual over candidate extrema (pass 1) */
 	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.0, &res->extrema,
 				 &res->n_extrema, err);
-	if (rc < 0)
+	if (rc < 0 ||
+	    (rc = noise_pp(x, n, rate_hz, res, (size_t)lround(rate_hz / res->fft.freq_hz / 8.0),
+			   &sigma_pp, err)) < 0 ||
+	    (rc = select_extrema(x, n, rate_hz, LOGDEC_MIN_PP_SIGMA * sigma_pp, o.min_cycles, res,
+				 err)) < 0)
 		goto out;
-	q = (size_t)lround(rate_hz / res->fft.freq_hz / 8.0);
-	{
-		size_t m = res->n_extrema, k = 0;
-		double *r = malloc((m + 1) * sizeof(*r));
-		if (!r) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto out;
-		}
-		for (size_t j = 0; j < m; j++) {
-			double du, val, rms;
-			size_t i = (size_t)lround(res->extrema[j].t_s * rate_hz);
-			if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
-				r[k++] = rms;
-		}
-		/* the smallest third: late extrema, where misfit of the shape is least */
-		qsort(r, k, sizeof(*r), cmp_double);
-		sigma = k ? r[k / 3] : 0.0;
-		free(r);
-	}
-	/*
-	 * sigma of a parabola's value near its centre: var(a) =
-	 * sigma^2 S4 / (S0 S4 - S2^2) with S_j = sum u^j over u = -q..q; a
-	 * peak-to-peak amplitude has sqrt 2 times that
-	 */
-	{
-		double s0 = 0, s2 = 0, s4 = 0;
-		for (long u = -(long)q; u <= (long)q; u++) {
-			s0 += 1;
-			s2 += (double)(u * u);
-			s4 += (double)(u * u) * (double)(u * u);
-		}
-		sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
-		sigma_pp_white = sigma_pp;
-	}
-	pp_floor = LOGDEC_MIN_PP_SIGMA * sigma_pp;
-	free(res->extrema);
-	res->extrema = NULL;
-	/*
-	 * Pass 2 reaches below the floor; the cut is then made where the
-	 * fitted envelope (not the noisy amplitude itself) meets the floor, so
-	 * that the last pairs kept are not selected for upward noise.
-	 */
-	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.5 * pp_floor, &res->extrema,
-				 &res->n_extrema, err);
-	if (rc < 0)
-		goto out;
-	res->cycles = res->n_extrema > 0 ? (double)(res->n_extrema - 1) / 2.0 : 0.0;
-	if (res->n_extrema < 4 || res->cycles < o.min_cycles) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "%.1f cycles above the noise (need %.0f): the decay is overdamped, "
-				  "too short or too noisy for a damping estimate",
-				  res->cycles, o.min_cycles);
-		goto out;
-	}
-	/*
-	 * The decrements need successive extrema half a period apart: the
-	 * sequence ends at the first one lost in the noise (a gap).
-	 */
-	{
-		double half_s = 0.5 / res->fft.freq_hz;
-		size_t k = 1;
-		while (k < res->n_extrema && res->extrema[k].t_s - res->extrema[k - 1].t_s < 1.5 * half_s)
-			k++;
-		res->n_extrema = k;
-	}
-	if (res->n_extrema >= 4) {
-		struct oscill_method m0;
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
-			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
-			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
-			size_t keep = 1;
-			while (keep < res->n_extrema) {
-				double tk = 0.5 * (res->extrema[keep - 1].t_s + res->extrema[keep].t_s);
-				if (p0 * exp(-m0.damping_per_s * (tk - t0)) < pp_floor)
-					break;
-				keep++;
-			}
-			res->n_extrema = keep < 4 ? 4 : keep;
-		}
-	}
+	sigma_pp_white = sigma_pp;
 	{
 		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_logdec(res->extrema, res->n_extrema, &res->logdec, &e2) < 0)
@@ -953,120 +1134,12 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	rc = nls_fit(x, n, rate_hz, o.fit_drift, d0, w0, res, err);
 	if (rc < 0)
 		goto out;
-	/* NLS started from the spectrum's frequency and the decrement's damping */
-	/*
-	 * Residual whiteness (reference: turbulence is process noise filtered
-	 * into a narrow band at w_n). Correlated residuals mean the decay
-	 * ends in a random oscillation rather than in sensor noise: the
-	 * amplitude floor is then that of the residual itself (no averaging
-	 * gain over a parabola), and the decrement methods stop above it.
-	 */
-	{
-		double r0 = 0, r1 = 0, prev = 0;
-		for (size_t i = 0; i < n; i++) {
-			double t = (double)i / rate_hz;
-			double e = x[i] - (res->amplitude_rad * exp(-res->damping_per_s * t) *
-						   sin(res->omega_d_rad_s * t + res->phase_rad) +
-					   res->offset_rad + res->drift_rad_per_s * t);
-			r0 += e * e;
-			if (i)
-				r1 += e * prev;
-			prev = e;
-		}
-		res->residual_lag1 = r0 > 0 ? r1 / r0 : 0;
-	}
-	if (res->residual_lag1 > OSCILL_WHITE_LAG1 && sqrt(2.0) * res->residual_rms_rad > sigma_pp) {
-		size_t keep = 0;
-		sigma_pp_white = sigma_pp;
-		sigma_pp = sqrt(2.0) * res->residual_rms_rad;
-		while (keep + 1 < res->n_extrema &&
-		       2.0 * res->amplitude_rad *
-				       exp(-res->damping_per_s *
-					   0.5 * (res->extrema[keep].t_s + res->extrema[keep + 1].t_s)) >=
-			       LOGDEC_MIN_PP_SIGMA * sigma_pp)
-			keep++;
-		keep++;	/* extrema = pairs + 1 */
-		if (keep >= 4 && keep < res->n_extrema) {
-			struct oscill_method m1;
-			struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-			/* only the decrement stops there: Coulomb and the thirds see all */
-			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
-				res->logdec = m1;
-		}
-	}
-	if (M > 1) {
-		/*
-		 * Block k averages t_k + u, u = 0..M-1 samples: the mean of
-		 * A e^{-Dt} sin(wt + phi) is A e^{-Dt_k} Im(e^{i(w t_k + phi)} G)
-		 * with G = (1/M) sum_u e^{(-D + i w) u dt}; undo the factor |G|
-		 * and its phase so A and phi refer to the raw samples.
-		 */
-		double dt = 1.0 / (rate_hz * M), gr = 0, gi = 0;
-		for (unsigned u = 0; u < M; u++) {
-			double e = exp(-res->damping_per_s * u * dt);
-			gr += e * cos(res->omega_d_rad_s * u * dt);
-			gi += e * sin(res->omega_d_rad_s * u * dt);
-		}
-		gr /= M;
-		gi /= M;
-		res->amplitude_rad /= hypot(gr, gi);
-		res->amplitude_stderr_rad /= hypot(gr, gi);
-		res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
-		/* a block's mean of s t sits at its centre, (M - 1)/2 samples in */
-		res->offset_rad -= res->drift_rad_per_s * (M - 1) * dt / 2.0;
-	}
-	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
-				   (2.0 * sq(res->residual_rms_rad) * M));
-	res->nls.valid = 1;
-	res->nls.has_damping = 1;
-	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
-	res->nls.freq_stderr_hz = res->omega_d_stderr_rad_s / (2.0 * AD_PI);
-	res->nls.damping_per_s = res->damping_per_s;
-	res->nls.damping_stderr_per_s = res->damping_stderr_per_s;
-	snprintf(res->nls.note, sizeof(res->nls.note), "Levenberg-Marquardt, %zu iterations%s",
-		 res->nls_iterations, o.fit_drift ? ", with drift" : "");
-
-	/* FFT frequency standard error with the fitted noise level */
-	{
-		struct oscill_method fm;
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
-			res->fft.freq_stderr_hz = fm.freq_stderr_hz;
-	}
-
-	/* Feeny-Liang and the early/late consistency check (optional results) */
-	{
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
-				   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
-				   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
-			res->coulomb_valid = 1;
-	}
-	if (res->n_extrema >= 10) {
-		size_t m = res->n_extrema - 1, third = m / 3;
-		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
-		if (t && p) {
-			peak_to_peak(res->extrema, res->n_extrema, t, p);
-			s2q = quadratic_scatter(t, p, m);
-			if (logdec_fit(t, p, third, sigma_pp_white, &res->early_damping_per_s,
-				       &res->early_stderr_per_s) == 0 &&
-			    logdec_fit(t + m - third, p + m - third, third, sigma_pp_white,
-				       &res->late_damping_per_s, &res->late_stderr_per_s) == 0) {
-				double s;
-				res->early_stderr_per_s = fmax(res->early_stderr_per_s,
-							       third_stderr(t, p, third, s2q));
-				res->late_stderr_per_s = fmax(res->late_stderr_per_s,
-							      third_stderr(t + m - third, p + m - third,
-									   third, s2q));
-				s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
-				res->consistency_valid = 1;
-				res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
-						    OSCILL_CONSISTENCY_SIGMA * s;
-			}
-		}
-		free(t);
-		free(p);
-	}
+	res->residual_lag1 = residual_lag1(x, n, rate_hz, res);
+	turbulence_floor(res, &sigma_pp, err);
+	if (M > 1)
+		undo_block_average(res, rate_hz, M);
+	nls_method(res, M, o.fit_drift);
+	secondary_estimates(x, n, rate_hz, fmin, fmax_hz, sigma_pp_white, res, err);
 out:
 	free(xb);
 	return rc;
@@ -1286,17 +1359,146 @@ struct still_run {
 	double level;
 };
 
+/* Appends the still run [start, end) with its mean level, growing the array. */
+static int add_run(const double *x, size_t start, size_t end, struct still_run **runs,
+		   size_t *nr, size_t *cap)
+{
+	double s = 0;
+
+	if (*nr == *cap) {
+		struct still_run *nrn = realloc(*runs, 2 * *cap * sizeof(**runs));
+		if (!nrn)
+			return -1;
+		*runs = nrn;
+		*cap *= 2;
+	}
+	for (size_t k = start; k < end; k++)
+		s += x[k];
+	(*runs)[*nr].start = start;
+	(*runs)[*nr].end = end;
+	(*runs)[*nr].level = s / (double)(end - start);
+	(*nr)++;
+	return 0;
+}
+
+/*
+ * The still stretches: maximal runs of windows [i, i+W) whose spread is
+ * within tol, found with a sliding min and max (monotonic deques).
+ * *runs is malloc'd.
+ */
+static int find_still_runs(const double *x, size_t n, size_t W, double tol,
+			   struct still_run **runs, size_t *nr, struct ad_error *err)
+{
+	size_t hmax = 0, tmax = 0, hmin = 0, tmin = 0, run_start = 0, cap = 16;
+	size_t *dqmax = malloc(n * sizeof(*dqmax)), *dqmin = malloc(n * sizeof(*dqmin));
+	int in_run = 0, rc = 0;
+
+	*nr = 0;
+	*runs = malloc(cap * sizeof(**runs));
+	if (!*runs || !dqmax || !dqmin) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	for (size_t j = 0; j < n; j++) {
+		while (tmax > hmax && x[dqmax[tmax - 1]] <= x[j])
+			tmax--;
+		dqmax[tmax++] = j;
+		while (tmin > hmin && x[dqmin[tmin - 1]] >= x[j])
+			tmin--;
+		dqmin[tmin++] = j;
+		if (j + 1 < W)
+			continue;
+		size_t i = j + 1 - W;	/* window [i, j] */
+		while (dqmax[hmax] < i)
+			hmax++;
+		while (dqmin[hmin] < i)
+			hmin++;
+		int still = x[dqmax[hmax]] - x[dqmin[hmin]] <= tol;
+		if (still && !in_run) {
+			in_run = 1;
+			run_start = i;
+		}
+		if ((!still || j + 1 == n) && in_run) {
+			size_t end = still ? n : j;	/* last still window ended at j-1 */
+			in_run = 0;
+			if (add_run(x, run_start, end, runs, nr, &cap) < 0) {
+				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+				goto out;
+			}
+		}
+	}
+out:
+	free(dqmax);
+	free(dqmin);
+	return rc;
+}
+
+/* The rest angle: median level of the still stretches within thr of zero (0 if none). */
+static int rest_angle(const struct still_run *runs, size_t nr, double thr, double *rest,
+		      struct ad_error *err)
+{
+	double *lv = malloc((nr + 1) * sizeof(*lv));
+	size_t m = 0;
+
+	*rest = 0;
+	if (!lv)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t k = 0; k < nr; k++)
+		if (fabs(runs[k].level) < thr)
+			lv[m++] = runs[k].level;
+	if (m) {
+		qsort(lv, m, sizeof(*lv), cmp_double);
+		*rest = lv[m / 2];
+	}
+	free(lv);
+	return 0;
+}
+
+/*
+ * Where the decay from the release at sample i ends, at most at end: cut
+ * where a half cycle (between crossings of the rest angle, with
+ * hysteresis tol) is clearly larger than the one before, which is the
+ * operator taking hold of the model again; hold_amp is the held
+ * excursion.
+ */
+static size_t decay_end(const double *x, size_t i, size_t end, double rest, double tol,
+			double hold_amp)
+{
+	size_t last_cross = i, j;
+	double prev_amp = 0, amp = 0;
+	int sign = 0, half = 0;
+
+	for (j = i; j < end; j++) {
+		double d = x[j] - rest;
+		int s = d > tol ? 1 : d < -tol ? -1 : sign;
+		if (s != sign && sign != 0) {
+			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
+				break;
+			prev_amp = half ? amp : hold_amp;
+			amp = 0;
+			half++;
+			last_cross = j;
+		}
+		sign = s;
+		if (fabs(d) > amp)
+			amp = fabs(d);
+	}
+	/* the half cycle that grew (also the last one, a ramp into the next hold) */
+	if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
+		end = last_cross;
+	return end;
+}
+
 int oscill_find_releases(const double *x, size_t n, double rate_hz,
 			 const struct oscill_release_opts *opts, struct oscill_release **out,
 			 size_t *n_out, struct ad_error *err)
 {
 	double thr = opts && opts->threshold_rad > 0 ? opts->threshold_rad : 3.0 * AD_PI / 180.0;
 	double hold_s = opts && opts->min_hold_s > 0 ? opts->min_hold_s : 0.3;
-	size_t W = (size_t)(hold_s * rate_hz), nr = 0, cap = 16, nrel = 0;
+	size_t W = (size_t)(hold_s * rate_hz), nr = 0, nrel = 0;
 	struct still_run *runs = NULL;
 	struct oscill_release *rel = NULL;
-	double sigma, tol, rest = 0, *lv = NULL;
-	size_t *dqmax = NULL, *dqmin = NULL;
+	double sigma, tol, rest = 0;
 	int rc = 0;
 
 	*out = NULL;
@@ -1309,74 +1511,9 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 	tol = 8.0 * sigma;
 	if (tol < 0.02 * thr)
 		tol = 0.02 * thr;
-	runs = malloc(cap * sizeof(*runs));
-	dqmax = malloc(n * sizeof(*dqmax));
-	dqmin = malloc(n * sizeof(*dqmin));
-	if (!runs || !dqmax || !dqmin) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if ((rc = find_still_runs(x, n, W, tol, &runs, &nr, err)) < 0 ||
+	    (rc = rest_angle(runs, nr, thr, &rest, err)) < 0)
 		goto out;
-	}
-	/* still windows [i, i+W) by sliding min/max (monotonic deques) */
-	{
-		size_t hmax = 0, tmax = 0, hmin = 0, tmin = 0, run_start = 0;
-		int in_run = 0;
-		for (size_t j = 0; j < n; j++) {
-			while (tmax > hmax && x[dqmax[tmax - 1]] <= x[j])
-				tmax--;
-			dqmax[tmax++] = j;
-			while (tmin > hmin && x[dqmin[tmin - 1]] >= x[j])
-				tmin--;
-			dqmin[tmin++] = j;
-			if (j + 1 < W)
-				continue;
-			size_t i = j + 1 - W;	/* window [i, j] */
-			while (dqmax[hmax] < i)
-				hmax++;
-			while (dqmin[hmin] < i)
-				hmin++;
-			int still = x[dqmax[hmax]] - x[dqmin[hmin]] <= tol;
-			if (still && !in_run) {
-				in_run = 1;
-				run_start = i;
-			}
-			if ((!still || j + 1 == n) && in_run) {
-				size_t end = still ? n : j;	/* last still window ended at j-1 */
-				in_run = 0;
-				if (nr == cap) {
-					struct still_run *nrn = realloc(runs, 2 * cap * sizeof(*runs));
-					if (!nrn) {
-						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-						goto out;
-					}
-					runs = nrn;
-					cap *= 2;
-				}
-				double s = 0;
-				for (size_t k = run_start; k < end; k++)
-					s += x[k];
-				runs[nr].start = run_start;
-				runs[nr].end = end;
-				runs[nr].level = s / (double)(end - run_start);
-				nr++;
-			}
-		}
-	}
-	/* rest angle: median level of still stretches within thr of zero */
-	lv = malloc((nr + 1) * sizeof(*lv));
-	if (!lv) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	{
-		size_t m = 0;
-		for (size_t k = 0; k < nr; k++)
-			if (fabs(runs[k].level) < thr)
-				lv[m++] = runs[k].level;
-		if (m) {
-			qsort(lv, m, sizeof(*lv), cmp_double);
-			rest = lv[m / 2];
-		}
-	}
 	rel = calloc(nr + 1, sizeof(*rel));
 	if (!rel) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -1385,8 +1522,6 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 	for (size_t k = 0; k < nr; k++) {
 		struct oscill_release *r;
 		size_t end, i;
-		double prev_amp = 0, amp = 0;
-		int sign = 0, half = 0;
 
 		if (fabs(runs[k].level - rest) < thr || runs[k].end >= n)
 			continue;
@@ -1398,32 +1533,7 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 		end = k + 1 < nr ? runs[k + 1].start : n;
 		if (end <= i + 1)
 			continue;	/* no motion between this still stretch and the next */
-		/*
-		 * cut where a half cycle (between crossings of the rest angle,
-		 * with hysteresis tol) is clearly larger than the one before:
-		 * the operator is taking hold of the model again
-		 */
-		{
-			size_t last_cross = i, j;
-			for (j = i; j < end; j++) {
-				double d = x[j] - rest;
-				int s = d > tol ? 1 : d < -tol ? -1 : sign;
-				if (s != sign && sign != 0) {
-					if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-						break;
-					prev_amp = half ? amp : fabs(runs[k].level - rest);
-					amp = 0;
-					half++;
-					last_cross = j;
-				}
-				sign = s;
-				if (fabs(d) > amp)
-					amp = fabs(d);
-			}
-			/* the half cycle that grew (also the last one, a ramp into the next hold) */
-			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-				end = last_cross;
-		}
+		end = decay_end(x, i, end, rest, tol, fabs(runs[k].level - rest));
 		if (end <= i + 1)
 			continue;
 		r = &rel[nrel++];
@@ -1440,9 +1550,6 @@ int oscill_find_releases(const double *x, size_t n, double rate_hz,
 out:
 	free(rel);
 	free(runs);
-	free(lv);
-	free(dqmax);
-	free(dqmin);
 	return rc;
 }
 
@@ -1467,18 +1574,9 @@ int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_c
 		goto out;
 	}
 	for (size_t c = h; c + h < n; c += h) {
-		/* x = a0 + a1 u + a2 u^2 over u = -h..h samples (symmetric) */
-		double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, dt = 1.0 / rate_hz;
-		for (long u = -(long)h; u <= (long)h; u++) {
-			double uu = (double)u * dt, v = x[(long)c + u] - x[c];
-			s0 += 1;
-			s2 += uu * uu;
-			s4 += uu * uu * uu * uu;
-			sx += v;
-			sux += uu * v;
-			su2x += uu * uu * v;
-		}
-		double a1 = sux / s2, a2 = (s0 * su2x - s2 * sx) / (s0 * s4 - s2 * s2);
+		/* x = a0 + a1 u + a2 u^2 over u = -h..h samples (symmetric), u in seconds */
+		struct quad_sums q = quad_sums(x, c, h, 1.0 / rate_hz, x[c]);
+		double a1 = q.sux / q.s2, a2 = (q.s0 * q.su2x - q.s2 * q.sx) / (q.s0 * q.s4 - q.s2 * q.s2);
 		if (m == 0) {
 			sgn = a1 >= 0 ? 1 : -1;
 			out->initial_rate_rad_s = fabs(a1);

@@ -22,16 +22,13 @@
 
 /*
  * GSL's default error handler aborts the process; a library must return
- * codes instead. Turning it off is process-wide and idempotent.
+ * codes instead. Turning it off is process-wide and idempotent, so every
+ * solve asks for it (as analysis/oscill.c does) rather than remembering
+ * in a static flag that it once did.
  */
 static void gsl_quiet(void)
 {
-	static int done;
-
-	if (!done) {
-		gsl_set_error_handler_off();
-		done = 1;
-	}
+	gsl_set_error_handler_off();
 }
 
 void predict_input_init(struct predict_input *in)
@@ -87,6 +84,16 @@ static int finite_pos(double v)
 	return isfinite(v) && v > 0.0;
 }
 
+/* v must be finite and > 0 (strict) or >= 0: else "WHAT must be > 0 UNIT, got V". */
+static int check_bound(double v, int strict, const char *what, const char *unit,
+		       struct ad_error *err)
+{
+	if (strict ? finite_pos(v) : finite_nonneg(v))
+		return 0;
+	return ad_error_set(err, AD_ERR_RANGE, "%s must be %s 0%s%s, got %g", what,
+			    strict ? ">" : ">=", unit[0] ? " " : "", unit, v);
+}
+
 /*
  * Checks the inputs shared by every model; need_motor_avg: thrust and
  * burn time must be given (not for a thrust curve). Fills the masses
@@ -96,44 +103,31 @@ static int check_input(const struct predict_input *in, int need_motor_avg,
 		       double *m_avg, double *m_b, double *m0, double *k,
 		       struct ad_error *err)
 {
-	if (need_motor_avg) {
-		if (!finite_pos(in->thrust_n))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "average thrust must be > 0 N, got %g", in->thrust_n);
-		if (!finite_pos(in->burn_time_s))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "burn time must be > 0 s, got %g", in->burn_time_s);
-	}
-	if (!finite_nonneg(in->empty_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "empty mass must be >= 0 kg, got %g", in->empty_mass_kg);
-	if (!finite_pos(in->motor_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "motor mass must be > 0 kg, got %g", in->motor_mass_kg);
-	if (!finite_nonneg(in->prop_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "propellant mass must be >= 0 kg, got %g", in->prop_mass_kg);
+	int rc;
+
+	if (need_motor_avg &&
+	    ((rc = check_bound(in->thrust_n, 1, "average thrust", "N", err)) ||
+	     (rc = check_bound(in->burn_time_s, 1, "burn time", "s", err))))
+		return rc;
+	if ((rc = check_bound(in->empty_mass_kg, 0, "empty mass", "kg", err)) ||
+	    (rc = check_bound(in->motor_mass_kg, 1, "motor mass", "kg", err)) ||
+	    (rc = check_bound(in->prop_mass_kg, 0, "propellant mass", "kg", err)))
+		return rc;
 	if (in->prop_mass_kg >= in->motor_mass_kg)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "propellant mass %g kg must be less than the motor mass %g kg",
 				    in->prop_mass_kg, in->motor_mass_kg);
-	if (!finite_pos(in->g_mps2))
-		return ad_error_set(err, AD_ERR_RANGE, "g must be > 0 m/s^2, got %g", in->g_mps2);
-	if (!finite_pos(in->rho_kg_m3))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "air density must be > 0 kg/m^3, got %g", in->rho_kg_m3);
+	if ((rc = check_bound(in->g_mps2, 1, "g", "m/s^2", err)) ||
+	    (rc = check_bound(in->rho_kg_m3, 1, "air density", "kg/m^3", err)))
+		return rc;
 	if (in->k_kg_per_m != 0.0) {
-		if (!finite_pos(in->k_kg_per_m))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "drag constant k must be > 0 kg/m, got %g", in->k_kg_per_m);
+		if ((rc = check_bound(in->k_kg_per_m, 1, "drag constant k", "kg/m", err)))
+			return rc;
 		*k = in->k_kg_per_m;
 	} else {
-		if (!finite_pos(in->diameter_m))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "body diameter must be > 0 m, got %g", in->diameter_m);
-		if (!finite_pos(in->cd))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "drag coefficient must be > 0, got %g", in->cd);
+		if ((rc = check_bound(in->diameter_m, 1, "body diameter", "m", err)) ||
+		    (rc = check_bound(in->cd, 1, "drag coefficient", "", err)))
+			return rc;
 		*k = predict_drag_k(in->rho_kg_m3, in->cd, in->diameter_m);
 	}
 	*m0 = in->empty_mass_kg + in->motor_mass_kg;
@@ -424,26 +418,18 @@ static double ls_sum(double cd, void *p)
 	return s;
 }
 
-int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
-			   struct predict_cd_fit *fit, double *per_flight_cd,
+/*
+ * Each flight's own Cd (its apogee matched exactly) and their spread;
+ * the weights 1/sigma^2 when every flight gives its tracking error, else
+ * 1. Fills fit's n, cd_min/max/mean/stddev.
+ */
+static int fit_each_flight(const struct predict_flight *flights, size_t n, struct cd_ctx *c,
+			   double *cds, double *w, int *weighted, struct predict_cd_fit *fit,
 			   struct ad_error *err)
 {
-	struct cd_ctx *c = NULL;
-	double *w = NULL, *cds = NULL;
-	struct ls_ctx l;
-	int rc = 0, weighted = 1;
-	double best;
+	int rc;
 
-	memset(fit, 0, sizeof(*fit));
-	if (n == 0)
-		return ad_error_set(err, AD_ERR_NOTFOUND, "no tracked flights to fit Cd to");
-	c = calloc(n, sizeof(*c));
-	w = calloc(n, sizeof(*w));
-	cds = calloc(n, sizeof(*cds));
-	if (!c || !w || !cds) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
+	*weighted = 1;
 	for (size_t i = 0; i < n; i++) {
 		rc = cd_ctx_init(&flights[i].in, flights[i].apogee_m, &c[i], err);
 		if (!rc)
@@ -451,13 +437,13 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
 		if (rc) {
 			ad_error_prefix(err, "flight %zu (tracked %.1f m)", i + 1,
 					flights[i].apogee_m);
-			goto out;
+			return rc;
 		}
 		if (!(flights[i].sigma_m > 0.0))
-			weighted = 0;
+			*weighted = 0;
 	}
 	for (size_t i = 0; i < n; i++)
-		w[i] = weighted ? 1.0 / (flights[i].sigma_m * flights[i].sigma_m) : 1.0;
+		w[i] = *weighted ? 1.0 / (flights[i].sigma_m * flights[i].sigma_m) : 1.0;
 	fit->n = n;
 	fit->cd_min = fit->cd_max = cds[0];
 	for (size_t i = 0; i < n; i++) {
@@ -471,76 +457,112 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
 			s += (cds[i] - fit->cd_mean) * (cds[i] - fit->cd_mean);
 		fit->cd_stddev = sqrt(s / (double)(n - 1));
 	}
+	return 0;
+}
+
+/*
+ * The least-squares Cd of all flights, within [cd_min, cd_max] (every
+ * residual falls with Cd, so the minimum is strictly inside): a scan
+ * gives Brent a valid bracket. *best starts at the first flight's Cd.
+ */
+static int least_squares_cd(struct ls_ctx *l, const struct predict_cd_fit *fit, double *best,
+			    struct ad_error *err)
+{
+	enum { SCAN = 16 };
+	double lo = fit->cd_min, hi = fit->cd_max, step = (hi - lo) / SCAN;
+	double fbest = INFINITY;
+	int ib = 0, iter = 0, status;
+	gsl_function fn = { ls_sum, l };
+	gsl_min_fminimizer *m;
+
+	if (!(fit->cd_max > fit->cd_min))
+		return 0;
+	for (int i = 0; i <= SCAN; i++) {
+		double f = ls_sum(lo + i * step, l);
+		if (f < fbest) {
+			fbest = f;
+			ib = i;
+		}
+	}
+	*best = lo + ib * step;
+	if (ib == 0 || ib == SCAN)
+		return 0;
+	double a = lo + (ib - 1) * step, b = lo + (ib + 1) * step;
+	gsl_quiet();
+	m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+	if (!m)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	/*
+	 * A minimum is located to about sqrt(DBL_EPSILON) relative (the sum
+	 * is flat there), so stop at 1e-9.
+	 */
+	status = gsl_min_fminimizer_set(m, &fn, *best, a, b);
+	while (status == GSL_SUCCESS) {
+		status = gsl_min_fminimizer_iterate(m);
+		if (status)
+			break;
+		*best = gsl_min_fminimizer_x_minimum(m);
+		status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m),
+					       gsl_min_fminimizer_x_upper(m), 0.0, 1e-9);
+		if (status == GSL_SUCCESS || ++iter >= 200)
+			break;
+		status = GSL_SUCCESS;
+	}
+	gsl_min_fminimizer_free(m);
+	return 0;
+}
+
+/* Residuals at best, and the Jacobian dy_i/dCd by central differences: rms and stderr. */
+static void cd_fit_errors(const struct ls_ctx *l, double best, int weighted,
+			  struct predict_cd_fit *fit)
+{
+	double ssr = 0.0, sw = 0.0, sjj = 0.0, h = 1e-6 * best;
+	size_t n = l->n;
+
+	for (size_t i = 0; i < n; i++) {
+		double r = apogee_of_cd(best, &l->c[i]);
+		double jac = (apogee_of_cd(best + h, &l->c[i]) -
+			      apogee_of_cd(best - h, &l->c[i])) / (2.0 * h);
+		ssr += r * r;
+		sw += l->w[i] * r * r;
+		sjj += l->w[i] * jac * jac;
+	}
+	fit->rms_residual_m = sqrt(ssr / (double)n);
+	if (n >= 2 && sjj > 0.0)
+		fit->cd_stderr = sqrt(sw / (double)(n - 1) / sjj);
+	else if (weighted && sjj > 0.0)
+		fit->cd_stderr = 1.0 / sqrt(sjj);	/* one flight: from its tracking error */
+}
+
+int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
+			   struct predict_cd_fit *fit, double *per_flight_cd,
+			   struct ad_error *err)
+{
+	struct cd_ctx *c = NULL;
+	double *w = NULL, *cds = NULL, best;
+	struct ls_ctx l;
+	int rc = 0, weighted = 1;
+
+	memset(fit, 0, sizeof(*fit));
+	if (n == 0)
+		return ad_error_set(err, AD_ERR_NOTFOUND, "no tracked flights to fit Cd to");
+	c = calloc(n, sizeof(*c));
+	w = calloc(n, sizeof(*w));
+	cds = calloc(n, sizeof(*cds));
+	if (!c || !w || !cds) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	if ((rc = fit_each_flight(flights, n, c, cds, w, &weighted, fit, err)))
+		goto out;
 	l.c = c;
 	l.w = w;
 	l.n = n;
 	best = cds[0];
-	if (fit->cd_max > fit->cd_min) {
-		/*
-		 * The minimum is strictly inside [cd_min, cd_max] (every
-		 * residual falls with Cd); a scan gives Brent a valid bracket.
-		 */
-		enum { SCAN = 16 };
-		double lo = fit->cd_min, hi = fit->cd_max, step = (hi - lo) / SCAN;
-		double fbest = INFINITY;
-		int ib = 0, iter = 0, status;
-		gsl_function fn = { ls_sum, &l };
-		gsl_min_fminimizer *m;
-
-		for (int i = 0; i <= SCAN; i++) {
-			double f = ls_sum(lo + i * step, &l);
-			if (f < fbest) {
-				fbest = f;
-				ib = i;
-			}
-		}
-		best = lo + ib * step;
-		if (ib > 0 && ib < SCAN) {
-			double a = lo + (ib - 1) * step, b = lo + (ib + 1) * step;
-			gsl_quiet();
-			m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-			if (!m) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto out;
-			}
-			/*
-			 * A minimum is located to about sqrt(DBL_EPSILON) relative
-			 * (the sum is flat there), so stop at 1e-9.
-			 */
-			status = gsl_min_fminimizer_set(m, &fn, best, a, b);
-			while (status == GSL_SUCCESS) {
-				status = gsl_min_fminimizer_iterate(m);
-				if (status)
-					break;
-				best = gsl_min_fminimizer_x_minimum(m);
-				status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m),
-							       gsl_min_fminimizer_x_upper(m),
-							       0.0, 1e-9);
-				if (status == GSL_SUCCESS || ++iter >= 200)
-					break;
-				status = GSL_SUCCESS;
-			}
-			gsl_min_fminimizer_free(m);
-		}
-	}
+	if ((rc = least_squares_cd(&l, fit, &best, err)))
+		goto out;
 	fit->cd = best;
-	{
-		/* residuals, and the Jacobian dy_i/dCd by central differences */
-		double ssr = 0.0, sw = 0.0, sjj = 0.0, h = 1e-6 * best;
-		for (size_t i = 0; i < n; i++) {
-			double r = apogee_of_cd(best, &c[i]);
-			double jac = (apogee_of_cd(best + h, &c[i]) -
-				      apogee_of_cd(best - h, &c[i])) / (2.0 * h);
-			ssr += r * r;
-			sw += w[i] * r * r;
-			sjj += w[i] * jac * jac;
-		}
-		fit->rms_residual_m = sqrt(ssr / (double)n);
-		if (n >= 2 && sjj > 0.0)
-			fit->cd_stderr = sqrt(sw / (double)(n - 1) / sjj);
-		else if (weighted && sjj > 0.0)
-			fit->cd_stderr = 1.0 / sqrt(sjj);	/* one flight: from its tracking error */
-	}
+	cd_fit_errors(&l, best, weighted, fit);
 	if (per_flight_cd)
 		memcpy(per_flight_cd, cds, n * sizeof(*cds));
 out:
@@ -863,250 +885,288 @@ static double net_on_pad(struct ode_ctx *c, size_t seg, double t)
 	return F - m * c->g;
 }
 
-int predict_numeric(const struct predict_input *in, const struct predict_numeric_options *o,
-		    struct predict_numeric_result *r, struct ad_error *err)
+/*
+ * The thrust knots: (0, F) .. (t_b, F) for constant thrust, (0, 0) and
+ * the curve otherwise, with the impulse burned up to each knot.
+ */
+static int ode_knots(const struct predict_input *in, const struct predict_numeric_options *o,
+		     struct ode_ctx *c, struct ad_error *err)
 {
-	struct ode_ctx c;
-	double m_avg, m_b, m0, k, tol = o->rel_tol > 0.0 ? o->rel_tol : 1e-10;
-	double t, y[2], t_lift = -1.0;
-	gsl_odeiv2_system sys = { ode_rhs, NULL, 2, &c };
-	gsl_odeiv2_step *step = NULL;
-	gsl_odeiv2_control *ctl = NULL;
-	gsl_odeiv2_evolve *ev = NULL;
-	size_t cap = 0, lift_seg = 0;
-	int rc;
-
-	memset(r, 0, sizeof(*r));
-	memset(&c, 0, sizeof(c));
-	rc = check_input(in, o->thrust_model == PREDICT_THRUST_CONSTANT, &m_avg, &m_b, &m0, &k,
-			 err);
-	if (rc)
-		return rc;
-	c.m0 = m0;
-	c.m_avg = m_avg;
-	c.m_b = m_b;
-	c.m_prop = in->prop_mass_kg;
-	c.k_pad = k;
-	c.g = in->g_mps2;
-	c.constant_mass = o->constant_mass;
-	c.constant_density = o->constant_density;
-
-	/* knots: (0, F) .. (t_b, F) for constant thrust, (0, 0) + curve otherwise */
 	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
-		c.n = 2;
+		c->n = 2;
 	} else if (o->thrust_model == PREDICT_THRUST_CURVE) {
 		if (!o->curve_t_s || !o->curve_f_n || o->curve_n < 1)
 			return ad_error_set(err, AD_ERR_ARG, "no thrust curve given");
-		c.n = o->curve_n + 1;
+		c->n = o->curve_n + 1;
 	} else {
 		return ad_error_set(err, AD_ERR_ARG, "unknown thrust model %d", o->thrust_model);
 	}
-	c.t = malloc(c.n * sizeof(double));
-	c.f = malloc(c.n * sizeof(double));
-	c.imp = malloc(c.n * sizeof(double));
-	if (!c.t || !c.f || !c.imp) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
+	c->t = malloc(c->n * sizeof(double));
+	c->f = malloc(c->n * sizeof(double));
+	c->imp = malloc(c->n * sizeof(double));
+	if (!c->t || !c->f || !c->imp)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
-		c.t[0] = 0.0;
-		c.f[0] = in->thrust_n;
-		c.t[1] = in->burn_time_s;
-		c.f[1] = in->thrust_n;
+		c->t[0] = 0.0;
+		c->f[0] = in->thrust_n;
+		c->t[1] = in->burn_time_s;
+		c->f[1] = in->thrust_n;
 	} else {
-		c.t[0] = 0.0;
-		c.f[0] = 0.0;
+		c->t[0] = 0.0;
+		c->f[0] = 0.0;
 		for (size_t i = 0; i < o->curve_n; i++) {
 			double ti = o->curve_t_s[i], fi = o->curve_f_n[i];
-			if (!isfinite(ti) || !isfinite(fi) || fi < 0.0 || ti <= c.t[i]) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "thrust curve point %zu (t %g s, F %g N): times must "
-						  "increase from 0 and thrust be >= 0", i + 1, ti, fi);
-				goto out;
-			}
-			c.t[i + 1] = ti;
-			c.f[i + 1] = fi;
+			if (!isfinite(ti) || !isfinite(fi) || fi < 0.0 || ti <= c->t[i])
+				return ad_error_set(err, AD_ERR_FORMAT,
+						    "thrust curve point %zu (t %g s, F %g N): times must "
+						    "increase from 0 and thrust be >= 0", i + 1, ti, fi);
+			c->t[i + 1] = ti;
+			c->f[i + 1] = fi;
 		}
 	}
-	c.imp[0] = 0.0;
-	for (size_t i = 1; i < c.n; i++)
-		c.imp[i] = c.imp[i - 1] + 0.5 * (c.f[i] + c.f[i - 1]) * (c.t[i] - c.t[i - 1]);
-	c.imp_total = c.imp[c.n - 1];
-	c.t_burn = c.t[c.n - 1];
-	if (!(c.imp_total > 0.0)) {
-		rc = ad_error_set(err, AD_ERR_RANGE, "the thrust curve has no impulse");
-		goto out;
-	}
+	c->imp[0] = 0.0;
+	for (size_t i = 1; i < c->n; i++)
+		c->imp[i] = c->imp[i - 1] + 0.5 * (c->f[i] + c->f[i - 1]) * (c->t[i] - c->t[i - 1]);
+	c->imp_total = c->imp[c->n - 1];
+	c->t_burn = c->t[c->n - 1];
+	if (!(c->imp_total > 0.0))
+		return ad_error_set(err, AD_ERR_RANGE, "the thrust curve has no impulse");
+	return 0;
+}
 
-	/* liftoff: the first instant thrust exceeds the weight */
-	for (size_t s = 0; s + 1 < c.n && t_lift < 0.0; s++) {
-		double a = c.t[s], b = c.t[s + 1];
-		if (net_on_pad(&c, s, a) > 0.0) {
-			t_lift = a;
-			lift_seg = s;
-		} else if (net_on_pad(&c, s, b) > 0.0) {
-			for (int i = 0; i < 100 && b - a > 1e-15 * c.t_burn; i++) {
+/* Liftoff: the first instant thrust exceeds the weight, and its segment. */
+static int find_liftoff(struct ode_ctx *c, double *t_lift, size_t *lift_seg,
+			struct ad_error *err)
+{
+	*t_lift = -1.0;
+	for (size_t s = 0; s + 1 < c->n && *t_lift < 0.0; s++) {
+		double a = c->t[s], b = c->t[s + 1];
+		if (net_on_pad(c, s, a) > 0.0) {
+			*t_lift = a;
+			*lift_seg = s;
+		} else if (net_on_pad(c, s, b) > 0.0) {
+			for (int i = 0; i < 100 && b - a > 1e-15 * c->t_burn; i++) {
 				double mid = 0.5 * (a + b);
-				if (net_on_pad(&c, s, mid) > 0.0)
+				if (net_on_pad(c, s, mid) > 0.0)
 					b = mid;
 				else
 					a = mid;
 			}
-			t_lift = b;
-			lift_seg = s;
+			*t_lift = b;
+			*lift_seg = s;
 		}
 	}
-	if (t_lift < 0.0) {
+	if (*t_lift < 0.0) {
 		double fmax = 0.0;
-		for (size_t i = 0; i < c.n; i++)
-			fmax = fmax > c.f[i] ? fmax : c.f[i];
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "no liftoff: the thrust (peak %.4g N) never exceeds the weight "
-				  "(launch mass %.4g kg, %.4g N)", fmax, m0, m0 * c.g);
-		goto out;
+		for (size_t i = 0; i < c->n; i++)
+			fmax = fmax > c->f[i] ? fmax : c->f[i];
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "no liftoff: the thrust (peak %.4g N) never exceeds the weight "
+				    "(launch mass %.4g kg, %.4g N)", fmax, c->m0, c->m0 * c->g);
 	}
+	return 0;
+}
+
+/* The integration of one flight: the ODE, GSL's stepper and where it is. */
+struct ode_run {
+	struct ode_ctx c;
+	gsl_odeiv2_system sys;
+	gsl_odeiv2_step *step;
+	gsl_odeiv2_control *ctl;
+	gsl_odeiv2_evolve *ev;
+	double t, y[2], tol;
+	int record_steps;
+	size_t cap;			/* of the recorded samples */
+	struct predict_numeric_result *r;
+};
+
+/* Records the state when asked to (record_steps). */
+static int ode_record(struct ode_run *o, double t, double y, double v, struct ad_error *err)
+{
+	if (o->record_steps && record(o->r, &o->cap, t, y, v))
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	return 0;
+}
+
+static void max_velocity(struct predict_numeric_result *r, double t, const double y[2])
+{
+	if (y[1] > r->max_velocity_mps) {
+		r->max_velocity_mps = y[1];
+		r->max_velocity_time_s = t;
+		r->max_velocity_altitude_m = y[0];
+	}
+}
+
+/*
+ * The velocity peaked inside the step from (t_prev, yp) to o->t: bisect
+ * the time where the acceleration is 0, integrating afresh from t_prev
+ * to each midpoint, and keep the largest velocity met.
+ */
+static int locate_peak_velocity(struct ode_run *o, double t_prev, const double yp[2],
+				struct ad_error *err)
+{
+	double lo = t_prev, hi = o->t, ym[2];
+
+	for (int i = 0; i < 60 && hi - lo > 1e-13 * (1.0 + o->t); i++) {
+		double mid = 0.5 * (lo + hi), tm = t_prev, hh = (mid - t_prev) / 4;
+		gsl_odeiv2_evolve *e2 = gsl_odeiv2_evolve_alloc(2);
+		if (!e2)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		memcpy(ym, yp, sizeof(ym));
+		while (tm < mid && gsl_odeiv2_evolve_apply(e2, o->ctl, o->step, &o->sys, &tm,
+							   mid, &hh, ym) == GSL_SUCCESS)
+			;
+		gsl_odeiv2_evolve_free(e2);
+		if (accel(&o->c, mid, ym[0], ym[1]) > 0.0)
+			lo = mid;
+		else
+			hi = mid;
+		max_velocity(o->r, mid, ym);
+	}
+	gsl_odeiv2_step_reset(o->step);
+	return 0;
+}
+
+/* The boost from liftoff, knot by knot (the thrust is smooth between knots). */
+static int integrate_boost(struct ode_run *o, double t_lift, size_t lift_seg,
+			   struct ad_error *err)
+{
+	struct ode_ctx *c = &o->c;
+	int rc;
+
+	for (size_t s = lift_seg; s + 1 < c->n; s++) {
+		double t1 = c->t[s + 1], h = (t1 - o->t) / 8.0;
+		c->seg = s;
+		gsl_odeiv2_evolve_reset(o->ev);
+		gsl_odeiv2_step_reset(o->step);
+		while (o->t < t1) {
+			double t_prev = o->t, yp[2] = { o->y[0], o->y[1] };
+			double a_prev = accel(c, o->t, o->y[0], o->y[1]);
+			int st = gsl_odeiv2_evolve_apply(o->ev, o->ctl, o->step, &o->sys, &o->t, t1,
+							 &h, o->y);
+			if (st != GSL_SUCCESS)
+				return ad_error_set(err, AD_ERR_NUMERIC,
+						    "integration failed at t = %g s (%s)", o->t,
+						    gsl_strerror(st));
+			if (o->y[1] <= 0.0 && o->t > t_lift)
+				return ad_error_set(err, AD_ERR_NUMERIC,
+						    "the rocket stops climbing during the burn (t = %.3g s): "
+						    "thrust too low for this mass", o->t);
+			max_velocity(o->r, o->t, o->y);
+			/* a peak inside the step: bisect the time where a = 0 */
+			if (a_prev > 0.0 && accel(c, o->t, o->y[0], o->y[1]) < 0.0 &&
+			    (rc = locate_peak_velocity(o, t_prev, yp, err)) < 0)
+				return rc;
+			if ((rc = ode_record(o, o->t, o->y[0], o->y[1], err)) < 0)
+				return rc;
+		}
+	}
+	return 0;
+}
+
+/*
+ * The coast until the velocity changes sign; apogee in the last step by
+ * integrating (t, y) over u = v(tp) - v in [0, v(tp)] (the velocity as
+ * the independent variable: exact to the tolerance at v = 0).
+ */
+static int integrate_coast(struct ode_run *o, struct ad_error *err)
+{
+	double h = 0.1, t_end = o->t + 1e5;
+	int rc;
+
+	o->c.coasting = 1;
+	gsl_odeiv2_evolve_reset(o->ev);
+	gsl_odeiv2_step_reset(o->step);
+	for (;;) {
+		double tp = o->t, yp[2] = { o->y[0], o->y[1] };
+		int st = gsl_odeiv2_evolve_apply(o->ev, o->ctl, o->step, &o->sys, &o->t, t_end, &h,
+						 o->y);
+		if (st != GSL_SUCCESS || o->t >= t_end)
+			return ad_error_set(err, AD_ERR_NUMERIC, "coast integration failed (%s)",
+					    gsl_strerror(st));
+		if (o->y[1] > 0.0) {
+			if ((rc = ode_record(o, o->t, o->y[0], o->y[1], err)) < 0)
+				return rc;
+			continue;
+		}
+		struct apo_ctx a = { &o->c, yp[1] };
+		gsl_odeiv2_system as = { apo_rhs, NULL, 2, &a };
+		gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(
+			&as, gsl_odeiv2_step_rk8pd, yp[1] / 8.0, 1e-12, o->tol);
+		double u = 0.0, s2[2] = { tp, yp[0] };
+		if (!d)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		st = gsl_odeiv2_driver_apply(d, &u, yp[1], s2);
+		gsl_odeiv2_driver_free(d);
+		if (st != GSL_SUCCESS)
+			return ad_error_set(err, AD_ERR_NUMERIC, "apogee location failed (%s)",
+					    gsl_strerror(st));
+		o->r->time_to_apogee_s = s2[0];
+		o->r->apogee_m = s2[1];
+		return 0;
+	}
+}
+
+int predict_numeric(const struct predict_input *in, const struct predict_numeric_options *o,
+		    struct predict_numeric_result *r, struct ad_error *err)
+{
+	struct ode_run run;
+	struct ode_ctx *c = &run.c;
+	double m_avg, m_b, m0, k, t_lift = -1.0;
+	size_t lift_seg = 0;
+	int rc;
+
+	memset(r, 0, sizeof(*r));
+	memset(&run, 0, sizeof(run));
+	rc = check_input(in, o->thrust_model == PREDICT_THRUST_CONSTANT, &m_avg, &m_b, &m0, &k,
+			 err);
+	if (rc)
+		return rc;
+	c->m0 = m0;
+	c->m_avg = m_avg;
+	c->m_b = m_b;
+	c->m_prop = in->prop_mass_kg;
+	c->k_pad = k;
+	c->g = in->g_mps2;
+	c->constant_mass = o->constant_mass;
+	c->constant_density = o->constant_density;
+	run.sys = (gsl_odeiv2_system){ ode_rhs, NULL, 2, c };
+	run.tol = o->rel_tol > 0.0 ? o->rel_tol : 1e-10;
+	run.record_steps = o->record_steps;
+	run.r = r;
+
+	if ((rc = ode_knots(in, o, c, err)) || (rc = find_liftoff(c, &t_lift, &lift_seg, err)))
+		goto out;
 	r->liftoff_time_s = t_lift;
 
 	gsl_quiet();
-	step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, 2);
-	ctl = gsl_odeiv2_control_y_new(tol, tol);	/* abs in m and m/s */
-	ev = gsl_odeiv2_evolve_alloc(2);
-	if (!step || !ctl || !ev) {
+	run.step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, 2);
+	run.ctl = gsl_odeiv2_control_y_new(run.tol, run.tol);	/* abs in m and m/s */
+	run.ev = gsl_odeiv2_evolve_alloc(2);
+	if (!run.step || !run.ctl || !run.ev) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		goto out;
 	}
-
-	t = t_lift;
-	y[0] = 0.0;
-	y[1] = 0.0;
-	if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	run.t = t_lift;
+	if ((rc = ode_record(&run, run.t, 0.0, 0.0, err)) ||
+	    (rc = integrate_boost(&run, t_lift, lift_seg, err)))
 		goto out;
-	}
-	/* boost, knot by knot */
-	for (size_t s = lift_seg; s + 1 < c.n; s++) {
-		double t1 = c.t[s + 1], h = (t1 - t) / 8.0;
-		c.seg = s;
-		gsl_odeiv2_evolve_reset(ev);
-		gsl_odeiv2_step_reset(step);
-		while (t < t1) {
-			double t_prev = t, yp[2] = { y[0], y[1] };
-			double a_prev = accel(&c, t, y[0], y[1]);
-			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t1, &h, y);
-			if (st != GSL_SUCCESS) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC, "integration failed at t = %g s (%s)",
-						  t, gsl_strerror(st));
-				goto out;
-			}
-			if (y[1] <= 0.0 && t > t_lift) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC,
-						  "the rocket stops climbing during the burn (t = %.3g s): "
-						  "thrust too low for this mass", t);
-				goto out;
-			}
-			if (y[1] > r->max_velocity_mps) {
-				r->max_velocity_mps = y[1];
-				r->max_velocity_time_s = t;
-				r->max_velocity_altitude_m = y[0];
-			}
-			/* a peak inside the step: bisect the time where a = 0 */
-			double a_now = accel(&c, t, y[0], y[1]);
-			if (a_prev > 0.0 && a_now < 0.0) {
-				double lo = t_prev, hi = t, ym[2];
-				for (int i = 0; i < 60 && hi - lo > 1e-13 * (1.0 + t); i++) {
-					double mid = 0.5 * (lo + hi), tm = t_prev, hh = (mid - t_prev) / 4;
-					gsl_odeiv2_evolve *e2 = gsl_odeiv2_evolve_alloc(2);
-					if (!e2) {
-						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-						goto out;
-					}
-					memcpy(ym, yp, sizeof(ym));
-					while (tm < mid && gsl_odeiv2_evolve_apply(e2, ctl, step, &sys, &tm,
-										   mid, &hh, ym) == GSL_SUCCESS)
-						;
-					gsl_odeiv2_evolve_free(e2);
-					if (accel(&c, mid, ym[0], ym[1]) > 0.0)
-						lo = mid;
-					else
-						hi = mid;
-					if (ym[1] > r->max_velocity_mps) {
-						r->max_velocity_mps = ym[1];
-						r->max_velocity_time_s = mid;
-						r->max_velocity_altitude_m = ym[0];
-					}
-				}
-				gsl_odeiv2_step_reset(step);
-			}
-			if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto out;
-			}
-		}
-	}
-	r->burnout_time_s = c.t_burn;
-	r->burnout_velocity_mps = y[1];
-	r->burnout_altitude_m = y[0];
-
-	/* coast until v changes sign, then the last step in v */
-	c.coasting = 1;
-	gsl_odeiv2_evolve_reset(ev);
-	gsl_odeiv2_step_reset(step);
-	{
-		double h = 0.1, t_end = t + 1e5;
-		for (;;) {
-			double tp = t, yp[2] = { y[0], y[1] };
-			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t_end, &h, y);
-			if (st != GSL_SUCCESS || t >= t_end) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC, "coast integration failed (%s)",
-						  gsl_strerror(st));
-				goto out;
-			}
-			if (y[1] > 0.0) {
-				if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-					goto out;
-				}
-				continue;
-			}
-			/* apogee between tp and t: integrate (t, y) over u in [0, v(tp)] */
-			{
-				struct apo_ctx a = { &c, yp[1] };
-				gsl_odeiv2_system as = { apo_rhs, NULL, 2, &a };
-				gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(
-					&as, gsl_odeiv2_step_rk8pd, yp[1] / 8.0, 1e-12, tol);
-				double u = 0.0, s2[2] = { tp, yp[0] };
-				if (!d) {
-					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-					goto out;
-				}
-				st = gsl_odeiv2_driver_apply(d, &u, yp[1], s2);
-				gsl_odeiv2_driver_free(d);
-				if (st != GSL_SUCCESS) {
-					rc = ad_error_set(err, AD_ERR_NUMERIC,
-							  "apogee location failed (%s)", gsl_strerror(st));
-					goto out;
-				}
-				r->time_to_apogee_s = s2[0];
-				r->apogee_m = s2[1];
-			}
-			break;
-		}
-	}
-	if (o->record_steps &&
-	    record(r, &cap, r->time_to_apogee_s, r->apogee_m, 0.0)) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	r->burnout_time_s = c->t_burn;
+	r->burnout_velocity_mps = run.y[1];
+	r->burnout_altitude_m = run.y[0];
+	if ((rc = integrate_coast(&run, err)) ||
+	    (rc = ode_record(&run, r->time_to_apogee_s, r->apogee_m, 0.0, err)))
 		goto out;
-	}
 out:
-	if (ev)
-		gsl_odeiv2_evolve_free(ev);
-	if (ctl)
-		gsl_odeiv2_control_free(ctl);
-	if (step)
-		gsl_odeiv2_step_free(step);
-	free(c.t);
-	free(c.f);
-	free(c.imp);
+	if (run.ev)
+		gsl_odeiv2_evolve_free(run.ev);
+	if (run.ctl)
+		gsl_odeiv2_control_free(run.ctl);
+	if (run.step)
+		gsl_odeiv2_step_free(run.step);
+	free(c->t);
+	free(c->f);
+	free(c->imp);
 	if (rc)
 		predict_numeric_result_free(r);
 	return rc;
