@@ -1,6 +1,7 @@
 /*
  * oscill.c - estimators for a free decay and the coefficients that follow
- * (see oscill.h; formulas from reference/dynamic-stability.md and seed 001).
+ * (see oscill.h; formulas in docs/stability.md, after Mandell's analysis of
+ * a pivoted model's free decay).
  */
 #include "analysis/oscill.h"
 

@@ -1,6 +1,8 @@
 /*
- * predict.c - closed-form flight prediction (seed 000, Gearhart 1992,
- * eqs 1-19), Caporaso's approximation (seed 001), Cd fits, optimum mass,
+ * predict.c - closed-form flight prediction (Gearhart 1992, "Approximate
+ * Closed-Form Flight Performance Prediction Equations", eqs 1-19),
+ * Caporaso's approximation ("Model Rocket Altitude Calculations", 1968),
+ * Cd fits, optimum mass,
  * numerical integration (GSL odeiv2) and Mandell's dynamic stability
  * along the flight. See predict.h for the contract of each function.
  */
@@ -680,7 +682,7 @@ int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,
 	return 0;
 }
 
-/* ---- Caporaso (seed 001) ---- */
+/* ---- Caporaso 1968 (docs/predict.md) ---- */
 
 int predict_caporaso(double F, double m, double m_b, double k, double t_b, double g,
 		     struct predict_caporaso *out, struct ad_error *err)
@@ -1194,7 +1196,7 @@ int predict_stability_at(const struct predict_stability_vehicle *v, double speed
 	p->mass_flow_kg_s = mass_flow_kg_s;
 	q_over_v = 0.5 * rho_kg_m3 * speed_mps;
 	p->c1_nm_per_rad = v->k1_m3 * q_over_v * speed_mps;		/* C1 = K1 1/2 rho V^2 */
-	/* jet damping mdot (L_ne - W)^2 (Mandell; reference/dynamic-stability.md) */
+	/* jet damping mdot (L_ne - W)^2 (Mandell; docs/stability.md) */
 	if (v->nozzle_to_cg_m > 0.0)
 		p->c2_jet_nms_per_rad = mass_flow_kg_s * v->nozzle_to_cg_m * v->nozzle_to_cg_m;
 	p->c2_nms_per_rad = v->k2_m4 * q_over_v + p->c2_jet_nms_per_rad;
@@ -1205,7 +1207,7 @@ int predict_stability_at(const struct predict_stability_vehicle *v, double speed
 	p->natural_freq_rad_s = sqrt(p->c1_nm_per_rad / v->inertia_kgm2);
 	p->natural_freq_hz = p->natural_freq_rad_s / (2.0 * AD_PI);
 	p->damping_ratio = p->c2_nms_per_rad / (2.0 * sqrt(p->c1_nm_per_rad * v->inertia_kgm2));
-	/* OpenRocket's bands (users.md: #2498, #3128) */
+	/* OpenRocket's dynamic-stability bands (docs/stability.md) */
 	if (p->damping_ratio <= 0.0)
 		p->band = PREDICT_BAND_DIVERGENT;
 	else if (p->damping_ratio < 0.02)

@@ -332,39 +332,51 @@ static int filter_apply(double *x, size_t n, double rate_hz, int kind,
 	return 0;
 }
 
-int spectrum_lowpass(double *x, size_t n, double rate_hz, double cutoff_hz,
-		     double transition_hz, struct ad_error *err)
+/* The record and the filter's frequency (in (0, Nyquist)), for messages "FILTER: WHAT ...". */
+static int filter_check(const char *filter, const char *what, size_t n, double rate_hz,
+			double f_hz, struct ad_error *err)
 {
 	if (n < 2 || !(rate_hz > 0))
 		return ad_error_set(err, AD_ERR_ARG,
-				    "low-pass: need at least 2 samples and a positive rate");
-	if (!(cutoff_hz > 0) || cutoff_hz >= rate_hz / 2)
-		return ad_error_set(err, AD_ERR_ARG,
-				    "low-pass: cutoff %g Hz must be in (0, %g) Hz (Nyquist)",
-				    cutoff_hz, rate_hz / 2);
-	/* Default edge: a fifth of the cutoff, never sharper than 4 bins of
-	 * the extended record (a sharper edge rings in the time domain). */
+				    "%s: need at least 2 samples and a positive rate", filter);
+	if (!(f_hz > 0) || f_hz >= rate_hz / 2)
+		return ad_error_set(err, AD_ERR_ARG, "%s: %s %g Hz must be in (0, %g) Hz (Nyquist)",
+				    filter, what, f_hz, rate_hz / 2);
+	return 0;
+}
+
+/* The narrowest edge or stop band: 4 bins of the extended record (a sharper one rings). */
+static double filter_min_width_hz(size_t n, double rate_hz)
+{
+	return 4.0 * rate_hz / (3.0 * (double)n);
+}
+
+int spectrum_lowpass(double *x, size_t n, double rate_hz, double cutoff_hz,
+		     double transition_hz, struct ad_error *err)
+{
+	int rc = filter_check("low-pass", "cutoff", n, rate_hz, cutoff_hz, err);
+
+	if (rc)
+		return rc;
+	/* Default edge: a fifth of the cutoff, never sharper than the narrowest. */
 	if (!(transition_hz > 0))
 		transition_hz = 0.2 * cutoff_hz;
-	if (transition_hz < 4.0 * rate_hz / (3.0 * (double)n))
-		transition_hz = 4.0 * rate_hz / (3.0 * (double)n);
+	if (transition_hz < filter_min_width_hz(n, rate_hz))
+		transition_hz = filter_min_width_hz(n, rate_hz);
 	return filter_apply(x, n, rate_hz, 0, cutoff_hz, transition_hz, err);
 }
 
 int spectrum_notch(double *x, size_t n, double rate_hz, double centre_hz,
 		   double width_hz, struct ad_error *err)
 {
-	if (n < 2 || !(rate_hz > 0))
-		return ad_error_set(err, AD_ERR_ARG,
-				    "notch: need at least 2 samples and a positive rate");
-	if (!(centre_hz > 0) || centre_hz >= rate_hz / 2)
-		return ad_error_set(err, AD_ERR_ARG,
-				    "notch: centre %g Hz must be in (0, %g) Hz (Nyquist)",
-				    centre_hz, rate_hz / 2);
+	int rc = filter_check("notch", "centre", n, rate_hz, centre_hz, err);
+
+	if (rc)
+		return rc;
 	if (!(width_hz > 0))
 		return ad_error_set(err, AD_ERR_ARG,
 				    "notch: width must be positive, got %g Hz", width_hz);
-	if (width_hz < 4.0 * rate_hz / (3.0 * (double)n))
-		width_hz = 4.0 * rate_hz / (3.0 * (double)n);
+	if (width_hz < filter_min_width_hz(n, rate_hz))
+		width_hz = filter_min_width_hz(n, rate_hz);
 	return filter_apply(x, n, rate_hz, 1, centre_hz, width_hz, err);
 }

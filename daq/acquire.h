@@ -34,7 +34,7 @@
 #define ACQ_MAX_STOP_REQUESTS 1000
 
 /* Stop at burnout: force below this fraction of the running peak ... */
-#define ACQ_BURNOUT_FRACTION 0.05	/* the 5 %-of-peak rule, reference/static-test.md */
+#define ACQ_BURNOUT_FRACTION 0.05	/* the 5 %-of-peak rule, docs/static-fire.md */
 
 /* What the status callback sees (at most every status_interval_s). */
 struct acq_status {

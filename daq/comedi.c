@@ -7,7 +7,7 @@
  *                                    for >= 1 s of data themselves)
  *
  * The streaming lifecycle is comedilib's demo/cmd.c and demo/tut3.c
- * (reference/comedi.md): open; channel list of CR_PACK(chan, range, aref);
+ * (docs/hardware.md): open; channel list of CR_PACK(chan, range, aref);
  * comedi_get_cmd_generic_timed; comedi_command_test until it returns 0
  * (the driver adjusts the timing: the adjusted rate goes back to the
  * caller); size the kernel buffer; comedi_command; read() the fd until it
@@ -38,7 +38,7 @@
  * can't get a valid command in two tests, the original command wasn't
  * specified very well"; a third covers drivers that adjust in steps). */
 #define COMEDI_CMDTEST_PASSES 4
-/* The kernel buffer holds at least this much data (issue 3). */
+/* The kernel buffer holds at least this much data (docs/hardware.md, overruns). */
 #define COMEDI_BUFFER_MIN_S 1.0
 /* An adjusted rate further than this from the request is "not achievable". */
 #define COMEDI_RATE_TOLERANCE 0.01

@@ -13,7 +13,7 @@
  * scan-major. The rig's calibration (common/format/rig.h) then takes range units
  * to the physical quantity.
  *
- * Lifecycle (comedilib's demo/cmd.c order, see reference/comedi.md):
+ * Lifecycle (comedilib's demo/cmd.c order, see docs/device.md):
  *   daq_open -> daq_stream_configure (rate may be adjusted) ->
  *   daq_stream_start -> daq_stream_read ... -> daq_stream_stop -> daq_close
  */
@@ -73,7 +73,7 @@ struct daq_stream_config {
 	size_t buffer_bytes;	/* 0: backend default (>= 1 s of data) */
 };
 
-/* Output line the igniter relay hangs on (issue: igniter control). */
+/* Output line the igniter relay hangs on (docs/hardware.md, the firing line). */
 struct daq_output_req {
 	int subdevice;		/* -1: the backend's first DIO (or AO) subdevice */
 	int channel;

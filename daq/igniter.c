@@ -1,6 +1,6 @@
 /*
- * igniter.c - the igniter safety state machine (igniter.h; users.md,
- * "Safety sequence for firing an igniter from the DAQ").
+ * igniter.c - the igniter safety state machine (igniter.h; docs/hardware.md,
+ * "The safety sequence").
  *
  * One rule shapes the code: on every path that ends the sequence other
  * than the planned end of the pulse, the output is driven low before
@@ -230,7 +230,7 @@ int igniter_confirm(struct igniter *ig, const char *typed, const double *latest_
 		return ended_error(ig, err);
 	}
 
-	/* Continuity: only now, as part of the countdown (users.md). */
+	/* Continuity: only now, as part of the countdown (docs/hardware.md). */
 	double v;
 	if (latest_v) {
 		v = *latest_v;

@@ -1,6 +1,6 @@
 /*
- * igniter.h - the igniter safety sequence as a library (users.md: NAR /
- * NFPA 1127 / UKRA practice):
+ * igniter.h - the igniter safety sequence as a library (docs/hardware.md,
+ * "The safety sequence": NAR / NFPA 1127 / UKRA practice):
  *
  *   Disarmed -> Armed -> Continuity checked -> Countdown -> Firing -> Safe
  *
@@ -24,8 +24,8 @@
 #include "common/err.h"
 #include "daq/device.h"
 
-/* The firing output is never held longer (users.md: "held at most a few
- * seconds"; issue 3: default <= 3 s, with a hard cap). */
+/* The firing output is never held longer: a few seconds at most, with a
+ * hard cap (docs/hardware.md, "The safety sequence"). */
 #define IGNITER_PULSE_CAP_S 3.0
 
 enum igniter_state {

@@ -3,7 +3,7 @@
  * `sim:balance?...` (model interface: daq/sim.h; user documentation:
  * docs/balance.md, "The simulated balance").
  *
- * Physics (seed 001, reference/dynamic-stability.md): a model pivoted at
+ * Physics (Mandell's equation of motion, docs/stability.md): a model pivoted at
  * its CG in a tunnel of airspeed V and density rho = p / (R T),
  *
  *   I theta'' = -(C1 + k_s) theta - (C2 + c_p) theta' - M_f sgn(theta') + tau(t)

@@ -107,7 +107,7 @@ struct stand {
 
 /*
  * The motor curve through common/format/motor.c's reader (every rule of
- * reference/static-test.md is checked there, errors name file:line),
+ * the RASP format is checked there, errors name file:line),
  * copied with the implied (0, 0) point made explicit.
  */
 static int stand_read_eng(struct stand *st, const char *path, struct ad_error *err)

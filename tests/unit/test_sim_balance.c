@@ -1,7 +1,7 @@
 /*
  * test_sim_balance.c - the simulated balance (daq/sim_balance.c) through
  * the device API, against closed forms: the free response after a
- * release (seed 001 eq 1-5 with zero initial rate), the pitot and
+ * release (docs/stability.md's equation of motion with zero initial rate), the pitot and
  * temperature channels, the Coulomb decrement (Feeny-Liang) and sticking,
  * the variance of the angle driven by turbulence, determinism by seed.
  */
