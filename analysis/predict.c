@@ -2,9 +2,8 @@
  * predict.c - closed-form flight prediction (Gearhart 1992, "Approximate
  * Closed-Form Flight Performance Prediction Equations", eqs 1-19),
  * Caporaso's approximation ("Model Rocket Altitude Calculations", 1968),
- * Cd fits, optimum mass,
- * numerical integration (GSL odeiv2) and Mandell's dynamic stability
- * along the flight. See predict.h for the contract of each function.
+ * Cd fits, optimum mass, numerical integration (GSL odeiv2) and Mandell's
+ * dynamic stability along the flight. See predict.h for the contract of each function.
  */
 #include "analysis/predict.h"
 

@@ -1,8 +1,8 @@
 /*
  * test_sim_balance.c - the simulated balance (daq/sim_balance.c) through
  * the device API, against closed forms: the free response after a
- * release (docs/stability.md's equation of motion with zero initial rate), the pitot and
- * temperature channels, the Coulomb decrement (Feeny-Liang) and sticking,
+ * release (docs/stability.md's equation of motion with zero initial
+ * rate), the pitot and temperature channels, the Coulomb decrement (Feeny-Liang) and sticking,
  * the variance of the angle driven by turbulence, determinism by seed.
  */
 #include "tests/test.h"
