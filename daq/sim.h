@@ -71,12 +71,6 @@ static inline uint64_t sim_rng_next(struct sim_rng *r)
 	return result;
 }
 
-/* Uniform in [0, 1) with 53 random bits. */
-static inline double sim_rng_uniform(struct sim_rng *r)
-{
-	return (double)(sim_rng_next(r) >> 11) * 0x1.0p-53;
-}
-
 /*
  * Standard normal deviate by the ziggurat method (Marsaglia & Tsang 2000,
  * J. Stat. Softw. 5(8), 128 layers; the constant tables are in
