@@ -1,7 +1,8 @@
 /*
- * oscill.c - estimators for a free decay and the coefficients that follow
+ * oscill.c - the estimators of a free decay and the whole analysis of one
  * (see oscill.h; formulas in docs/stability.md, after Mandell's analysis of
- * a pivoted model's free decay).
+ * a pivoted model's free decay). The coefficients that follow are in
+ * oscill_coeff.c, finding the releases in a record in oscill_record.c.
  */
 #include "analysis/oscill.h"
 
@@ -15,6 +16,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
+#include "analysis/oscill_fit.h"
 #include "analysis/spectrum.h"
 #include "common/util.h"
 
@@ -29,15 +31,7 @@
 #define NLS_MAXITER 200
 /* Residuals with a lag-1 autocorrelation above this are not white. */
 #define OSCILL_WHITE_LAG1 0.5
-/* Clipping: a flat run at the record extreme longer than this fraction of a period. */
-#define CLIP_PERIOD_FRACTION 0.08
 
-static int cmp_double(const void *a, const void *b);
-
-static double sq(double v)
-{
-	return v * v;
-}
 
 void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_out)
 {
@@ -47,17 +41,18 @@ void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_
 		m += v[i];
 	m = n ? m / (double)n : NAN;
 	for (size_t i = 0; i < n; i++)
-		s += sq(v[i] - m);
+		s += oscill_sq(v[i] - m);
 	*mean = m;
 	*stderr_out = n > 1 ? sqrt(s / (double)(n - 1) / (double)n) : 0.0;
 }
 
-/*
- * Weighted straight-line fit y = a + b t. Returns the slope, its standard
- * error (from the weighted residual variance, n - 2 degrees of freedom)
- * and the intercept. w NULL: unit weights. -1 if degenerate.
- */
-static int linfit(const double *t, const double *y, const double *w, size_t n, double *a,
+int oscill_cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+int oscill_linfit(const double *t, const double *y, const double *w, size_t n, double *a,
 		  double *b, double *se_b, double *se_a, double *cov_ab)
 {
 	double sw = 0, st = 0, sy = 0, stt = 0, sty = 0, rss = 0, tm, ym, d;
@@ -74,7 +69,7 @@ static int linfit(const double *t, const double *y, const double *w, size_t n, d
 	ym = sy / sw;
 	for (size_t i = 0; i < n; i++) {
 		double wi = w ? w[i] : 1.0;
-		stt += wi * sq(t[i] - tm);
+		stt += wi * oscill_sq(t[i] - tm);
 		sty += wi * (t[i] - tm) * (y[i] - ym);
 	}
 	if (!(stt > 0))
@@ -83,7 +78,7 @@ static int linfit(const double *t, const double *y, const double *w, size_t n, d
 	*a = ym - *b * tm;
 	for (size_t i = 0; i < n; i++) {
 		double wi = w ? w[i] : 1.0;
-		rss += wi * sq(y[i] - *a - *b * t[i]);
+		rss += wi * oscill_sq(y[i] - *a - *b * t[i]);
 	}
 	d = rss / (double)(n - 2);
 	*se_b = sqrt(d / stt);
@@ -244,18 +239,10 @@ int oscill_fft_frequency(const double *x, size_t n, double rate_hz, double fmin_
  * and value, or -1 if the parabola is not an extremum of the expected
  * kind inside the window.
  */
-/*
- * The sums of a least-squares parabola through x over u = -q..q samples
- * around i, with the abscissa in steps of du and the values taken
- * relative to x0: S_j = sum u^j (j = 0, 2, 4), and sum x, u x, u^2 x.
- */
-struct quad_sums {
-	double s0, s2, s4, sx, sux, su2x;
-};
-
-static struct quad_sums quad_sums(const double *x, size_t i, size_t q, double du, double x0)
+struct oscill_quad_sums oscill_quad_sums(const double *x, size_t i, size_t q, double du,
+				        double x0)
 {
-	struct quad_sums m = { 0, 0, 0, 0, 0, 0 };
+	struct oscill_quad_sums m = { 0, 0, 0, 0, 0, 0 };
 
 	for (long u = -(long)q; u <= (long)q; u++) {
 		double uu = (double)u * du, v = x[(long)i + u] - x0;
@@ -272,7 +259,7 @@ static struct quad_sums quad_sums(const double *x, size_t i, size_t q, double du
 static int parabola(const double *x, size_t i, size_t q, int is_max, double *du, double *val,
 		    double *rms)
 {
-	struct quad_sums m = quad_sums(x, i, q, 1.0, 0.0);
+	struct oscill_quad_sums m = oscill_quad_sums(x, i, q, 1.0, 0.0);
 	double s0 = m.s0, s2 = m.s2, s4 = m.s4, sx = m.sx, sux = m.sux, su2x = m.su2x;
 	double a, b, c, det, rss = 0;
 
@@ -288,7 +275,7 @@ static int parabola(const double *x, size_t i, size_t q, int is_max, double *du,
 	*val = a - b * b / (4.0 * c);
 	for (long u = -(long)q; u <= (long)q; u++) {
 		double uu = (double)u;
-		rss += sq(x[(long)i + u] - a - b * uu - c * uu * uu);
+		rss += oscill_sq(x[(long)i + u] - a - b * uu - c * uu * uu);
 	}
 	*rms = sqrt(rss / (s0 - 3.0));
 	return 0;
@@ -385,7 +372,7 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 		lp[k] = log(p[k]);
 		w[k] = p[k] * p[k];
 	}
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
 	/*
 	 * second pass: weights from the fitted envelope rather than from the
@@ -393,9 +380,9 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 	 */
 	for (size_t k = 0; k < m; k++)
 		w[k] = exp(2.0 * (a + b * t[k]));
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
 	*d = -b;
 	*se = s * sqrt(2.0);
@@ -411,7 +398,7 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 			st += wk * t[k];
 		}
 		for (size_t k = 0; k < m; k++)
-			stt += w[k] / (sigma_pp * sigma_pp) * sq(t[k] - st / sw);
+			stt += w[k] / (sigma_pp * sigma_pp) * oscill_sq(t[k] - st / sw);
 		*se = sqrt(2.0 / stt);
 	}
 	rc = 0;
@@ -456,7 +443,7 @@ int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill
 		tt[k] = ext[k].t_s;
 		wt[k] = ext[k].value * ext[k].value;
 	}
-	if (linfit(idx, tt, wt, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
+	if (oscill_linfit(idx, tt, wt, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: extremum times degenerate");
 		goto out;
 	}
@@ -500,7 +487,7 @@ int oscill_coulomb(const struct oscill_extremum *ext, size_t n_ext, double omega
 	}
 	peak_to_peak(ext, n_ext, t, p);
 	/* regress P_{k+1} on P_k: x = p[0..m), y = p[1..m] */
-	if (linfit(p, p + 1, NULL, m, &b, &r, &se_r, &se_b, &cov) < 0 || !(r > 0) || !(r < 1.0 + 1e-9)) {
+	if (oscill_linfit(p, p + 1, NULL, m, &b, &r, &se_r, &se_b, &cov) < 0 || !(r > 0) || !(r < 1.0 + 1e-9)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC,
 				  "Coulomb friction: successive amplitudes do not decrease geometrically");
 		goto out;
@@ -510,7 +497,7 @@ int oscill_coulomb(const struct oscill_extremum *ext, size_t n_ext, double omega
 	*delta_rad = -b / (2.0 * (1.0 + r));
 	{
 		/* Delta(b, r): dD/db = -1/(2(1+r)), dD/dr = b / (2 (1+r)^2) */
-		double gb = -1.0 / (2.0 * (1.0 + r)), grr = b / (2.0 * sq(1.0 + r));
+		double gb = -1.0 / (2.0 * (1.0 + r)), grr = b / (2.0 * oscill_sq(1.0 + r));
 		double v = gb * gb * se_b * se_b + grr * grr * se_r * se_r + 2.0 * gb * grr * cov;
 		*delta_stderr = sqrt(v > 0 ? v : 0);
 	}
@@ -789,7 +776,7 @@ static double quadratic_scatter(const double *t, const double *p, size_t m)
 		c[r] = v / M[r][r];
 	}
 	for (size_t k = 0; k < m; k++)
-		rss += p[k] * p[k] * sq(log(p[k]) - c[0] - c[1] * t[k] - c[2] * t[k] * t[k]);
+		rss += p[k] * p[k] * oscill_sq(log(p[k]) - c[0] - c[1] * t[k] - c[2] * t[k] * t[k]);
 	return rss / (double)(m - 3);
 }
 
@@ -803,7 +790,7 @@ static double third_stderr(const double *t, const double *p, size_t m, double s2
 		st += p[k] * p[k] * t[k];
 	}
 	for (size_t k = 0; k < m; k++)
-		stt += p[k] * p[k] * sq(t[k] - st / sw);
+		stt += p[k] * p[k] * oscill_sq(t[k] - st / sw);
 	return stt > 0 ? sqrt(2.0 * s2 / stt) : 0;
 }
 
@@ -868,7 +855,7 @@ static int noise_pp(const double *x, size_t n, double rate_hz, struct oscill_res
 		if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
 			r[k++] = rms;
 	}
-	qsort(r, k, sizeof(*r), cmp_double);
+	qsort(r, k, sizeof(*r), oscill_cmp_double);
 	sigma = k ? r[k / 3] : 0.0;
 	free(r);
 	for (long u = -(long)q; u <= (long)q; u++) {
@@ -1005,8 +992,8 @@ static void undo_block_average(struct oscill_result *res, double rate_hz, unsign
 /* The fit as one of the methods, and the record's signal-to-noise ratio. */
 static void nls_method(struct oscill_result *res, unsigned M, int fit_drift)
 {
-	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
-				   (2.0 * sq(res->residual_rms_rad) * M));
+	res->snr_db = 10.0 * log10(oscill_sq(res->amplitude_rad) /
+				   (2.0 * oscill_sq(res->residual_rms_rad) * M));
 	res->nls.valid = 1;
 	res->nls.has_damping = 1;
 	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
@@ -1146,493 +1133,3 @@ out:
 	return rc;
 }
 
-/* ---- coefficients ----------------------------------------------------- */
-
-int oscill_coefficients(const struct oscill_coeff_input *in, struct oscill_coeffs *o,
-			struct ad_error *err)
-{
-	double w = in->omega_d_rad_s, D = in->damping_per_s, I = in->inertia_kgm2;
-	double sw = in->omega_d_stderr, sd = in->damping_stderr, cv = in->cov_damping_omega;
-	double si = in->inertia_stderr_kgm2, wn2, vwn2, vd, cwd, wn, v;
-
-	memset(o, 0, sizeof(*o));
-	if (!(I > 0))
-		return ad_error_set(err, AD_ERR_RANGE, "inertia must be > 0 kg m^2, got %g", I);
-	if (!(w > 0))
-		return ad_error_set(err, AD_ERR_RANGE, "damped frequency must be > 0, got %g rad/s", w);
-	/*
-	 * Work in (w_n^2, D): w_n^2 = w_d^2 + D^2 (exact inversion), with
-	 * var(w_n^2) = 4 w^2 sw^2 + 4 D^2 sd^2 + 8 w D cov and
-	 * cov(w_n^2, D) = 2 w cov + 2 D sd^2.
-	 */
-	wn2 = w * w + D * D;
-	vwn2 = 4 * w * w * sw * sw + 4 * D * D * sd * sd + 8 * w * D * cv;
-	vd = sd * sd;
-	cwd = 2 * w * cv + 2 * D * sd * sd;
-	if (in->has_tare) {
-		wn2 -= in->tare_omega_n2;
-		vwn2 += sq(in->tare_omega_n2_stderr);
-		D -= in->tare_damping_per_s;
-		vd += sq(in->tare_damping_stderr);
-		if (!(wn2 > 0))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "after the tare the aerodynamic stiffness is not positive "
-					    "(w_n^2 on - off = %.4g rad^2/s^2): unstable or the tare is wrong",
-					    wn2);
-	}
-	if (vwn2 < 0)
-		vwn2 = 0;
-	wn = sqrt(wn2);
-	o->damping_per_s = D;
-	o->damping_stderr = sqrt(vd);
-	o->omega_n_rad_s = wn;
-	o->omega_n_stderr = sqrt(vwn2) / (2 * wn);
-	o->natural_freq_hz = wn / (2 * AD_PI);
-	o->natural_freq_stderr_hz = o->omega_n_stderr / (2 * AD_PI);
-	if (wn2 > D * D) {
-		double wd = sqrt(wn2 - D * D);
-		/* d wd = (d wn2 - 2 D dD) / (2 wd) */
-		v = (vwn2 + 4 * D * D * vd - 4 * D * cwd) / (4 * wd * wd);
-		o->damped_freq_hz = wd / (2 * AD_PI);
-		o->damped_freq_stderr_hz = sqrt(v > 0 ? v : 0) / (2 * AD_PI);
-	}
-	/* zeta = D / sqrt(wn2): dz/dD = 1/wn, dz/dwn2 = -D / (2 wn^3) */
-	o->zeta = D / wn;
-	{
-		double gd = 1 / wn, gq = -D / (2 * wn2 * wn);
-		v = gd * gd * vd + gq * gq * vwn2 + 2 * gd * gq * cwd;
-		o->zeta_stderr = sqrt(v > 0 ? v : 0);
-	}
-	/* C1 = I (w_d^2 + D^2); C2 = 2 I D (reference: exact inversion) */
-	o->c1_nm_per_rad = I * wn2;
-	o->c1_stderr = sqrt(I * I * vwn2 + sq(wn2 * si));
-	o->c2_nms_per_rad = 2 * I * D;
-	o->c2_stderr = sqrt(4 * I * I * vd + sq(2 * D * si));
-	if (in->airspeed_mps > 0 && in->rho_kg_m3 > 0) {
-		double V = in->airspeed_mps, rho = in->rho_kg_m3, q = 0.5 * rho * V * V;
-		o->has_k = 1;
-		o->k1_m3 = o->c1_nm_per_rad / q;
-		o->k1_stderr = o->c1_stderr / q;
-		o->k2_m4 = o->c2_nms_per_rad / (0.5 * rho * V);
-		o->k2_stderr = o->c2_stderr / (0.5 * rho * V);
-		if (in->ref_area_m2 > 0 && in->ref_length_m > 0) {
-			double A = in->ref_area_m2, d = in->ref_length_m;
-			o->has_cm = 1;
-			o->cm_alpha_per_rad = -o->c1_nm_per_rad / (q * A * d);
-			o->cm_alpha_stderr = o->c1_stderr / (q * A * d);
-			/* -8 I D / (rho V A d^2) = -2 V C2 / (q A d^2) */
-			o->cm_q_sum_per_rad = -8 * I * D / (rho * V * A * d * d);
-			o->cm_q_sum_stderr = 4 * o->c2_stderr / (rho * V * A * d * d);
-			o->reduced_frequency = wn * d / (2 * V);
-		}
-	}
-	return 0;
-}
-
-/*
- * Seed 001, Problems 2-4. Impulse H into a rocket at rest (eq 22: rate
- * H/I_L at t = 0):
- *  underdamped  alpha = H/(I w_d) e^{-Dt} sin(w_d t); alpha' = 0 where
- *               tan(w_d t) = w_d / D, so t* = atan(w_d/D) / w_d and, as
- *               sin(w_d t*) = w_d / w_n there, alpha* = H/(I w_n) e^{-D t*}
- *               (eq 25 and its time of occurrence);
- *  critical     alpha = (H/I) t e^{-Dt}: t* = 1/D, alpha* = H/(I D e) (eq 28);
- *  overdamped   alpha = (H/I)(e^{-t/tau1} - e^{-t/tau2}) / (1/tau2 - 1/tau1):
- *               t* = tau1 tau2 ln(tau1/tau2) / (tau1 - tau2) (eq 32).
- */
-int oscill_responses(double I, double C1, double zeta, struct oscill_responses *o,
-		     struct ad_error *err)
-{
-	double wn, D;
-
-	memset(o, 0, sizeof(*o));
-	if (!(I > 0) || !(C1 > 0))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "responses need I_L > 0 and C1 > 0 (statically stable), got %g, %g",
-				    I, C1);
-	if (!(zeta >= 0))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "responses need zeta >= 0 (zeta %g: divergent)", zeta);
-	wn = sqrt(C1 / I);
-	D = zeta * wn;
-	o->step_final_rad_per_nm = 1.0 / C1;
-	o->impulse_rate_rad_s_per_nms = 1.0 / I;
-	if (zeta < OSCILL_ZETA_OPTIMUM) {
-		o->has_resonance = 1;
-		o->resonance_rad_s = wn * sqrt(1 - 2 * zeta * zeta);
-		o->resonance_ar_rad_per_nm = zeta > 0 ? 1.0 / (2 * C1 * zeta * sqrt(1 - zeta * zeta))
-						      : INFINITY;
-	}
-	if (zeta < 1) {
-		double wd = wn * sqrt(1 - zeta * zeta);
-		o->step_peak_rad_per_nm = (1.0 / C1) * (1 + exp(-AD_PI * zeta / sqrt(1 - zeta * zeta)));
-		o->step_peak_time_s = AD_PI / wd;
-		o->impulse_peak_time_s = (zeta > 0 ? atan(wd / D) : AD_PI / 2) / wd;
-		o->impulse_peak_rad_per_nms = exp(-D * o->impulse_peak_time_s) / (I * wn);
-	} else if (zeta == 1) {
-		o->step_peak_rad_per_nm = 1.0 / C1;
-		o->step_peak_time_s = INFINITY;
-		o->impulse_peak_time_s = 1.0 / D;
-		o->impulse_peak_rad_per_nms = 1.0 / (I * D * exp(1.0));
-	} else {
-		double r = sqrt(D * D - wn * wn), tau1 = 1.0 / (D - r), tau2 = 1.0 / (D + r), t;
-		o->step_peak_rad_per_nm = 1.0 / C1;
-		o->step_peak_time_s = INFINITY;
-		t = tau1 * tau2 * log(tau1 / tau2) / (tau1 - tau2);
-		o->impulse_peak_time_s = t;
-		o->impulse_peak_rad_per_nms = (exp(-t / tau1) - exp(-t / tau2)) /
-					      (I * (1.0 / tau2 - 1.0 / tau1));
-	}
-	return 0;
-}
-
-enum oscill_band oscill_band(double c1, double zeta)
-{
-	if (!(c1 > 0))
-		return OSCILL_UNSTABLE;
-	if (!(zeta > 0))
-		return OSCILL_DIVERGENT;
-	if (zeta < OSCILL_ZETA_SEVERE)
-		return OSCILL_SEVERE;
-	if (zeta < OSCILL_ZETA_MARGINAL)
-		return OSCILL_MARGINAL;
-	if (zeta < OSCILL_ZETA_OPTIMUM)
-		return OSCILL_UNDERDAMPED;
-	return OSCILL_OVERDAMPED;
-}
-
-const char *oscill_band_name(enum oscill_band b)
-{
-	static const char *const names[] = {
-		"unstable", "divergent", "severely underdamped", "marginal", "underdamped",
-		"overdamped",
-	};
-	return (unsigned)b < AD_ARRAY_SIZE(names) ? names[b] : "?";
-}
-
-const char *oscill_band_advice(enum oscill_band b)
-{
-	switch (b) {
-	case OSCILL_UNSTABLE:
-		return "no restoring moment (C1 <= 0): statically unstable, redesign";
-	case OSCILL_DIVERGENT:
-		return "zeta <= 0: oscillations grow, dynamically unstable";
-	case OSCILL_SEVERE:
-		return "zeta < 0.02: severely underdamped, oscillations persist for many cycles";
-	case OSCILL_MARGINAL:
-		return "0.02 <= zeta < 0.05: marginal damping";
-	case OSCILL_UNDERDAMPED:
-		return "underdamped (0.05 <= zeta < 0.7071: no OpenRocket warning; below Mandell's optimum 0.7071): oscillates but settles";
-	case OSCILL_OVERDAMPED:
-		return "at or above the optimum 0.7071: sluggish return, overdamped side";
-	}
-	return "?";
-}
-
-/* ---- releases ----------------------------------------------------------- */
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
-/* Noise from the median |second difference| (1.4826 MAD, var(d2) = 6 sigma^2). */
-static double noise_sigma(const double *x, size_t n)
-{
-	size_t step = n > 40000 ? n / 20000 : 1, m = 0;
-	double *d = malloc((n / step + 2) * sizeof(*d)), s;
-
-	if (!d || n < 3) {
-		free(d);
-		return 0;
-	}
-	for (size_t i = 1; i + 1 < n; i += step)
-		d[m++] = fabs(x[i + 1] - 2 * x[i] + x[i - 1]);
-	qsort(d, m, sizeof(*d), cmp_double);
-	s = 1.4826 * d[m / 2] / sqrt(6.0);
-	free(d);
-	return s;
-}
-
-struct still_run {
-	size_t start, end;	/* [start, end) */
-	double level;
-};
-
-/* Appends the still run [start, end) with its mean level, growing the array. */
-static int add_run(const double *x, size_t start, size_t end, struct still_run **runs,
-		   size_t *nr, size_t *cap)
-{
-	double s = 0;
-
-	if (*nr == *cap) {
-		struct still_run *nrn = realloc(*runs, 2 * *cap * sizeof(**runs));
-		if (!nrn)
-			return -1;
-		*runs = nrn;
-		*cap *= 2;
-	}
-	for (size_t k = start; k < end; k++)
-		s += x[k];
-	(*runs)[*nr].start = start;
-	(*runs)[*nr].end = end;
-	(*runs)[*nr].level = s / (double)(end - start);
-	(*nr)++;
-	return 0;
-}
-
-/*
- * The still stretches: maximal runs of windows [i, i+W) whose spread is
- * within tol, found with a sliding min and max (monotonic deques).
- * *runs is malloc'd.
- */
-static int find_still_runs(const double *x, size_t n, size_t W, double tol,
-			   struct still_run **runs, size_t *nr, struct ad_error *err)
-{
-	size_t hmax = 0, tmax = 0, hmin = 0, tmin = 0, run_start = 0, cap = 16;
-	size_t *dqmax = malloc(n * sizeof(*dqmax)), *dqmin = malloc(n * sizeof(*dqmin));
-	int in_run = 0, rc = 0;
-
-	*nr = 0;
-	*runs = malloc(cap * sizeof(**runs));
-	if (!*runs || !dqmax || !dqmin) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	for (size_t j = 0; j < n; j++) {
-		while (tmax > hmax && x[dqmax[tmax - 1]] <= x[j])
-			tmax--;
-		dqmax[tmax++] = j;
-		while (tmin > hmin && x[dqmin[tmin - 1]] >= x[j])
-			tmin--;
-		dqmin[tmin++] = j;
-		if (j + 1 < W)
-			continue;
-		size_t i = j + 1 - W;	/* window [i, j] */
-		while (dqmax[hmax] < i)
-			hmax++;
-		while (dqmin[hmin] < i)
-			hmin++;
-		int still = x[dqmax[hmax]] - x[dqmin[hmin]] <= tol;
-		if (still && !in_run) {
-			in_run = 1;
-			run_start = i;
-		}
-		if ((!still || j + 1 == n) && in_run) {
-			size_t end = still ? n : j;	/* last still window ended at j-1 */
-			in_run = 0;
-			if (add_run(x, run_start, end, runs, nr, &cap) < 0) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto out;
-			}
-		}
-	}
-out:
-	free(dqmax);
-	free(dqmin);
-	return rc;
-}
-
-/* The rest angle: median level of the still stretches within thr of zero (0 if none). */
-static int rest_angle(const struct still_run *runs, size_t nr, double thr, double *rest,
-		      struct ad_error *err)
-{
-	double *lv = malloc((nr + 1) * sizeof(*lv));
-	size_t m = 0;
-
-	*rest = 0;
-	if (!lv)
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-	for (size_t k = 0; k < nr; k++)
-		if (fabs(runs[k].level) < thr)
-			lv[m++] = runs[k].level;
-	if (m) {
-		qsort(lv, m, sizeof(*lv), cmp_double);
-		*rest = lv[m / 2];
-	}
-	free(lv);
-	return 0;
-}
-
-/*
- * Where the decay from the release at sample i ends, at most at end: cut
- * where a half cycle (between crossings of the rest angle, with
- * hysteresis tol) is clearly larger than the one before, which is the
- * operator taking hold of the model again; hold_amp is the held
- * excursion.
- */
-static size_t decay_end(const double *x, size_t i, size_t end, double rest, double tol,
-			double hold_amp)
-{
-	size_t last_cross = i, j;
-	double prev_amp = 0, amp = 0;
-	int sign = 0, half = 0;
-
-	for (j = i; j < end; j++) {
-		double d = x[j] - rest;
-		int s = d > tol ? 1 : d < -tol ? -1 : sign;
-		if (s != sign && sign != 0) {
-			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-				break;
-			prev_amp = half ? amp : hold_amp;
-			amp = 0;
-			half++;
-			last_cross = j;
-		}
-		sign = s;
-		if (fabs(d) > amp)
-			amp = fabs(d);
-	}
-	/* the half cycle that grew (also the last one, a ramp into the next hold) */
-	if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-		end = last_cross;
-	return end;
-}
-
-int oscill_find_releases(const double *x, size_t n, double rate_hz,
-			 const struct oscill_release_opts *opts, struct oscill_release **out,
-			 size_t *n_out, struct ad_error *err)
-{
-	double thr = opts && opts->threshold_rad > 0 ? opts->threshold_rad : 3.0 * AD_PI / 180.0;
-	double hold_s = opts && opts->min_hold_s > 0 ? opts->min_hold_s : 0.3;
-	size_t W = (size_t)(hold_s * rate_hz), nr = 0, nrel = 0;
-	struct still_run *runs = NULL;
-	struct oscill_release *rel = NULL;
-	double sigma, tol, rest = 0;
-	int rc = 0;
-
-	*out = NULL;
-	*n_out = 0;
-	if (W < 4)
-		W = 4;
-	if (n < 2 * W)
-		return 0;
-	sigma = noise_sigma(x, n);
-	tol = 8.0 * sigma;
-	if (tol < 0.02 * thr)
-		tol = 0.02 * thr;
-	if ((rc = find_still_runs(x, n, W, tol, &runs, &nr, err)) < 0 ||
-	    (rc = rest_angle(runs, nr, thr, &rest, err)) < 0)
-		goto out;
-	rel = calloc(nr + 1, sizeof(*rel));
-	if (!rel) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	for (size_t k = 0; k < nr; k++) {
-		struct oscill_release *r;
-		size_t end, i;
-
-		if (fabs(runs[k].level - rest) < thr || runs[k].end >= n)
-			continue;
-		/* the release: the last sample still within tol of the hold level */
-		i = runs[k].end;
-		while (i + 1 < n && fabs(x[i] - runs[k].level) <= tol)
-			i++;
-		i = i > runs[k].end ? i - 1 : runs[k].end - 1;
-		end = k + 1 < nr ? runs[k + 1].start : n;
-		if (end <= i + 1)
-			continue;	/* no motion between this still stretch and the next */
-		end = decay_end(x, i, end, rest, tol, fabs(runs[k].level - rest));
-		if (end <= i + 1)
-			continue;
-		r = &rel[nrel++];
-		r->hold_start = runs[k].start;
-		r->release = i;
-		r->end = end;
-		r->hold_angle_rad = runs[k].level;
-		r->rest_angle_rad = k + 1 < nr && fabs(runs[k + 1].level - rest) < thr ? runs[k + 1].level
-											 : NAN;
-	}
-	*out = rel;
-	*n_out = nrel;
-	rel = NULL;
-out:
-	free(rel);
-	free(runs);
-	return rc;
-}
-
-int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_coast *out,
-		      struct ad_error *err)
-{
-	size_t h = (size_t)lround(0.05 * rate_hz), m = 0, cap;
-	double *w = NULL, *acc = NULL, sgn = 0, a, b, se_b, se_a;
-	int rc = 0;
-
-	memset(out, 0, sizeof(*out));
-	if (h < 3)
-		h = 3;
-	if (n < 10 * h)
-		return ad_error_set(err, AD_ERR_NUMERIC,
-				    "coast-down: %zu samples, need at least %zu (1 s)", n, 10 * h);
-	cap = n / h + 1;
-	w = malloc(cap * sizeof(*w));
-	acc = malloc(cap * sizeof(*acc));
-	if (!w || !acc) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	for (size_t c = h; c + h < n; c += h) {
-		/* x = a0 + a1 u + a2 u^2 over u = -h..h samples (symmetric), u in seconds */
-		struct quad_sums q = quad_sums(x, c, h, 1.0 / rate_hz, x[c]);
-		double a1 = q.sux / q.s2, a2 = (q.s0 * q.su2x - q.s2 * q.sx) / (q.s0 * q.s4 - q.s2 * q.s2);
-		if (m == 0) {
-			sgn = a1 >= 0 ? 1 : -1;
-			out->initial_rate_rad_s = fabs(a1);
-		}
-		if (sgn * a1 < 0.05 * out->initial_rate_rad_s)
-			break;	/* (nearly) stopped: dry friction holds it from here */
-		w[m] = sgn * a1;
-		acc[m] = sgn * 2.0 * a2;
-		m++;
-	}
-	if (!(out->initial_rate_rad_s > 0) || m < 5) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "coast-down: the model does not spin down over at least 5 windows "
-				  "of %.3g s (initial rate %.3g deg/s)",
-				  2.0 * (double)h / rate_hz, out->initial_rate_rad_s * 180.0 / AD_PI);
-		goto out;
-	}
-	/* dW/dt = -a W - b */
-	if (linfit(w, acc, NULL, m, &b, &a, &se_a, &se_b, NULL) < 0) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC, "coast-down: the rate does not vary");
-		goto out;
-	}
-	out->viscous_per_s = -a;
-	out->viscous_stderr_per_s = se_a;
-	out->coulomb_rad_per_s2 = -b;
-	out->coulomb_stderr_rad_per_s2 = se_b;
-	out->n_windows = m;
-	if (out->viscous_per_s < -3 * se_a || out->coulomb_rad_per_s2 < -3 * se_b)
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "coast-down: the rate decay is not friction (viscous %.3g 1/s, "
-				  "Coulomb %.3g rad/s^2): is this a spin-down record?",
-				  out->viscous_per_s, out->coulomb_rad_per_s2);
-out:
-	free(w);
-	free(acc);
-	return rc;
-}
-
-int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
-			  double record_min, double record_max, struct ad_error *err)
-{
-	size_t lim = (size_t)(CLIP_PERIOD_FRACTION * rate_hz / freq_hz), run = 0;
-
-	if (lim < 3)
-		lim = 3;
-	for (size_t i = 0; i < n; i++) {
-		if (x[i] == record_max || x[i] == record_min) {
-			if (++run > lim)
-				return ad_error_set(err, AD_ERR_RANGE,
-						    "the angle sits flat at the record's extreme for %zu samples, "
-						    "%.3f s after the release: clipped sensor",
-						    run, (double)i / rate_hz);
-		} else {
-			run = 0;
-		}
-	}
-	return 0;
-}

@@ -214,7 +214,7 @@ struct oscill_responses {
 	double step_peak_rad_per_nm;	/* eq 17: (1/C1)(1 + e^{-pi zeta / sqrt(1 - zeta^2)}) */
 	double step_peak_time_s;	/* pi / w_d */
 	double impulse_rate_rad_s_per_nms;	/* eq 22b: 1 / I_L */
-	double impulse_peak_rad_per_nms;	/* eq 25, 28, 31 (see oscill.c) */
+	double impulse_peak_rad_per_nms;	/* eq 25, 28, 31 (see oscill_coeff.c) */
 	double impulse_peak_time_s;
 };
 
