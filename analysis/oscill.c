@@ -1,6 +1,8 @@
 /*
- * oscill.c - estimators for a free decay and the coefficients that follow
- * (see oscill.h; formulas from reference/dynamic-stability.md and seed 001).
+ * oscill.c - the estimators of a free decay and the whole analysis of one
+ * (see oscill.h; formulas in docs/stability.md, after Mandell's analysis of
+ * a pivoted model's free decay). The coefficients that follow are in
+ * oscill_coeff.c, finding the releases in a record in oscill_record.c.
  */
 #include "analysis/oscill.h"
 
@@ -14,6 +16,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
+#include "analysis/oscill_fit.h"
 #include "analysis/spectrum.h"
 #include "common/util.h"
 
@@ -28,15 +31,7 @@
 #define NLS_MAXITER 200
 /* Residuals with a lag-1 autocorrelation above this are not white. */
 #define OSCILL_WHITE_LAG1 0.5
-/* Clipping: a flat run at the record extreme longer than this fraction of a period. */
-#define CLIP_PERIOD_FRACTION 0.08
 
-static int cmp_double(const void *a, const void *b);
-
-static double sq(double v)
-{
-	return v * v;
-}
 
 void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_out)
 {
@@ -46,17 +41,18 @@ void oscill_mean_stderr(const double *v, size_t n, double *mean, double *stderr_
 		m += v[i];
 	m = n ? m / (double)n : NAN;
 	for (size_t i = 0; i < n; i++)
-		s += sq(v[i] - m);
+		s += oscill_sq(v[i] - m);
 	*mean = m;
 	*stderr_out = n > 1 ? sqrt(s / (double)(n - 1) / (double)n) : 0.0;
 }
 
-/*
- * Weighted straight-line fit y = a + b t. Returns the slope, its standard
- * error (from the weighted residual variance, n - 2 degrees of freedom)
- * and the intercept. w NULL: unit weights. -1 if degenerate.
- */
-static int linfit(const double *t, const double *y, const double *w, size_t n, double *a,
+int oscill_cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+int oscill_linfit(const double *t, const double *y, const double *w, size_t n, double *a,
 		  double *b, double *se_b, double *se_a, double *cov_ab)
 {
 	double sw = 0, st = 0, sy = 0, stt = 0, sty = 0, rss = 0, tm, ym, d;
@@ -73,7 +69,7 @@ static int linfit(const double *t, const double *y, const double *w, size_t n, d
 	ym = sy / sw;
 	for (size_t i = 0; i < n; i++) {
 		double wi = w ? w[i] : 1.0;
-		stt += wi * sq(t[i] - tm);
+		stt += wi * oscill_sq(t[i] - tm);
 		sty += wi * (t[i] - tm) * (y[i] - ym);
 	}
 	if (!(stt > 0))
@@ -82,7 +78,7 @@ static int linfit(const double *t, const double *y, const double *w, size_t n, d
 	*a = ym - *b * tm;
 	for (size_t i = 0; i < n; i++) {
 		double wi = w ? w[i] : 1.0;
-		rss += wi * sq(y[i] - *a - *b * t[i]);
+		rss += wi * oscill_sq(y[i] - *a - *b * t[i]);
 	}
 	d = rss / (double)(n - 2);
 	*se_b = sqrt(d / stt);
@@ -243,20 +239,30 @@ int oscill_fft_frequency(const double *x, size_t n, double rate_hz, double fmin_
  * and value, or -1 if the parabola is not an extremum of the expected
  * kind inside the window.
  */
+struct oscill_quad_sums oscill_quad_sums(const double *x, size_t i, size_t q, double du,
+				        double x0)
+{
+	struct oscill_quad_sums m = { 0, 0, 0, 0, 0, 0 };
+
+	for (long u = -(long)q; u <= (long)q; u++) {
+		double uu = (double)u * du, v = x[(long)i + u] - x0;
+		m.s0 += 1;
+		m.s2 += uu * uu;
+		m.s4 += uu * uu * uu * uu;
+		m.sx += v;
+		m.sux += uu * v;
+		m.su2x += uu * uu * v;
+	}
+	return m;
+}
+
 static int parabola(const double *x, size_t i, size_t q, int is_max, double *du, double *val,
 		    double *rms)
 {
-	double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, a, b, c, det, rss = 0;
+	struct oscill_quad_sums m = oscill_quad_sums(x, i, q, 1.0, 0.0);
+	double s0 = m.s0, s2 = m.s2, s4 = m.s4, sx = m.sx, sux = m.sux, su2x = m.su2x;
+	double a, b, c, det, rss = 0;
 
-	for (long u = -(long)q; u <= (long)q; u++) {
-		double v = x[(long)i + u], uu = (double)u;
-		s0 += 1;
-		s2 += uu * uu;
-		s4 += uu * uu * uu * uu;
-		sx += v;
-		sux += uu * v;
-		su2x += uu * uu * v;
-	}
 	b = sux / s2;
 	det = s0 * s4 - s2 * s2;
 	a = (sx * s4 - s2 * su2x) / det;
@@ -269,7 +275,7 @@ static int parabola(const double *x, size_t i, size_t q, int is_max, double *du,
 	*val = a - b * b / (4.0 * c);
 	for (long u = -(long)q; u <= (long)q; u++) {
 		double uu = (double)u;
-		rss += sq(x[(long)i + u] - a - b * uu - c * uu * uu);
+		rss += oscill_sq(x[(long)i + u] - a - b * uu - c * uu * uu);
 	}
 	*rms = sqrt(rss / (s0 - 3.0));
 	return 0;
@@ -366,7 +372,7 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 		lp[k] = log(p[k]);
 		w[k] = p[k] * p[k];
 	}
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
 	/*
 	 * second pass: weights from the fitted envelope rather than from the
@@ -374,9 +380,9 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 	 */
 	for (size_t k = 0; k < m; k++)
 		w[k] = exp(2.0 * (a + b * t[k]));
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
-	if (linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
+	if (oscill_linfit(t, lp, w, m, &a, &b, &s, NULL, NULL) < 0)
 		goto out;
 	*d = -b;
 	*se = s * sqrt(2.0);
@@ -392,7 +398,7 @@ static int logdec_fit(const double *t, const double *p, size_t m, double sigma_p
 			st += wk * t[k];
 		}
 		for (size_t k = 0; k < m; k++)
-			stt += w[k] / (sigma_pp * sigma_pp) * sq(t[k] - st / sw);
+			stt += w[k] / (sigma_pp * sigma_pp) * oscill_sq(t[k] - st / sw);
 		*se = sqrt(2.0 / stt);
 	}
 	rc = 0;
@@ -437,7 +443,7 @@ int oscill_logdec(const struct oscill_extremum *ext, size_t n_ext, struct oscill
 		tt[k] = ext[k].t_s;
 		wt[k] = ext[k].value * ext[k].value;
 	}
-	if (linfit(idx, tt, wt, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
+	if (oscill_linfit(idx, tt, wt, n_ext, &a, &b, &se, NULL, NULL) < 0 || !(b > 0)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC, "logarithmic decrement: extremum times degenerate");
 		goto out;
 	}
@@ -481,7 +487,7 @@ int oscill_coulomb(const struct oscill_extremum *ext, size_t n_ext, double omega
 	}
 	peak_to_peak(ext, n_ext, t, p);
 	/* regress P_{k+1} on P_k: x = p[0..m), y = p[1..m] */
-	if (linfit(p, p + 1, NULL, m, &b, &r, &se_r, &se_b, &cov) < 0 || !(r > 0) || !(r < 1.0 + 1e-9)) {
+	if (oscill_linfit(p, p + 1, NULL, m, &b, &r, &se_r, &se_b, &cov) < 0 || !(r > 0) || !(r < 1.0 + 1e-9)) {
 		rc = ad_error_set(err, AD_ERR_NUMERIC,
 				  "Coulomb friction: successive amplitudes do not decrease geometrically");
 		goto out;
@@ -491,7 +497,7 @@ int oscill_coulomb(const struct oscill_extremum *ext, size_t n_ext, double omega
 	*delta_rad = -b / (2.0 * (1.0 + r));
 	{
 		/* Delta(b, r): dD/db = -1/(2(1+r)), dD/dr = b / (2 (1+r)^2) */
-		double gb = -1.0 / (2.0 * (1.0 + r)), grr = b / (2.0 * sq(1.0 + r));
+		double gb = -1.0 / (2.0 * (1.0 + r)), grr = b / (2.0 * oscill_sq(1.0 + r));
 		double v = gb * gb * se_b * se_b + grr * grr * se_r * se_r + 2.0 * gb * grr * cov;
 		*delta_stderr = sqrt(v > 0 ? v : 0);
 	}
@@ -770,7 +776,7 @@ static double quadratic_scatter(const double *t, const double *p, size_t m)
 		c[r] = v / M[r][r];
 	}
 	for (size_t k = 0; k < m; k++)
-		rss += p[k] * p[k] * sq(log(p[k]) - c[0] - c[1] * t[k] - c[2] * t[k] * t[k]);
+		rss += p[k] * p[k] * oscill_sq(log(p[k]) - c[0] - c[1] * t[k] - c[2] * t[k] * t[k]);
 	return rss / (double)(m - 3);
 }
 
@@ -784,7 +790,7 @@ static double third_stderr(const double *t, const double *p, size_t m, double s2
 		st += p[k] * p[k] * t[k];
 	}
 	for (size_t k = 0; k < m; k++)
-		stt += p[k] * p[k] * sq(t[k] - st / sw);
+		stt += p[k] * p[k] * oscill_sq(t[k] - st / sw);
 	return stt > 0 ? sqrt(2.0 * s2 / stt) : 0;
 }
 
@@ -797,16 +803,270 @@ void oscill_result_free(struct oscill_result *res)
 	res->n_extrema = 0;
 }
 
+/*
+ * Block averaging of an oversampled record (exact for the model, undone
+ * by undo_block_average): blocks of *M samples when the record holds more
+ * than 2 spp samples per rough period. *xb is malloc'd (NULL: no
+ * averaging, x_in is used as it is).
+ */
+static int block_average(const double *x_in, size_t n_in, double rate_hz, int spp,
+			 double **xb, size_t *n, unsigned *M, struct ad_error *err)
+{
+	double fr = rough_freq_hz(x_in, n_in, rate_hz);
+
+	*xb = NULL;
+	*n = n_in;
+	*M = 1;
+	if (!(spp > 0 && fr > 0 && rate_hz / fr > 2.0 * spp))
+		return 0;
+	*M = (unsigned)(rate_hz / (fr * spp));
+	*n = n_in / *M;
+	*xb = malloc(*n * sizeof(**xb));
+	if (!*xb)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t j = 0; j < *n; j++) {
+		double s = 0;
+		for (unsigned k = 0; k < *M; k++)
+			s += x_in[j * *M + k];
+		(*xb)[j] = s / *M;
+	}
+	return 0;
+}
+
+/*
+ * The noise (pass 1): the median parabola residual over candidate
+ * extrema, the smallest third (late extrema, where misfit of the shape is
+ * least), as the standard deviation of a peak-to-peak amplitude: a
+ * parabola's value near its centre has var(a) = sigma^2 S4 / (S0 S4 - S2^2)
+ * with S_j = sum u^j over u = -q..q, a peak-to-peak amplitude sqrt 2 times
+ * that. q is the parabola's half width in samples.
+ */
+static int noise_pp(const double *x, size_t n, double rate_hz, struct oscill_result *res,
+		    size_t q, double *sigma_pp, struct ad_error *err)
+{
+	size_t m = res->n_extrema, k = 0;
+	double *r = malloc((m + 1) * sizeof(*r)), sigma, s0 = 0, s2 = 0, s4 = 0;
+
+	if (!r)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t j = 0; j < m; j++) {
+		double du, val, rms;
+		size_t i = (size_t)lround(res->extrema[j].t_s * rate_hz);
+		if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
+			r[k++] = rms;
+	}
+	qsort(r, k, sizeof(*r), oscill_cmp_double);
+	sigma = k ? r[k / 3] : 0.0;
+	free(r);
+	for (long u = -(long)q; u <= (long)q; u++) {
+		s0 += 1;
+		s2 += (double)(u * u);
+		s4 += (double)(u * u) * (double)(u * u);
+	}
+	*sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
+	return 0;
+}
+
+/*
+ * The extrema the decrements use (pass 2). The search reaches below the
+ * floor; the cut is then made where the fitted envelope (not the noisy
+ * amplitude itself) meets the floor, so that the last pairs kept are not
+ * selected for upward noise. The sequence also ends at the first
+ * extremum lost in the noise (a gap: successive extrema must be half a
+ * period apart).
+ */
+static int select_extrema(const double *x, size_t n, double rate_hz, double pp_floor,
+			  double min_cycles, struct oscill_result *res, struct ad_error *err)
+{
+	double half_s = 0.5 / res->fft.freq_hz;
+	size_t k = 1;
+	int rc;
+
+	free(res->extrema);
+	res->extrema = NULL;
+	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.5 * pp_floor, &res->extrema,
+				 &res->n_extrema, err);
+	if (rc < 0)
+		return rc;
+	res->cycles = res->n_extrema > 0 ? (double)(res->n_extrema - 1) / 2.0 : 0.0;
+	if (res->n_extrema < 4 || res->cycles < min_cycles)
+		return ad_error_set(err, AD_ERR_NUMERIC,
+				    "%.1f cycles above the noise (need %.0f): the decay is overdamped, "
+				    "too short or too noisy for a damping estimate",
+				    res->cycles, min_cycles);
+	while (k < res->n_extrema && res->extrema[k].t_s - res->extrema[k - 1].t_s < 1.5 * half_s)
+		k++;
+	res->n_extrema = k;
+	if (res->n_extrema >= 4) {
+		struct oscill_method m0;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
+			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
+			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
+			size_t keep = 1;
+			while (keep < res->n_extrema) {
+				double tk = 0.5 * (res->extrema[keep - 1].t_s + res->extrema[keep].t_s);
+				if (p0 * exp(-m0.damping_per_s * (tk - t0)) < pp_floor)
+					break;
+				keep++;
+			}
+			res->n_extrema = keep < 4 ? 4 : keep;
+		}
+	}
+	return 0;
+}
+
+/* Lag-1 autocorrelation of the fit's residuals: about 0 white, about 1 turbulence. */
+static double residual_lag1(const double *x, size_t n, double rate_hz,
+			    const struct oscill_result *res)
+{
+	double r0 = 0, r1 = 0, prev = 0;
+
+	for (size_t i = 0; i < n; i++) {
+		double t = (double)i / rate_hz;
+		double e = x[i] - (res->amplitude_rad * exp(-res->damping_per_s * t) *
+					   sin(res->omega_d_rad_s * t + res->phase_rad) +
+				   res->offset_rad + res->drift_rad_per_s * t);
+		r0 += e * e;
+		if (i)
+			r1 += e * prev;
+		prev = e;
+	}
+	return r0 > 0 ? r1 / r0 : 0;
+}
+
+/*
+ * Residual whiteness (reference: turbulence is process noise filtered
+ * into a narrow band at w_n). Correlated residuals mean the decay ends in
+ * a random oscillation rather than in sensor noise: the amplitude floor
+ * is then that of the residual itself (no averaging gain over a
+ * parabola), and the decrement stops above it (Coulomb and the thirds see
+ * all extrema). Raises *sigma_pp accordingly.
+ */
+static void turbulence_floor(struct oscill_result *res, double *sigma_pp, struct ad_error *err)
+{
+	size_t keep = 0;
+
+	if (!(res->residual_lag1 > OSCILL_WHITE_LAG1 && sqrt(2.0) * res->residual_rms_rad > *sigma_pp))
+		return;
+	*sigma_pp = sqrt(2.0) * res->residual_rms_rad;
+	while (keep + 1 < res->n_extrema &&
+	       2.0 * res->amplitude_rad *
+			       exp(-res->damping_per_s *
+				   0.5 * (res->extrema[keep].t_s + res->extrema[keep + 1].t_s)) >=
+		       LOGDEC_MIN_PP_SIGMA * *sigma_pp)
+		keep++;
+	keep++;	/* extrema = pairs + 1 */
+	if (keep >= 4 && keep < res->n_extrema) {
+		struct oscill_method m1;
+		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+		if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
+			res->logdec = m1;
+	}
+}
+
+/*
+ * Block k averages t_k + u, u = 0..M-1 samples: the mean of
+ * A e^{-Dt} sin(wt + phi) is A e^{-Dt_k} Im(e^{i(w t_k + phi)} G) with
+ * G = (1/M) sum_u e^{(-D + i w) u dt}; undo the factor |G| and its phase
+ * so A and phi refer to the raw samples. rate_hz is the averaged rate.
+ */
+static void undo_block_average(struct oscill_result *res, double rate_hz, unsigned M)
+{
+	double dt = 1.0 / (rate_hz * M), gr = 0, gi = 0;
+
+	for (unsigned u = 0; u < M; u++) {
+		double e = exp(-res->damping_per_s * u * dt);
+		gr += e * cos(res->omega_d_rad_s * u * dt);
+		gi += e * sin(res->omega_d_rad_s * u * dt);
+	}
+	gr /= M;
+	gi /= M;
+	res->amplitude_rad /= hypot(gr, gi);
+	res->amplitude_stderr_rad /= hypot(gr, gi);
+	res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
+	/* a block's mean of s t sits at its centre, (M - 1)/2 samples in */
+	res->offset_rad -= res->drift_rad_per_s * (M - 1) * dt / 2.0;
+}
+
+/* The fit as one of the methods, and the record's signal-to-noise ratio. */
+static void nls_method(struct oscill_result *res, unsigned M, int fit_drift)
+{
+	res->snr_db = 10.0 * log10(oscill_sq(res->amplitude_rad) /
+				   (2.0 * oscill_sq(res->residual_rms_rad) * M));
+	res->nls.valid = 1;
+	res->nls.has_damping = 1;
+	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
+	res->nls.freq_stderr_hz = res->omega_d_stderr_rad_s / (2.0 * AD_PI);
+	res->nls.damping_per_s = res->damping_per_s;
+	res->nls.damping_stderr_per_s = res->damping_stderr_per_s;
+	snprintf(res->nls.note, sizeof(res->nls.note), "Levenberg-Marquardt, %zu iterations%s",
+		 res->nls_iterations, fit_drift ? ", with drift" : "");
+}
+
+/*
+ * The early/late consistency check: D from the first and the last third
+ * of the peak-to-peak amplitudes, each standard error at least what their
+ * scatter about a smooth curve gives (sigma_pp_white: the white-noise
+ * floor).
+ */
+static void consistency_thirds(struct oscill_result *res, double sigma_pp_white)
+{
+	size_t m = res->n_extrema - 1, third = m / 3;
+	double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
+
+	if (t && p) {
+		peak_to_peak(res->extrema, res->n_extrema, t, p);
+		s2q = quadratic_scatter(t, p, m);
+		if (logdec_fit(t, p, third, sigma_pp_white, &res->early_damping_per_s,
+			       &res->early_stderr_per_s) == 0 &&
+		    logdec_fit(t + m - third, p + m - third, third, sigma_pp_white,
+			       &res->late_damping_per_s, &res->late_stderr_per_s) == 0) {
+			double s;
+			res->early_stderr_per_s = fmax(res->early_stderr_per_s,
+						       third_stderr(t, p, third, s2q));
+			res->late_stderr_per_s = fmax(res->late_stderr_per_s,
+						      third_stderr(t + m - third, p + m - third,
+								   third, s2q));
+			s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
+			res->consistency_valid = 1;
+			res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
+					    OSCILL_CONSISTENCY_SIGMA * s;
+		}
+	}
+	free(t);
+	free(p);
+}
+
+/* The optional results: the FFT frequency's standard error, Feeny-Liang, the thirds. */
+static void secondary_estimates(const double *x, size_t n, double rate_hz, double fmin,
+				double fmax_hz, double sigma_pp_white, struct oscill_result *res,
+				struct ad_error *err)
+{
+	struct oscill_method fm;
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+
+	/* FFT frequency standard error with the fitted noise level */
+	if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
+		res->fft.freq_stderr_hz = fm.freq_stderr_hz;
+	if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
+			   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
+			   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
+		res->coulomb_valid = 1;
+	if (res->n_extrema >= 10)
+		consistency_thirds(res, sigma_pp_white);
+}
+
 int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		   const struct oscill_opts *opts, struct oscill_result *res,
 		   struct ad_error *err)
 {
 	struct oscill_opts o = { 0 };
-	double *xb = NULL, fmin, fmax_hz, fr, sigma, sigma_pp, sigma_pp_white, pp_floor, w0, d0;
-	const double *x = x_in;
-	size_t n = n_in, q;
-	unsigned M = 1;
-	int rc = 0, spp;
+	double *xb = NULL, fmin, fmax_hz, sigma_pp = 0, sigma_pp_white, w0, d0;
+	const double *x;
+	size_t n;
+	unsigned M;
+	int rc, spp;
 
 	gsl_set_error_handler_off();	/* GSL must return codes, never abort */
 	if (opts)
@@ -818,24 +1078,11 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	if (!(rate_hz > 0) || n_in < 32)
 		return ad_error_set(err, AD_ERR_NUMERIC,
 				    "decay too short: %zu samples (need at least 32)", n_in);
-
-	/* block averaging of oversampled records (exact for the model) */
-	fr = rough_freq_hz(x_in, n_in, rate_hz);
-	if (spp > 0 && fr > 0 && rate_hz / fr > 2.0 * spp) {
-		M = (unsigned)(rate_hz / (fr * spp));
-		n = n_in / M;
-		xb = malloc(n * sizeof(*xb));
-		if (!xb)
-			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		for (size_t j = 0; j < n; j++) {
-			double s = 0;
-			for (unsigned k = 0; k < M; k++)
-				s += x_in[j * M + k];
-			xb[j] = s / M;
-		}
-		x = xb;
-		rate_hz /= M;
-	}
+	rc = block_average(x_in, n_in, rate_hz, spp, &xb, &n, &M, err);
+	if (rc < 0)
+		return rc;
+	x = xb ? xb : x_in;
+	rate_hz /= M;
 	res->decimation = M;
 	res->rate_hz = rate_hz;
 	res->n_samples = n;
@@ -854,93 +1101,15 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 		ad_error_prefix(err, "spectrum");
 		goto out;
 	}
-
-	/* noise: median parabola residual over candidate extrema (pass 1) */
 	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.0, &res->extrema,
 				 &res->n_extrema, err);
-	if (rc < 0)
+	if (rc < 0 ||
+	    (rc = noise_pp(x, n, rate_hz, res, (size_t)lround(rate_hz / res->fft.freq_hz / 8.0),
+			   &sigma_pp, err)) < 0 ||
+	    (rc = select_extrema(x, n, rate_hz, LOGDEC_MIN_PP_SIGMA * sigma_pp, o.min_cycles, res,
+				 err)) < 0)
 		goto out;
-	q = (size_t)lround(rate_hz / res->fft.freq_hz / 8.0);
-	{
-		size_t m = res->n_extrema, k = 0;
-		double *r = malloc((m + 1) * sizeof(*r));
-		if (!r) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto out;
-		}
-		for (size_t j = 0; j < m; j++) {
-			double du, val, rms;
-			size_t i = (size_t)lround(res->extrema[j].t_s * rate_hz);
-			if (i >= q && i + q < n && parabola(x, i, q, res->extrema[j].is_max, &du, &val, &rms) == 0)
-				r[k++] = rms;
-		}
-		/* the smallest third: late extrema, where misfit of the shape is least */
-		qsort(r, k, sizeof(*r), cmp_double);
-		sigma = k ? r[k / 3] : 0.0;
-		free(r);
-	}
-	/*
-	 * sigma of a parabola's value near its centre: var(a) =
-	 * sigma^2 S4 / (S0 S4 - S2^2) with S_j = sum u^j over u = -q..q; a
-	 * peak-to-peak amplitude has sqrt 2 times that
-	 */
-	{
-		double s0 = 0, s2 = 0, s4 = 0;
-		for (long u = -(long)q; u <= (long)q; u++) {
-			s0 += 1;
-			s2 += (double)(u * u);
-			s4 += (double)(u * u) * (double)(u * u);
-		}
-		sigma_pp = sqrt(2.0) * sigma * sqrt(s4 / (s0 * s4 - s2 * s2));
-		sigma_pp_white = sigma_pp;
-	}
-	pp_floor = LOGDEC_MIN_PP_SIGMA * sigma_pp;
-	free(res->extrema);
-	res->extrema = NULL;
-	/*
-	 * Pass 2 reaches below the floor; the cut is then made where the
-	 * fitted envelope (not the noisy amplitude itself) meets the floor, so
-	 * that the last pairs kept are not selected for upward noise.
-	 */
-	rc = oscill_find_extrema(x, n, rate_hz, res->fft.freq_hz, 0.5 * pp_floor, &res->extrema,
-				 &res->n_extrema, err);
-	if (rc < 0)
-		goto out;
-	res->cycles = res->n_extrema > 0 ? (double)(res->n_extrema - 1) / 2.0 : 0.0;
-	if (res->n_extrema < 4 || res->cycles < o.min_cycles) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "%.1f cycles above the noise (need %.0f): the decay is overdamped, "
-				  "too short or too noisy for a damping estimate",
-				  res->cycles, o.min_cycles);
-		goto out;
-	}
-	/*
-	 * The decrements need successive extrema half a period apart: the
-	 * sequence ends at the first one lost in the noise (a gap).
-	 */
-	{
-		double half_s = 0.5 / res->fft.freq_hz;
-		size_t k = 1;
-		while (k < res->n_extrema && res->extrema[k].t_s - res->extrema[k - 1].t_s < 1.5 * half_s)
-			k++;
-		res->n_extrema = k;
-	}
-	if (res->n_extrema >= 4) {
-		struct oscill_method m0;
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_logdec(res->extrema, res->n_extrema, &m0, &e2) == 0 && m0.damping_per_s > 0) {
-			double p0 = fabs(res->extrema[0].value - res->extrema[1].value);
-			double t0 = 0.5 * (res->extrema[0].t_s + res->extrema[1].t_s);
-			size_t keep = 1;
-			while (keep < res->n_extrema) {
-				double tk = 0.5 * (res->extrema[keep - 1].t_s + res->extrema[keep].t_s);
-				if (p0 * exp(-m0.damping_per_s * (tk - t0)) < pp_floor)
-					break;
-				keep++;
-			}
-			res->n_extrema = keep < 4 ? 4 : keep;
-		}
-	}
+	sigma_pp_white = sigma_pp;
 	{
 		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
 		if (oscill_logdec(res->extrema, res->n_extrema, &res->logdec, &e2) < 0)
@@ -953,587 +1122,14 @@ int oscill_analyse(const double *x_in, size_t n_in, double rate_hz,
 	rc = nls_fit(x, n, rate_hz, o.fit_drift, d0, w0, res, err);
 	if (rc < 0)
 		goto out;
-	/* NLS started from the spectrum's frequency and the decrement's damping */
-	/*
-	 * Residual whiteness (reference: turbulence is process noise filtered
-	 * into a narrow band at w_n). Correlated residuals mean the decay
-	 * ends in a random oscillation rather than in sensor noise: the
-	 * amplitude floor is then that of the residual itself (no averaging
-	 * gain over a parabola), and the decrement methods stop above it.
-	 */
-	{
-		double r0 = 0, r1 = 0, prev = 0;
-		for (size_t i = 0; i < n; i++) {
-			double t = (double)i / rate_hz;
-			double e = x[i] - (res->amplitude_rad * exp(-res->damping_per_s * t) *
-						   sin(res->omega_d_rad_s * t + res->phase_rad) +
-					   res->offset_rad + res->drift_rad_per_s * t);
-			r0 += e * e;
-			if (i)
-				r1 += e * prev;
-			prev = e;
-		}
-		res->residual_lag1 = r0 > 0 ? r1 / r0 : 0;
-	}
-	if (res->residual_lag1 > OSCILL_WHITE_LAG1 && sqrt(2.0) * res->residual_rms_rad > sigma_pp) {
-		size_t keep = 0;
-		sigma_pp_white = sigma_pp;
-		sigma_pp = sqrt(2.0) * res->residual_rms_rad;
-		while (keep + 1 < res->n_extrema &&
-		       2.0 * res->amplitude_rad *
-				       exp(-res->damping_per_s *
-					   0.5 * (res->extrema[keep].t_s + res->extrema[keep + 1].t_s)) >=
-			       LOGDEC_MIN_PP_SIGMA * sigma_pp)
-			keep++;
-		keep++;	/* extrema = pairs + 1 */
-		if (keep >= 4 && keep < res->n_extrema) {
-			struct oscill_method m1;
-			struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-			/* only the decrement stops there: Coulomb and the thirds see all */
-			if (oscill_logdec(res->extrema, keep, &m1, &e2) == 0)
-				res->logdec = m1;
-		}
-	}
-	if (M > 1) {
-		/*
-		 * Block k averages t_k + u, u = 0..M-1 samples: the mean of
-		 * A e^{-Dt} sin(wt + phi) is A e^{-Dt_k} Im(e^{i(w t_k + phi)} G)
-		 * with G = (1/M) sum_u e^{(-D + i w) u dt}; undo the factor |G|
-		 * and its phase so A and phi refer to the raw samples.
-		 */
-		double dt = 1.0 / (rate_hz * M), gr = 0, gi = 0;
-		for (unsigned u = 0; u < M; u++) {
-			double e = exp(-res->damping_per_s * u * dt);
-			gr += e * cos(res->omega_d_rad_s * u * dt);
-			gi += e * sin(res->omega_d_rad_s * u * dt);
-		}
-		gr /= M;
-		gi /= M;
-		res->amplitude_rad /= hypot(gr, gi);
-		res->amplitude_stderr_rad /= hypot(gr, gi);
-		res->phase_rad = wrap_pi(res->phase_rad - atan2(gi, gr));
-		/* a block's mean of s t sits at its centre, (M - 1)/2 samples in */
-		res->offset_rad -= res->drift_rad_per_s * (M - 1) * dt / 2.0;
-	}
-	res->snr_db = 10.0 * log10(sq(res->amplitude_rad) /
-				   (2.0 * sq(res->residual_rms_rad) * M));
-	res->nls.valid = 1;
-	res->nls.has_damping = 1;
-	res->nls.freq_hz = res->omega_d_rad_s / (2.0 * AD_PI);
-	res->nls.freq_stderr_hz = res->omega_d_stderr_rad_s / (2.0 * AD_PI);
-	res->nls.damping_per_s = res->damping_per_s;
-	res->nls.damping_stderr_per_s = res->damping_stderr_per_s;
-	snprintf(res->nls.note, sizeof(res->nls.note), "Levenberg-Marquardt, %zu iterations%s",
-		 res->nls_iterations, o.fit_drift ? ", with drift" : "");
-
-	/* FFT frequency standard error with the fitted noise level */
-	{
-		struct oscill_method fm;
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_fft_frequency(x, n, rate_hz, fmin, fmax_hz, res->residual_rms_rad, &fm, &e2) == 0)
-			res->fft.freq_stderr_hz = fm.freq_stderr_hz;
-	}
-
-	/* Feeny-Liang and the early/late consistency check (optional results) */
-	{
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (oscill_coulomb(res->extrema, res->n_extrema, res->omega_d_rad_s,
-				   &res->coulomb_damping_per_s, &res->coulomb_damping_stderr_per_s,
-				   &res->coulomb_rad, &res->coulomb_stderr_rad, &e2) == 0)
-			res->coulomb_valid = 1;
-	}
-	if (res->n_extrema >= 10) {
-		size_t m = res->n_extrema - 1, third = m / 3;
-		double *t = malloc(m * sizeof(*t)), *p = malloc(m * sizeof(*p)), s2q;
-		if (t && p) {
-			peak_to_peak(res->extrema, res->n_extrema, t, p);
-			s2q = quadratic_scatter(t, p, m);
-			if (logdec_fit(t, p, third, sigma_pp_white, &res->early_damping_per_s,
-				       &res->early_stderr_per_s) == 0 &&
-			    logdec_fit(t + m - third, p + m - third, third, sigma_pp_white,
-				       &res->late_damping_per_s, &res->late_stderr_per_s) == 0) {
-				double s;
-				res->early_stderr_per_s = fmax(res->early_stderr_per_s,
-							       third_stderr(t, p, third, s2q));
-				res->late_stderr_per_s = fmax(res->late_stderr_per_s,
-							      third_stderr(t + m - third, p + m - third,
-									   third, s2q));
-				s = hypot(res->early_stderr_per_s, res->late_stderr_per_s);
-				res->consistency_valid = 1;
-				res->inconsistent = fabs(res->early_damping_per_s - res->late_damping_per_s) >
-						    OSCILL_CONSISTENCY_SIGMA * s;
-			}
-		}
-		free(t);
-		free(p);
-	}
+	res->residual_lag1 = residual_lag1(x, n, rate_hz, res);
+	turbulence_floor(res, &sigma_pp, err);
+	if (M > 1)
+		undo_block_average(res, rate_hz, M);
+	nls_method(res, M, o.fit_drift);
+	secondary_estimates(x, n, rate_hz, fmin, fmax_hz, sigma_pp_white, res, err);
 out:
 	free(xb);
 	return rc;
 }
 
-/* ---- coefficients ----------------------------------------------------- */
-
-int oscill_coefficients(const struct oscill_coeff_input *in, struct oscill_coeffs *o,
-			struct ad_error *err)
-{
-	double w = in->omega_d_rad_s, D = in->damping_per_s, I = in->inertia_kgm2;
-	double sw = in->omega_d_stderr, sd = in->damping_stderr, cv = in->cov_damping_omega;
-	double si = in->inertia_stderr_kgm2, wn2, vwn2, vd, cwd, wn, v;
-
-	memset(o, 0, sizeof(*o));
-	if (!(I > 0))
-		return ad_error_set(err, AD_ERR_RANGE, "inertia must be > 0 kg m^2, got %g", I);
-	if (!(w > 0))
-		return ad_error_set(err, AD_ERR_RANGE, "damped frequency must be > 0, got %g rad/s", w);
-	/*
-	 * Work in (w_n^2, D): w_n^2 = w_d^2 + D^2 (exact inversion), with
-	 * var(w_n^2) = 4 w^2 sw^2 + 4 D^2 sd^2 + 8 w D cov and
-	 * cov(w_n^2, D) = 2 w cov + 2 D sd^2.
-	 */
-	wn2 = w * w + D * D;
-	vwn2 = 4 * w * w * sw * sw + 4 * D * D * sd * sd + 8 * w * D * cv;
-	vd = sd * sd;
-	cwd = 2 * w * cv + 2 * D * sd * sd;
-	if (in->has_tare) {
-		wn2 -= in->tare_omega_n2;
-		vwn2 += sq(in->tare_omega_n2_stderr);
-		D -= in->tare_damping_per_s;
-		vd += sq(in->tare_damping_stderr);
-		if (!(wn2 > 0))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "after the tare the aerodynamic stiffness is not positive "
-					    "(w_n^2 on - off = %.4g rad^2/s^2): unstable or the tare is wrong",
-					    wn2);
-	}
-	if (vwn2 < 0)
-		vwn2 = 0;
-	wn = sqrt(wn2);
-	o->damping_per_s = D;
-	o->damping_stderr = sqrt(vd);
-	o->omega_n_rad_s = wn;
-	o->omega_n_stderr = sqrt(vwn2) / (2 * wn);
-	o->natural_freq_hz = wn / (2 * AD_PI);
-	o->natural_freq_stderr_hz = o->omega_n_stderr / (2 * AD_PI);
-	if (wn2 > D * D) {
-		double wd = sqrt(wn2 - D * D);
-		/* d wd = (d wn2 - 2 D dD) / (2 wd) */
-		v = (vwn2 + 4 * D * D * vd - 4 * D * cwd) / (4 * wd * wd);
-		o->damped_freq_hz = wd / (2 * AD_PI);
-		o->damped_freq_stderr_hz = sqrt(v > 0 ? v : 0) / (2 * AD_PI);
-	}
-	/* zeta = D / sqrt(wn2): dz/dD = 1/wn, dz/dwn2 = -D / (2 wn^3) */
-	o->zeta = D / wn;
-	{
-		double gd = 1 / wn, gq = -D / (2 * wn2 * wn);
-		v = gd * gd * vd + gq * gq * vwn2 + 2 * gd * gq * cwd;
-		o->zeta_stderr = sqrt(v > 0 ? v : 0);
-	}
-	/* C1 = I (w_d^2 + D^2); C2 = 2 I D (reference: exact inversion) */
-	o->c1_nm_per_rad = I * wn2;
-	o->c1_stderr = sqrt(I * I * vwn2 + sq(wn2 * si));
-	o->c2_nms_per_rad = 2 * I * D;
-	o->c2_stderr = sqrt(4 * I * I * vd + sq(2 * D * si));
-	if (in->airspeed_mps > 0 && in->rho_kg_m3 > 0) {
-		double V = in->airspeed_mps, rho = in->rho_kg_m3, q = 0.5 * rho * V * V;
-		o->has_k = 1;
-		o->k1_m3 = o->c1_nm_per_rad / q;
-		o->k1_stderr = o->c1_stderr / q;
-		o->k2_m4 = o->c2_nms_per_rad / (0.5 * rho * V);
-		o->k2_stderr = o->c2_stderr / (0.5 * rho * V);
-		if (in->ref_area_m2 > 0 && in->ref_length_m > 0) {
-			double A = in->ref_area_m2, d = in->ref_length_m;
-			o->has_cm = 1;
-			o->cm_alpha_per_rad = -o->c1_nm_per_rad / (q * A * d);
-			o->cm_alpha_stderr = o->c1_stderr / (q * A * d);
-			/* -8 I D / (rho V A d^2) = -2 V C2 / (q A d^2) */
-			o->cm_q_sum_per_rad = -8 * I * D / (rho * V * A * d * d);
-			o->cm_q_sum_stderr = 4 * o->c2_stderr / (rho * V * A * d * d);
-			o->reduced_frequency = wn * d / (2 * V);
-		}
-	}
-	return 0;
-}
-
-/*
- * Seed 001, Problems 2-4. Impulse H into a rocket at rest (eq 22: rate
- * H/I_L at t = 0):
- *  underdamped  alpha = H/(I w_d) e^{-Dt} sin(w_d t); alpha' = 0 where
- *               tan(w_d t) = w_d / D, so t* = atan(w_d/D) / w_d and, as
- *               sin(w_d t*) = w_d / w_n there, alpha* = H/(I w_n) e^{-D t*}
- *               (eq 25 and its time of occurrence);
- *  critical     alpha = (H/I) t e^{-Dt}: t* = 1/D, alpha* = H/(I D e) (eq 28);
- *  overdamped   alpha = (H/I)(e^{-t/tau1} - e^{-t/tau2}) / (1/tau2 - 1/tau1):
- *               t* = tau1 tau2 ln(tau1/tau2) / (tau1 - tau2) (eq 32).
- */
-int oscill_responses(double I, double C1, double zeta, struct oscill_responses *o,
-		     struct ad_error *err)
-{
-	double wn, D;
-
-	memset(o, 0, sizeof(*o));
-	if (!(I > 0) || !(C1 > 0))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "responses need I_L > 0 and C1 > 0 (statically stable), got %g, %g",
-				    I, C1);
-	if (!(zeta >= 0))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "responses need zeta >= 0 (zeta %g: divergent)", zeta);
-	wn = sqrt(C1 / I);
-	D = zeta * wn;
-	o->step_final_rad_per_nm = 1.0 / C1;
-	o->impulse_rate_rad_s_per_nms = 1.0 / I;
-	if (zeta < OSCILL_ZETA_OPTIMUM) {
-		o->has_resonance = 1;
-		o->resonance_rad_s = wn * sqrt(1 - 2 * zeta * zeta);
-		o->resonance_ar_rad_per_nm = zeta > 0 ? 1.0 / (2 * C1 * zeta * sqrt(1 - zeta * zeta))
-						      : INFINITY;
-	}
-	if (zeta < 1) {
-		double wd = wn * sqrt(1 - zeta * zeta);
-		o->step_peak_rad_per_nm = (1.0 / C1) * (1 + exp(-AD_PI * zeta / sqrt(1 - zeta * zeta)));
-		o->step_peak_time_s = AD_PI / wd;
-		o->impulse_peak_time_s = (zeta > 0 ? atan(wd / D) : AD_PI / 2) / wd;
-		o->impulse_peak_rad_per_nms = exp(-D * o->impulse_peak_time_s) / (I * wn);
-	} else if (zeta == 1) {
-		o->step_peak_rad_per_nm = 1.0 / C1;
-		o->step_peak_time_s = INFINITY;
-		o->impulse_peak_time_s = 1.0 / D;
-		o->impulse_peak_rad_per_nms = 1.0 / (I * D * exp(1.0));
-	} else {
-		double r = sqrt(D * D - wn * wn), tau1 = 1.0 / (D - r), tau2 = 1.0 / (D + r), t;
-		o->step_peak_rad_per_nm = 1.0 / C1;
-		o->step_peak_time_s = INFINITY;
-		t = tau1 * tau2 * log(tau1 / tau2) / (tau1 - tau2);
-		o->impulse_peak_time_s = t;
-		o->impulse_peak_rad_per_nms = (exp(-t / tau1) - exp(-t / tau2)) /
-					      (I * (1.0 / tau2 - 1.0 / tau1));
-	}
-	return 0;
-}
-
-enum oscill_band oscill_band(double c1, double zeta)
-{
-	if (!(c1 > 0))
-		return OSCILL_UNSTABLE;
-	if (!(zeta > 0))
-		return OSCILL_DIVERGENT;
-	if (zeta < OSCILL_ZETA_SEVERE)
-		return OSCILL_SEVERE;
-	if (zeta < OSCILL_ZETA_MARGINAL)
-		return OSCILL_MARGINAL;
-	if (zeta < OSCILL_ZETA_OPTIMUM)
-		return OSCILL_UNDERDAMPED;
-	return OSCILL_OVERDAMPED;
-}
-
-const char *oscill_band_name(enum oscill_band b)
-{
-	static const char *const names[] = {
-		"unstable", "divergent", "severely underdamped", "marginal", "underdamped",
-		"overdamped",
-	};
-	return (unsigned)b < AD_ARRAY_SIZE(names) ? names[b] : "?";
-}
-
-const char *oscill_band_advice(enum oscill_band b)
-{
-	switch (b) {
-	case OSCILL_UNSTABLE:
-		return "no restoring moment (C1 <= 0): statically unstable, redesign";
-	case OSCILL_DIVERGENT:
-		return "zeta <= 0: oscillations grow, dynamically unstable";
-	case OSCILL_SEVERE:
-		return "zeta < 0.02: severely underdamped, oscillations persist for many cycles";
-	case OSCILL_MARGINAL:
-		return "0.02 <= zeta < 0.05: marginal damping";
-	case OSCILL_UNDERDAMPED:
-		return "underdamped (0.05 <= zeta < 0.7071: no OpenRocket warning; below Mandell's optimum 0.7071): oscillates but settles";
-	case OSCILL_OVERDAMPED:
-		return "at or above the optimum 0.7071: sluggish return, overdamped side";
-	}
-	return "?";
-}
-
-/* ---- releases ----------------------------------------------------------- */
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
-/* Noise from the median |second difference| (1.4826 MAD, var(d2) = 6 sigma^2). */
-static double noise_sigma(const double *x, size_t n)
-{
-	size_t step = n > 40000 ? n / 20000 : 1, m = 0;
-	double *d = malloc((n / step + 2) * sizeof(*d)), s;
-
-	if (!d || n < 3) {
-		free(d);
-		return 0;
-	}
-	for (size_t i = 1; i + 1 < n; i += step)
-		d[m++] = fabs(x[i + 1] - 2 * x[i] + x[i - 1]);
-	qsort(d, m, sizeof(*d), cmp_double);
-	s = 1.4826 * d[m / 2] / sqrt(6.0);
-	free(d);
-	return s;
-}
-
-struct still_run {
-	size_t start, end;	/* [start, end) */
-	double level;
-};
-
-int oscill_find_releases(const double *x, size_t n, double rate_hz,
-			 const struct oscill_release_opts *opts, struct oscill_release **out,
-			 size_t *n_out, struct ad_error *err)
-{
-	double thr = opts && opts->threshold_rad > 0 ? opts->threshold_rad : 3.0 * AD_PI / 180.0;
-	double hold_s = opts && opts->min_hold_s > 0 ? opts->min_hold_s : 0.3;
-	size_t W = (size_t)(hold_s * rate_hz), nr = 0, cap = 16, nrel = 0;
-	struct still_run *runs = NULL;
-	struct oscill_release *rel = NULL;
-	double sigma, tol, rest = 0, *lv = NULL;
-	size_t *dqmax = NULL, *dqmin = NULL;
-	int rc = 0;
-
-	*out = NULL;
-	*n_out = 0;
-	if (W < 4)
-		W = 4;
-	if (n < 2 * W)
-		return 0;
-	sigma = noise_sigma(x, n);
-	tol = 8.0 * sigma;
-	if (tol < 0.02 * thr)
-		tol = 0.02 * thr;
-	runs = malloc(cap * sizeof(*runs));
-	dqmax = malloc(n * sizeof(*dqmax));
-	dqmin = malloc(n * sizeof(*dqmin));
-	if (!runs || !dqmax || !dqmin) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	/* still windows [i, i+W) by sliding min/max (monotonic deques) */
-	{
-		size_t hmax = 0, tmax = 0, hmin = 0, tmin = 0, run_start = 0;
-		int in_run = 0;
-		for (size_t j = 0; j < n; j++) {
-			while (tmax > hmax && x[dqmax[tmax - 1]] <= x[j])
-				tmax--;
-			dqmax[tmax++] = j;
-			while (tmin > hmin && x[dqmin[tmin - 1]] >= x[j])
-				tmin--;
-			dqmin[tmin++] = j;
-			if (j + 1 < W)
-				continue;
-			size_t i = j + 1 - W;	/* window [i, j] */
-			while (dqmax[hmax] < i)
-				hmax++;
-			while (dqmin[hmin] < i)
-				hmin++;
-			int still = x[dqmax[hmax]] - x[dqmin[hmin]] <= tol;
-			if (still && !in_run) {
-				in_run = 1;
-				run_start = i;
-			}
-			if ((!still || j + 1 == n) && in_run) {
-				size_t end = still ? n : j;	/* last still window ended at j-1 */
-				in_run = 0;
-				if (nr == cap) {
-					struct still_run *nrn = realloc(runs, 2 * cap * sizeof(*runs));
-					if (!nrn) {
-						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-						goto out;
-					}
-					runs = nrn;
-					cap *= 2;
-				}
-				double s = 0;
-				for (size_t k = run_start; k < end; k++)
-					s += x[k];
-				runs[nr].start = run_start;
-				runs[nr].end = end;
-				runs[nr].level = s / (double)(end - run_start);
-				nr++;
-			}
-		}
-	}
-	/* rest angle: median level of still stretches within thr of zero */
-	lv = malloc((nr + 1) * sizeof(*lv));
-	if (!lv) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	{
-		size_t m = 0;
-		for (size_t k = 0; k < nr; k++)
-			if (fabs(runs[k].level) < thr)
-				lv[m++] = runs[k].level;
-		if (m) {
-			qsort(lv, m, sizeof(*lv), cmp_double);
-			rest = lv[m / 2];
-		}
-	}
-	rel = calloc(nr + 1, sizeof(*rel));
-	if (!rel) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	for (size_t k = 0; k < nr; k++) {
-		struct oscill_release *r;
-		size_t end, i;
-		double prev_amp = 0, amp = 0;
-		int sign = 0, half = 0;
-
-		if (fabs(runs[k].level - rest) < thr || runs[k].end >= n)
-			continue;
-		/* the release: the last sample still within tol of the hold level */
-		i = runs[k].end;
-		while (i + 1 < n && fabs(x[i] - runs[k].level) <= tol)
-			i++;
-		i = i > runs[k].end ? i - 1 : runs[k].end - 1;
-		end = k + 1 < nr ? runs[k + 1].start : n;
-		if (end <= i + 1)
-			continue;	/* no motion between this still stretch and the next */
-		/*
-		 * cut where a half cycle (between crossings of the rest angle,
-		 * with hysteresis tol) is clearly larger than the one before:
-		 * the operator is taking hold of the model again
-		 */
-		{
-			size_t last_cross = i, j;
-			for (j = i; j < end; j++) {
-				double d = x[j] - rest;
-				int s = d > tol ? 1 : d < -tol ? -1 : sign;
-				if (s != sign && sign != 0) {
-					if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-						break;
-					prev_amp = half ? amp : fabs(runs[k].level - rest);
-					amp = 0;
-					half++;
-					last_cross = j;
-				}
-				sign = s;
-				if (fabs(d) > amp)
-					amp = fabs(d);
-			}
-			/* the half cycle that grew (also the last one, a ramp into the next hold) */
-			if (half >= 2 && amp > 1.2 * prev_amp && amp > 3 * tol)
-				end = last_cross;
-		}
-		if (end <= i + 1)
-			continue;
-		r = &rel[nrel++];
-		r->hold_start = runs[k].start;
-		r->release = i;
-		r->end = end;
-		r->hold_angle_rad = runs[k].level;
-		r->rest_angle_rad = k + 1 < nr && fabs(runs[k + 1].level - rest) < thr ? runs[k + 1].level
-											 : NAN;
-	}
-	*out = rel;
-	*n_out = nrel;
-	rel = NULL;
-out:
-	free(rel);
-	free(runs);
-	free(lv);
-	free(dqmax);
-	free(dqmin);
-	return rc;
-}
-
-int oscill_coast_down(const double *x, size_t n, double rate_hz, struct oscill_coast *out,
-		      struct ad_error *err)
-{
-	size_t h = (size_t)lround(0.05 * rate_hz), m = 0, cap;
-	double *w = NULL, *acc = NULL, sgn = 0, a, b, se_b, se_a;
-	int rc = 0;
-
-	memset(out, 0, sizeof(*out));
-	if (h < 3)
-		h = 3;
-	if (n < 10 * h)
-		return ad_error_set(err, AD_ERR_NUMERIC,
-				    "coast-down: %zu samples, need at least %zu (1 s)", n, 10 * h);
-	cap = n / h + 1;
-	w = malloc(cap * sizeof(*w));
-	acc = malloc(cap * sizeof(*acc));
-	if (!w || !acc) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	for (size_t c = h; c + h < n; c += h) {
-		/* x = a0 + a1 u + a2 u^2 over u = -h..h samples (symmetric) */
-		double s0 = 0, s2 = 0, s4 = 0, sx = 0, sux = 0, su2x = 0, dt = 1.0 / rate_hz;
-		for (long u = -(long)h; u <= (long)h; u++) {
-			double uu = (double)u * dt, v = x[(long)c + u] - x[c];
-			s0 += 1;
-			s2 += uu * uu;
-			s4 += uu * uu * uu * uu;
-			sx += v;
-			sux += uu * v;
-			su2x += uu * uu * v;
-		}
-		double a1 = sux / s2, a2 = (s0 * su2x - s2 * sx) / (s0 * s4 - s2 * s2);
-		if (m == 0) {
-			sgn = a1 >= 0 ? 1 : -1;
-			out->initial_rate_rad_s = fabs(a1);
-		}
-		if (sgn * a1 < 0.05 * out->initial_rate_rad_s)
-			break;	/* (nearly) stopped: dry friction holds it from here */
-		w[m] = sgn * a1;
-		acc[m] = sgn * 2.0 * a2;
-		m++;
-	}
-	if (!(out->initial_rate_rad_s > 0) || m < 5) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "coast-down: the model does not spin down over at least 5 windows "
-				  "of %.3g s (initial rate %.3g deg/s)",
-				  2.0 * (double)h / rate_hz, out->initial_rate_rad_s * 180.0 / AD_PI);
-		goto out;
-	}
-	/* dW/dt = -a W - b */
-	if (linfit(w, acc, NULL, m, &b, &a, &se_a, &se_b, NULL) < 0) {
-		rc = ad_error_set(err, AD_ERR_NUMERIC, "coast-down: the rate does not vary");
-		goto out;
-	}
-	out->viscous_per_s = -a;
-	out->viscous_stderr_per_s = se_a;
-	out->coulomb_rad_per_s2 = -b;
-	out->coulomb_stderr_rad_per_s2 = se_b;
-	out->n_windows = m;
-	if (out->viscous_per_s < -3 * se_a || out->coulomb_rad_per_s2 < -3 * se_b)
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "coast-down: the rate decay is not friction (viscous %.3g 1/s, "
-				  "Coulomb %.3g rad/s^2): is this a spin-down record?",
-				  out->viscous_per_s, out->coulomb_rad_per_s2);
-out:
-	free(w);
-	free(acc);
-	return rc;
-}
-
-int oscill_check_clipping(const double *x, size_t n, double rate_hz, double freq_hz,
-			  double record_min, double record_max, struct ad_error *err)
-{
-	size_t lim = (size_t)(CLIP_PERIOD_FRACTION * rate_hz / freq_hz), run = 0;
-
-	if (lim < 3)
-		lim = 3;
-	for (size_t i = 0; i < n; i++) {
-		if (x[i] == record_max || x[i] == record_min) {
-			if (++run > lim)
-				return ad_error_set(err, AD_ERR_RANGE,
-						    "the angle sits flat at the record's extreme for %zu samples, "
-						    "%.3f s after the release: clipped sensor",
-						    run, (double)i / rate_hz);
-		} else {
-			run = 0;
-		}
-	}
-	return 0;
-}

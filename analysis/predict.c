@@ -1,10 +1,12 @@
 /*
- * predict.c - closed-form flight prediction (seed 000, Gearhart 1992,
- * eqs 1-19), Caporaso's approximation (seed 001), Cd fits, optimum mass,
- * numerical integration (GSL odeiv2) and Mandell's dynamic stability
- * along the flight. See predict.h for the contract of each function.
+ * predict.c - closed-form flight prediction (Gearhart 1992, "Approximate
+ * Closed-Form Flight Performance Prediction Equations", eqs 1-19),
+ * Caporaso's approximation ("Model Rocket Altitude Calculations", 1968),
+ * Cd fits, optimum mass and Mandell's dynamic stability along the flight;
+ * the numerical integration is in predict_numeric.c. See predict.h for the contract of each function.
  */
 #include "analysis/predict.h"
+#include "analysis/predict_check.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -12,7 +14,6 @@
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
-#include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 
 #include "analysis/curve.h"
@@ -22,16 +23,13 @@
 
 /*
  * GSL's default error handler aborts the process; a library must return
- * codes instead. Turning it off is process-wide and idempotent.
+ * codes instead. Turning it off is process-wide and idempotent, so every
+ * solve asks for it (as analysis/oscill.c does) rather than remembering
+ * in a static flag that it once did.
  */
 static void gsl_quiet(void)
 {
-	static int done;
-
-	if (!done) {
-		gsl_set_error_handler_off();
-		done = 1;
-	}
+	gsl_set_error_handler_off();
 }
 
 void predict_input_init(struct predict_input *in)
@@ -87,53 +85,46 @@ static int finite_pos(double v)
 	return isfinite(v) && v > 0.0;
 }
 
-/*
- * Checks the inputs shared by every model; need_motor_avg: thrust and
- * burn time must be given (not for a thrust curve). Fills the masses
- * and k.
- */
-static int check_input(const struct predict_input *in, int need_motor_avg,
-		       double *m_avg, double *m_b, double *m0, double *k,
+/* v must be finite and > 0 (strict) or >= 0: else "WHAT must be > 0 UNIT, got V". */
+static int check_bound(double v, int strict, const char *what, const char *unit,
 		       struct ad_error *err)
 {
-	if (need_motor_avg) {
-		if (!finite_pos(in->thrust_n))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "average thrust must be > 0 N, got %g", in->thrust_n);
-		if (!finite_pos(in->burn_time_s))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "burn time must be > 0 s, got %g", in->burn_time_s);
-	}
-	if (!finite_nonneg(in->empty_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "empty mass must be >= 0 kg, got %g", in->empty_mass_kg);
-	if (!finite_pos(in->motor_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "motor mass must be > 0 kg, got %g", in->motor_mass_kg);
-	if (!finite_nonneg(in->prop_mass_kg))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "propellant mass must be >= 0 kg, got %g", in->prop_mass_kg);
+	if (strict ? finite_pos(v) : finite_nonneg(v))
+		return 0;
+	return ad_error_set(err, AD_ERR_RANGE, "%s must be %s 0%s%s, got %g", what,
+			    strict ? ">" : ">=", unit[0] ? " " : "", unit, v);
+}
+
+/* The check of every model's inputs (analysis/predict_check.h). */
+int predict_check_input(const struct predict_input *in, int need_motor_avg,
+			double *m_avg, double *m_b, double *m0, double *k,
+			struct ad_error *err)
+{
+	int rc;
+
+	if (need_motor_avg &&
+	    ((rc = check_bound(in->thrust_n, 1, "average thrust", "N", err)) ||
+	     (rc = check_bound(in->burn_time_s, 1, "burn time", "s", err))))
+		return rc;
+	if ((rc = check_bound(in->empty_mass_kg, 0, "empty mass", "kg", err)) ||
+	    (rc = check_bound(in->motor_mass_kg, 1, "motor mass", "kg", err)) ||
+	    (rc = check_bound(in->prop_mass_kg, 0, "propellant mass", "kg", err)))
+		return rc;
 	if (in->prop_mass_kg >= in->motor_mass_kg)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "propellant mass %g kg must be less than the motor mass %g kg",
 				    in->prop_mass_kg, in->motor_mass_kg);
-	if (!finite_pos(in->g_mps2))
-		return ad_error_set(err, AD_ERR_RANGE, "g must be > 0 m/s^2, got %g", in->g_mps2);
-	if (!finite_pos(in->rho_kg_m3))
-		return ad_error_set(err, AD_ERR_RANGE,
-				    "air density must be > 0 kg/m^3, got %g", in->rho_kg_m3);
+	if ((rc = check_bound(in->g_mps2, 1, "g", "m/s^2", err)) ||
+	    (rc = check_bound(in->rho_kg_m3, 1, "air density", "kg/m^3", err)))
+		return rc;
 	if (in->k_kg_per_m != 0.0) {
-		if (!finite_pos(in->k_kg_per_m))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "drag constant k must be > 0 kg/m, got %g", in->k_kg_per_m);
+		if ((rc = check_bound(in->k_kg_per_m, 1, "drag constant k", "kg/m", err)))
+			return rc;
 		*k = in->k_kg_per_m;
 	} else {
-		if (!finite_pos(in->diameter_m))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "body diameter must be > 0 m, got %g", in->diameter_m);
-		if (!finite_pos(in->cd))
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "drag coefficient must be > 0, got %g", in->cd);
+		if ((rc = check_bound(in->diameter_m, 1, "body diameter", "m", err)) ||
+		    (rc = check_bound(in->cd, 1, "drag coefficient", "", err)))
+			return rc;
 		*k = predict_drag_k(in->rho_kg_m3, in->cd, in->diameter_m);
 	}
 	*m0 = in->empty_mass_kg + in->motor_mass_kg;
@@ -202,7 +193,7 @@ int predict_closed_form(const struct predict_input *in, struct predict_result *r
 			struct ad_error *err)
 {
 	double m, m_b, m0, k;
-	int rc = check_input(in, 1, &m, &m_b, &m0, &k, err);
+	int rc = predict_check_input(in, 1, &m, &m_b, &m0, &k, err);
 
 	if (rc)
 		return rc;
@@ -340,7 +331,7 @@ static int cd_ctx_init(const struct predict_input *in, double apogee_m, struct c
 		return ad_error_set(err, AD_ERR_ARG,
 				    "a fixed k cannot be fitted through Cd: give diameter and density");
 	tmp.cd = 1.0;	/* the fitted value; only its positivity is checked here */
-	rc = check_input(&tmp, 1, &c->m, &c->m_b, &c->m0, &k, err);
+	rc = predict_check_input(&tmp, 1, &c->m, &c->m_b, &c->m0, &k, err);
 	if (rc)
 		return rc;
 	if (!finite_pos(apogee_m))
@@ -424,26 +415,18 @@ static double ls_sum(double cd, void *p)
 	return s;
 }
 
-int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
-			   struct predict_cd_fit *fit, double *per_flight_cd,
+/*
+ * Each flight's own Cd (its apogee matched exactly) and their spread;
+ * the weights 1/sigma^2 when every flight gives its tracking error, else
+ * 1. Fills fit's n, cd_min/max/mean/stddev.
+ */
+static int fit_each_flight(const struct predict_flight *flights, size_t n, struct cd_ctx *c,
+			   double *cds, double *w, int *weighted, struct predict_cd_fit *fit,
 			   struct ad_error *err)
 {
-	struct cd_ctx *c = NULL;
-	double *w = NULL, *cds = NULL;
-	struct ls_ctx l;
-	int rc = 0, weighted = 1;
-	double best;
+	int rc;
 
-	memset(fit, 0, sizeof(*fit));
-	if (n == 0)
-		return ad_error_set(err, AD_ERR_NOTFOUND, "no tracked flights to fit Cd to");
-	c = calloc(n, sizeof(*c));
-	w = calloc(n, sizeof(*w));
-	cds = calloc(n, sizeof(*cds));
-	if (!c || !w || !cds) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
+	*weighted = 1;
 	for (size_t i = 0; i < n; i++) {
 		rc = cd_ctx_init(&flights[i].in, flights[i].apogee_m, &c[i], err);
 		if (!rc)
@@ -451,13 +434,13 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
 		if (rc) {
 			ad_error_prefix(err, "flight %zu (tracked %.1f m)", i + 1,
 					flights[i].apogee_m);
-			goto out;
+			return rc;
 		}
 		if (!(flights[i].sigma_m > 0.0))
-			weighted = 0;
+			*weighted = 0;
 	}
 	for (size_t i = 0; i < n; i++)
-		w[i] = weighted ? 1.0 / (flights[i].sigma_m * flights[i].sigma_m) : 1.0;
+		w[i] = *weighted ? 1.0 / (flights[i].sigma_m * flights[i].sigma_m) : 1.0;
 	fit->n = n;
 	fit->cd_min = fit->cd_max = cds[0];
 	for (size_t i = 0; i < n; i++) {
@@ -471,76 +454,112 @@ int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
 			s += (cds[i] - fit->cd_mean) * (cds[i] - fit->cd_mean);
 		fit->cd_stddev = sqrt(s / (double)(n - 1));
 	}
+	return 0;
+}
+
+/*
+ * The least-squares Cd of all flights, within [cd_min, cd_max] (every
+ * residual falls with Cd, so the minimum is strictly inside): a scan
+ * gives Brent a valid bracket. *best starts at the first flight's Cd.
+ */
+static int least_squares_cd(struct ls_ctx *l, const struct predict_cd_fit *fit, double *best,
+			    struct ad_error *err)
+{
+	enum { SCAN = 16 };
+	double lo = fit->cd_min, hi = fit->cd_max, step = (hi - lo) / SCAN;
+	double fbest = INFINITY;
+	int ib = 0, iter = 0, status;
+	gsl_function fn = { ls_sum, l };
+	gsl_min_fminimizer *m;
+
+	if (!(fit->cd_max > fit->cd_min))
+		return 0;
+	for (int i = 0; i <= SCAN; i++) {
+		double f = ls_sum(lo + i * step, l);
+		if (f < fbest) {
+			fbest = f;
+			ib = i;
+		}
+	}
+	*best = lo + ib * step;
+	if (ib == 0 || ib == SCAN)
+		return 0;
+	double a = lo + (ib - 1) * step, b = lo + (ib + 1) * step;
+	gsl_quiet();
+	m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+	if (!m)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	/*
+	 * A minimum is located to about sqrt(DBL_EPSILON) relative (the sum
+	 * is flat there), so stop at 1e-9.
+	 */
+	status = gsl_min_fminimizer_set(m, &fn, *best, a, b);
+	while (status == GSL_SUCCESS) {
+		status = gsl_min_fminimizer_iterate(m);
+		if (status)
+			break;
+		*best = gsl_min_fminimizer_x_minimum(m);
+		status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m),
+					       gsl_min_fminimizer_x_upper(m), 0.0, 1e-9);
+		if (status == GSL_SUCCESS || ++iter >= 200)
+			break;
+		status = GSL_SUCCESS;
+	}
+	gsl_min_fminimizer_free(m);
+	return 0;
+}
+
+/* Residuals at best, and the Jacobian dy_i/dCd by central differences: rms and stderr. */
+static void cd_fit_errors(const struct ls_ctx *l, double best, int weighted,
+			  struct predict_cd_fit *fit)
+{
+	double ssr = 0.0, sw = 0.0, sjj = 0.0, h = 1e-6 * best;
+	size_t n = l->n;
+
+	for (size_t i = 0; i < n; i++) {
+		double r = apogee_of_cd(best, &l->c[i]);
+		double jac = (apogee_of_cd(best + h, &l->c[i]) -
+			      apogee_of_cd(best - h, &l->c[i])) / (2.0 * h);
+		ssr += r * r;
+		sw += l->w[i] * r * r;
+		sjj += l->w[i] * jac * jac;
+	}
+	fit->rms_residual_m = sqrt(ssr / (double)n);
+	if (n >= 2 && sjj > 0.0)
+		fit->cd_stderr = sqrt(sw / (double)(n - 1) / sjj);
+	else if (weighted && sjj > 0.0)
+		fit->cd_stderr = 1.0 / sqrt(sjj);	/* one flight: from its tracking error */
+}
+
+int predict_fit_cd_flights(const struct predict_flight *flights, size_t n,
+			   struct predict_cd_fit *fit, double *per_flight_cd,
+			   struct ad_error *err)
+{
+	struct cd_ctx *c = NULL;
+	double *w = NULL, *cds = NULL, best;
+	struct ls_ctx l;
+	int rc = 0, weighted = 1;
+
+	memset(fit, 0, sizeof(*fit));
+	if (n == 0)
+		return ad_error_set(err, AD_ERR_NOTFOUND, "no tracked flights to fit Cd to");
+	c = calloc(n, sizeof(*c));
+	w = calloc(n, sizeof(*w));
+	cds = calloc(n, sizeof(*cds));
+	if (!c || !w || !cds) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto out;
+	}
+	if ((rc = fit_each_flight(flights, n, c, cds, w, &weighted, fit, err)))
+		goto out;
 	l.c = c;
 	l.w = w;
 	l.n = n;
 	best = cds[0];
-	if (fit->cd_max > fit->cd_min) {
-		/*
-		 * The minimum is strictly inside [cd_min, cd_max] (every
-		 * residual falls with Cd); a scan gives Brent a valid bracket.
-		 */
-		enum { SCAN = 16 };
-		double lo = fit->cd_min, hi = fit->cd_max, step = (hi - lo) / SCAN;
-		double fbest = INFINITY;
-		int ib = 0, iter = 0, status;
-		gsl_function fn = { ls_sum, &l };
-		gsl_min_fminimizer *m;
-
-		for (int i = 0; i <= SCAN; i++) {
-			double f = ls_sum(lo + i * step, &l);
-			if (f < fbest) {
-				fbest = f;
-				ib = i;
-			}
-		}
-		best = lo + ib * step;
-		if (ib > 0 && ib < SCAN) {
-			double a = lo + (ib - 1) * step, b = lo + (ib + 1) * step;
-			gsl_quiet();
-			m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-			if (!m) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto out;
-			}
-			/*
-			 * A minimum is located to about sqrt(DBL_EPSILON) relative
-			 * (the sum is flat there), so stop at 1e-9.
-			 */
-			status = gsl_min_fminimizer_set(m, &fn, best, a, b);
-			while (status == GSL_SUCCESS) {
-				status = gsl_min_fminimizer_iterate(m);
-				if (status)
-					break;
-				best = gsl_min_fminimizer_x_minimum(m);
-				status = gsl_min_test_interval(gsl_min_fminimizer_x_lower(m),
-							       gsl_min_fminimizer_x_upper(m),
-							       0.0, 1e-9);
-				if (status == GSL_SUCCESS || ++iter >= 200)
-					break;
-				status = GSL_SUCCESS;
-			}
-			gsl_min_fminimizer_free(m);
-		}
-	}
+	if ((rc = least_squares_cd(&l, fit, &best, err)))
+		goto out;
 	fit->cd = best;
-	{
-		/* residuals, and the Jacobian dy_i/dCd by central differences */
-		double ssr = 0.0, sw = 0.0, sjj = 0.0, h = 1e-6 * best;
-		for (size_t i = 0; i < n; i++) {
-			double r = apogee_of_cd(best, &c[i]);
-			double jac = (apogee_of_cd(best + h, &c[i]) -
-				      apogee_of_cd(best - h, &c[i])) / (2.0 * h);
-			ssr += r * r;
-			sw += w[i] * r * r;
-			sjj += w[i] * jac * jac;
-		}
-		fit->rms_residual_m = sqrt(ssr / (double)n);
-		if (n >= 2 && sjj > 0.0)
-			fit->cd_stderr = sqrt(sw / (double)(n - 1) / sjj);
-		else if (weighted && sjj > 0.0)
-			fit->cd_stderr = 1.0 / sqrt(sjj);	/* one flight: from its tracking error */
-	}
+	cd_fit_errors(&l, best, weighted, fit);
 	if (per_flight_cd)
 		memcpy(per_flight_cd, cds, n * sizeof(*cds));
 out:
@@ -582,7 +601,7 @@ int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,
 	int rc, ib = 0;
 
 	tmp.empty_mass_kg = 0.0;
-	rc = check_input(&tmp, 1, &m, &m_b, &m0, &k, err);
+	rc = predict_check_input(&tmp, 1, &m, &m_b, &m0, &k, err);
 	if (rc)
 		return rc;
 	me_max = in->thrust_n / in->g_mps2 - in->motor_mass_kg + 0.5 * in->prop_mass_kg;
@@ -658,7 +677,7 @@ int predict_optimum_mass(const struct predict_input *in, double *empty_mass_kg,
 	return 0;
 }
 
-/* ---- Caporaso (seed 001) ---- */
+/* ---- Caporaso 1968 (docs/predict.md) ---- */
 
 int predict_caporaso(double F, double m, double m_b, double k, double t_b, double g,
 		     struct predict_caporaso *out, struct ad_error *err)
@@ -747,376 +766,6 @@ out:
 	return rc;
 }
 
-/* ---- numerical integration ---- */
-
-void predict_numeric_options_init(struct predict_numeric_options *o)
-{
-	memset(o, 0, sizeof(*o));
-	o->thrust_model = PREDICT_THRUST_CURVE;
-}
-
-void predict_numeric_result_free(struct predict_numeric_result *r)
-{
-	free(r->sample_t_s);
-	free(r->sample_alt_m);
-	free(r->sample_vel_mps);
-	r->sample_t_s = r->sample_alt_m = r->sample_vel_mps = NULL;
-	r->n_samples = 0;
-}
-
-struct ode_ctx {
-	/* knots including the implied (0, 0) start; cumulative impulse */
-	double *t, *f, *imp;
-	size_t n;		/* knots */
-	size_t seg;		/* current segment [t[seg], t[seg+1]] */
-	double t_burn, imp_total;
-	double m0, m_avg, m_b, m_prop, k_pad, g;
-	int constant_mass, constant_density;
-	int coasting;
-};
-
-/* Thrust and mass at time t within the current segment (or coast). */
-static void thrust_mass(const struct ode_ctx *c, double t, double *F, double *m)
-{
-	if (c->coasting || t >= c->t_burn) {
-		*F = 0.0;
-		*m = c->m_b;
-		return;
-	}
-	size_t s = c->seg;
-	double dt = c->t[s + 1] - c->t[s], u = t - c->t[s];
-	double slope = (c->f[s + 1] - c->f[s]) / dt;
-
-	*F = c->f[s] + slope * u;
-	if (c->constant_mass) {
-		*m = c->m_avg;
-	} else {
-		/* burned impulse: trapezoid area from the knot, exact for a linear segment */
-		double imp = c->imp[s] + c->f[s] * u + 0.5 * slope * u * u;
-		*m = c->m0 - c->m_prop * imp / c->imp_total;
-	}
-}
-
-static double accel(const struct ode_ctx *c, double t, double y, double v)
-{
-	double F, m, k = c->k_pad;
-
-	thrust_mass(c, t, &F, &m);
-	if (!c->constant_density)
-		k *= exp(-y / PREDICT_DENSITY_SCALE_M);	/* rho falls as eq 19's fit */
-	return (F - m * c->g - k * v * fabs(v)) / m;
-}
-
-static int ode_rhs(double t, const double y[], double dydt[], void *p)
-{
-	dydt[0] = y[1];
-	dydt[1] = accel(p, t, y[0], y[1]);
-	return GSL_SUCCESS;
-}
-
-/* With u = v_start - v as independent variable: dt/du = -1/a, dy/du = -v/a. */
-struct apo_ctx {
-	struct ode_ctx *c;
-	double v_start;
-};
-
-static int apo_rhs(double u, const double s[], double dsdu[], void *p)
-{
-	struct apo_ctx *a = p;
-	double v = a->v_start - u;
-	double acc = accel(a->c, s[0], s[1], v);	/* s = (t, y) */
-
-	if (acc >= 0.0)
-		return GSL_EBADFUNC;
-	dsdu[0] = -1.0 / acc;
-	dsdu[1] = -v / acc;
-	return GSL_SUCCESS;
-}
-
-static int record(struct predict_numeric_result *r, size_t *cap, double t, double y, double v)
-{
-	if (r->n_samples == *cap) {
-		size_t nc = *cap ? 2 * *cap : 256;
-		double *a = realloc(r->sample_t_s, nc * sizeof(double));
-		if (!a)
-			return -1;
-		r->sample_t_s = a;
-		a = realloc(r->sample_alt_m, nc * sizeof(double));
-		if (!a)
-			return -1;
-		r->sample_alt_m = a;
-		a = realloc(r->sample_vel_mps, nc * sizeof(double));
-		if (!a)
-			return -1;
-		r->sample_vel_mps = a;
-		*cap = nc;
-	}
-	r->sample_t_s[r->n_samples] = t;
-	r->sample_alt_m[r->n_samples] = y;
-	r->sample_vel_mps[r->n_samples] = v;
-	r->n_samples++;
-	return 0;
-}
-
-/* F(t) - m(t) g on the segment seg (for the liftoff search). */
-static double net_on_pad(struct ode_ctx *c, size_t seg, double t)
-{
-	double F, m;
-
-	c->seg = seg;
-	thrust_mass(c, t, &F, &m);
-	return F - m * c->g;
-}
-
-int predict_numeric(const struct predict_input *in, const struct predict_numeric_options *o,
-		    struct predict_numeric_result *r, struct ad_error *err)
-{
-	struct ode_ctx c;
-	double m_avg, m_b, m0, k, tol = o->rel_tol > 0.0 ? o->rel_tol : 1e-10;
-	double t, y[2], t_lift = -1.0;
-	gsl_odeiv2_system sys = { ode_rhs, NULL, 2, &c };
-	gsl_odeiv2_step *step = NULL;
-	gsl_odeiv2_control *ctl = NULL;
-	gsl_odeiv2_evolve *ev = NULL;
-	size_t cap = 0, lift_seg = 0;
-	int rc;
-
-	memset(r, 0, sizeof(*r));
-	memset(&c, 0, sizeof(c));
-	rc = check_input(in, o->thrust_model == PREDICT_THRUST_CONSTANT, &m_avg, &m_b, &m0, &k,
-			 err);
-	if (rc)
-		return rc;
-	c.m0 = m0;
-	c.m_avg = m_avg;
-	c.m_b = m_b;
-	c.m_prop = in->prop_mass_kg;
-	c.k_pad = k;
-	c.g = in->g_mps2;
-	c.constant_mass = o->constant_mass;
-	c.constant_density = o->constant_density;
-
-	/* knots: (0, F) .. (t_b, F) for constant thrust, (0, 0) + curve otherwise */
-	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
-		c.n = 2;
-	} else if (o->thrust_model == PREDICT_THRUST_CURVE) {
-		if (!o->curve_t_s || !o->curve_f_n || o->curve_n < 1)
-			return ad_error_set(err, AD_ERR_ARG, "no thrust curve given");
-		c.n = o->curve_n + 1;
-	} else {
-		return ad_error_set(err, AD_ERR_ARG, "unknown thrust model %d", o->thrust_model);
-	}
-	c.t = malloc(c.n * sizeof(double));
-	c.f = malloc(c.n * sizeof(double));
-	c.imp = malloc(c.n * sizeof(double));
-	if (!c.t || !c.f || !c.imp) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	if (o->thrust_model == PREDICT_THRUST_CONSTANT) {
-		c.t[0] = 0.0;
-		c.f[0] = in->thrust_n;
-		c.t[1] = in->burn_time_s;
-		c.f[1] = in->thrust_n;
-	} else {
-		c.t[0] = 0.0;
-		c.f[0] = 0.0;
-		for (size_t i = 0; i < o->curve_n; i++) {
-			double ti = o->curve_t_s[i], fi = o->curve_f_n[i];
-			if (!isfinite(ti) || !isfinite(fi) || fi < 0.0 || ti <= c.t[i]) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "thrust curve point %zu (t %g s, F %g N): times must "
-						  "increase from 0 and thrust be >= 0", i + 1, ti, fi);
-				goto out;
-			}
-			c.t[i + 1] = ti;
-			c.f[i + 1] = fi;
-		}
-	}
-	c.imp[0] = 0.0;
-	for (size_t i = 1; i < c.n; i++)
-		c.imp[i] = c.imp[i - 1] + 0.5 * (c.f[i] + c.f[i - 1]) * (c.t[i] - c.t[i - 1]);
-	c.imp_total = c.imp[c.n - 1];
-	c.t_burn = c.t[c.n - 1];
-	if (!(c.imp_total > 0.0)) {
-		rc = ad_error_set(err, AD_ERR_RANGE, "the thrust curve has no impulse");
-		goto out;
-	}
-
-	/* liftoff: the first instant thrust exceeds the weight */
-	for (size_t s = 0; s + 1 < c.n && t_lift < 0.0; s++) {
-		double a = c.t[s], b = c.t[s + 1];
-		if (net_on_pad(&c, s, a) > 0.0) {
-			t_lift = a;
-			lift_seg = s;
-		} else if (net_on_pad(&c, s, b) > 0.0) {
-			for (int i = 0; i < 100 && b - a > 1e-15 * c.t_burn; i++) {
-				double mid = 0.5 * (a + b);
-				if (net_on_pad(&c, s, mid) > 0.0)
-					b = mid;
-				else
-					a = mid;
-			}
-			t_lift = b;
-			lift_seg = s;
-		}
-	}
-	if (t_lift < 0.0) {
-		double fmax = 0.0;
-		for (size_t i = 0; i < c.n; i++)
-			fmax = fmax > c.f[i] ? fmax : c.f[i];
-		rc = ad_error_set(err, AD_ERR_NUMERIC,
-				  "no liftoff: the thrust (peak %.4g N) never exceeds the weight "
-				  "(launch mass %.4g kg, %.4g N)", fmax, m0, m0 * c.g);
-		goto out;
-	}
-	r->liftoff_time_s = t_lift;
-
-	gsl_quiet();
-	step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, 2);
-	ctl = gsl_odeiv2_control_y_new(tol, tol);	/* abs in m and m/s */
-	ev = gsl_odeiv2_evolve_alloc(2);
-	if (!step || !ctl || !ev) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-
-	t = t_lift;
-	y[0] = 0.0;
-	y[1] = 0.0;
-	if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-	/* boost, knot by knot */
-	for (size_t s = lift_seg; s + 1 < c.n; s++) {
-		double t1 = c.t[s + 1], h = (t1 - t) / 8.0;
-		c.seg = s;
-		gsl_odeiv2_evolve_reset(ev);
-		gsl_odeiv2_step_reset(step);
-		while (t < t1) {
-			double t_prev = t, yp[2] = { y[0], y[1] };
-			double a_prev = accel(&c, t, y[0], y[1]);
-			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t1, &h, y);
-			if (st != GSL_SUCCESS) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC, "integration failed at t = %g s (%s)",
-						  t, gsl_strerror(st));
-				goto out;
-			}
-			if (y[1] <= 0.0 && t > t_lift) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC,
-						  "the rocket stops climbing during the burn (t = %.3g s): "
-						  "thrust too low for this mass", t);
-				goto out;
-			}
-			if (y[1] > r->max_velocity_mps) {
-				r->max_velocity_mps = y[1];
-				r->max_velocity_time_s = t;
-				r->max_velocity_altitude_m = y[0];
-			}
-			/* a peak inside the step: bisect the time where a = 0 */
-			double a_now = accel(&c, t, y[0], y[1]);
-			if (a_prev > 0.0 && a_now < 0.0) {
-				double lo = t_prev, hi = t, ym[2];
-				for (int i = 0; i < 60 && hi - lo > 1e-13 * (1.0 + t); i++) {
-					double mid = 0.5 * (lo + hi), tm = t_prev, hh = (mid - t_prev) / 4;
-					gsl_odeiv2_evolve *e2 = gsl_odeiv2_evolve_alloc(2);
-					if (!e2) {
-						rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-						goto out;
-					}
-					memcpy(ym, yp, sizeof(ym));
-					while (tm < mid && gsl_odeiv2_evolve_apply(e2, ctl, step, &sys, &tm,
-										   mid, &hh, ym) == GSL_SUCCESS)
-						;
-					gsl_odeiv2_evolve_free(e2);
-					if (accel(&c, mid, ym[0], ym[1]) > 0.0)
-						lo = mid;
-					else
-						hi = mid;
-					if (ym[1] > r->max_velocity_mps) {
-						r->max_velocity_mps = ym[1];
-						r->max_velocity_time_s = mid;
-						r->max_velocity_altitude_m = ym[0];
-					}
-				}
-				gsl_odeiv2_step_reset(step);
-			}
-			if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto out;
-			}
-		}
-	}
-	r->burnout_time_s = c.t_burn;
-	r->burnout_velocity_mps = y[1];
-	r->burnout_altitude_m = y[0];
-
-	/* coast until v changes sign, then the last step in v */
-	c.coasting = 1;
-	gsl_odeiv2_evolve_reset(ev);
-	gsl_odeiv2_step_reset(step);
-	{
-		double h = 0.1, t_end = t + 1e5;
-		for (;;) {
-			double tp = t, yp[2] = { y[0], y[1] };
-			int st = gsl_odeiv2_evolve_apply(ev, ctl, step, &sys, &t, t_end, &h, y);
-			if (st != GSL_SUCCESS || t >= t_end) {
-				rc = ad_error_set(err, AD_ERR_NUMERIC, "coast integration failed (%s)",
-						  gsl_strerror(st));
-				goto out;
-			}
-			if (y[1] > 0.0) {
-				if (o->record_steps && record(r, &cap, t, y[0], y[1])) {
-					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-					goto out;
-				}
-				continue;
-			}
-			/* apogee between tp and t: integrate (t, y) over u in [0, v(tp)] */
-			{
-				struct apo_ctx a = { &c, yp[1] };
-				gsl_odeiv2_system as = { apo_rhs, NULL, 2, &a };
-				gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(
-					&as, gsl_odeiv2_step_rk8pd, yp[1] / 8.0, 1e-12, tol);
-				double u = 0.0, s2[2] = { tp, yp[0] };
-				if (!d) {
-					rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-					goto out;
-				}
-				st = gsl_odeiv2_driver_apply(d, &u, yp[1], s2);
-				gsl_odeiv2_driver_free(d);
-				if (st != GSL_SUCCESS) {
-					rc = ad_error_set(err, AD_ERR_NUMERIC,
-							  "apogee location failed (%s)", gsl_strerror(st));
-					goto out;
-				}
-				r->time_to_apogee_s = s2[0];
-				r->apogee_m = s2[1];
-			}
-			break;
-		}
-	}
-	if (o->record_steps &&
-	    record(r, &cap, r->time_to_apogee_s, r->apogee_m, 0.0)) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto out;
-	}
-out:
-	if (ev)
-		gsl_odeiv2_evolve_free(ev);
-	if (ctl)
-		gsl_odeiv2_control_free(ctl);
-	if (step)
-		gsl_odeiv2_step_free(step);
-	free(c.t);
-	free(c.f);
-	free(c.imp);
-	if (rc)
-		predict_numeric_result_free(r);
-	return rc;
-}
-
 /* ---- dynamic stability ---- */
 
 int predict_stability_at(const struct predict_stability_vehicle *v, double speed_mps,
@@ -1139,7 +788,7 @@ int predict_stability_at(const struct predict_stability_vehicle *v, double speed
 	p->mass_flow_kg_s = mass_flow_kg_s;
 	q_over_v = 0.5 * rho_kg_m3 * speed_mps;
 	p->c1_nm_per_rad = v->k1_m3 * q_over_v * speed_mps;		/* C1 = K1 1/2 rho V^2 */
-	/* jet damping mdot (L_ne - W)^2 (Mandell; reference/dynamic-stability.md) */
+	/* jet damping mdot (L_ne - W)^2 (Mandell; docs/stability.md) */
 	if (v->nozzle_to_cg_m > 0.0)
 		p->c2_jet_nms_per_rad = mass_flow_kg_s * v->nozzle_to_cg_m * v->nozzle_to_cg_m;
 	p->c2_nms_per_rad = v->k2_m4 * q_over_v + p->c2_jet_nms_per_rad;
@@ -1150,7 +799,7 @@ int predict_stability_at(const struct predict_stability_vehicle *v, double speed
 	p->natural_freq_rad_s = sqrt(p->c1_nm_per_rad / v->inertia_kgm2);
 	p->natural_freq_hz = p->natural_freq_rad_s / (2.0 * AD_PI);
 	p->damping_ratio = p->c2_nms_per_rad / (2.0 * sqrt(p->c1_nm_per_rad * v->inertia_kgm2));
-	/* OpenRocket's bands (users.md: #2498, #3128) */
+	/* OpenRocket's dynamic-stability bands (docs/stability.md) */
 	if (p->damping_ratio <= 0.0)
 		p->band = PREDICT_BAND_DIVERGENT;
 	else if (p->damping_ratio < 0.02)

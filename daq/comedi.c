@@ -7,7 +7,7 @@
  *                                    for >= 1 s of data themselves)
  *
  * The streaming lifecycle is comedilib's demo/cmd.c and demo/tut3.c
- * (reference/comedi.md): open; channel list of CR_PACK(chan, range, aref);
+ * (docs/hardware.md): open; channel list of CR_PACK(chan, range, aref);
  * comedi_get_cmd_generic_timed; comedi_command_test until it returns 0
  * (the driver adjusts the timing: the adjusted rate goes back to the
  * caller); size the kernel buffer; comedi_command; read() the fd until it
@@ -38,7 +38,7 @@
  * can't get a valid command in two tests, the original command wasn't
  * specified very well"; a third covers drivers that adjust in steps). */
 #define COMEDI_CMDTEST_PASSES 4
-/* The kernel buffer holds at least this much data (issue 3). */
+/* The kernel buffer holds at least this much data (docs/hardware.md, overruns). */
 #define COMEDI_BUFFER_MIN_S 1.0
 /* An adjusted rate further than this from the request is "not achievable". */
 #define COMEDI_RATE_TOLERANCE 0.01
@@ -489,17 +489,9 @@ static void size_buffer(struct comedi_priv *c, size_t want_caller, struct ad_err
 			c->rate_hz, c->n_chan, COMEDI_BUFFER_MIN_S, c->path);
 }
 
-static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
-			       double *actual_rate_hz, struct daq_channel_info *infos,
-			       struct ad_error *err)
+/* What one comedi command can carry: channel count, scan period, scan count. */
+static int check_stream_config(const struct daq_stream_config *cfg, struct ad_error *err)
 {
-	struct comedi_priv *c = p;
-	int rc;
-	if (c->running) {
-		comedi_cancel(c->dev, c->subdev);
-		c->running = 0;
-	}
-	c->configured = 0;
 	if (cfg->n_channels == 0 || cfg->n_channels > COMEDI_MAX_CHANNELS)
 		return ad_error_set(err, AD_ERR_ARG, "comedi: %zu channels (expected 1..%d)",
 				    cfg->n_channels, COMEDI_MAX_CHANNELS);
@@ -511,8 +503,21 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 				    "comedi: %llu scans exceed the board's counted-acquisition limit "
 				    "(%u); shorten the run or acquire continuously",
 				    (unsigned long long)cfg->n_scans, UINT_MAX);
+	return 0;
+}
 
+/*
+ * The channel list: every request checked against the board and on one
+ * streaming subdevice (one comedi command streams one subdevice), packed
+ * as CR_PACK, with its conversion in infos; the subdevice in c->subdev.
+ */
+static int build_chanlist(struct comedi_priv *c, const struct daq_stream_config *cfg,
+			  struct daq_channel_info *infos, struct ad_error *err)
+{
+	char key[96];
 	unsigned sub0 = 0;
+	int rc;
+
 	for (size_t i = 0; i < cfg->n_channels; i++) {
 		const struct daq_channel_req *ch = &cfg->channels[i];
 		unsigned sub;
@@ -522,9 +527,7 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		if (i == 0) {
 			sub0 = sub;
 		} else if (sub != sub0) {
-			char key[96];
 			key_of(ch, "subdevice", key, sizeof(key));
-			/* One comedi command streams one subdevice. */
 			return ad_error_set(err, AD_ERR_RANGE,
 					    "%s = %u: every streamed channel must be on one subdevice "
 					    "(channel %s is on %u)", key, sub, cfg->channels[0].name,
@@ -539,7 +542,6 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	}
 	int flags = comedi_get_subdevice_flags(c->dev, sub0);
 	if (flags < 0 || !(flags & SDF_CMD_READ)) {
-		char key[96];
 		key_of(&cfg->channels[0], "subdevice", key, sizeof(key));
 		return ad_error_set(err, AD_ERR_DEVICE,
 				    "%s = %u: subdevice %u of %s cannot stream (no SDF_CMD_READ); "
@@ -549,30 +551,38 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 	c->subdev = sub0;
 	c->n_chan = (unsigned)cfg->n_channels;
 	c->sample_bytes = (flags & SDF_LSAMPL) ? sizeof(lsampl_t) : sizeof(sampl_t);
+	return 0;
+}
 
+/*
+ * The timed command for cfg (demo/cmd.c): the generic timed command
+ * paced by the scan timer, counted or continuous, through the command
+ * test; the scan rate the driver accepted in *rate (0 if none).
+ * Returns the last command test (0 accepted, > 0 the stage that failed).
+ */
+static int build_command(struct comedi_priv *c, const struct daq_stream_config *cfg,
+			 double *rate, struct ad_error *err)
+{
 	unsigned period_ns = (unsigned)llround(1e9 / cfg->rate_hz);
+	int rc;
+
 	memset(&c->cmd, 0, sizeof(c->cmd));
-	if (comedi_get_cmd_generic_timed(c->dev, sub0, &c->cmd, c->n_chan, period_ns) < 0)
+	if (comedi_get_cmd_generic_timed(c->dev, c->subdev, &c->cmd, c->n_chan, period_ns) < 0)
 		return ad_error_set(err, AD_ERR_DEVICE,
 				    "%s: subdevice %u cannot do timed acquisitions: %s",
-				    c->path, sub0, cmderr());
-	pace_by_scan_timer(c->dev, sub0, &c->cmd, period_ns);
+				    c->path, c->subdev, cmderr());
+	pace_by_scan_timer(c->dev, c->subdev, &c->cmd, period_ns);
 	c->cmd.chanlist = c->chanlist;
 	c->cmd.chanlist_len = c->n_chan;
 	c->cmd.scan_end_arg = c->n_chan;
-	if (cfg->n_scans > 0) {
-		c->cmd.stop_src = TRIG_COUNT;
-		c->cmd.stop_arg = (unsigned)cfg->n_scans;
-	} else {
-		c->cmd.stop_src = TRIG_NONE;
-		c->cmd.stop_arg = 0;
-	}
+	c->cmd.stop_src = cfg->n_scans > 0 ? TRIG_COUNT : TRIG_NONE;
+	c->cmd.stop_arg = cfg->n_scans > 0 ? (unsigned)cfg->n_scans : 0;
 	rc = cmd_test_loop(c->dev, &c->cmd);
 	if (rc < 0)
 		return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s", c->path,
 				    cmderr());
-	double rate = cmd_rate_hz(&c->cmd);
-	if (rc == 0 && fabs(rate - cfg->rate_hz) > COMEDI_RATE_TOLERANCE * cfg->rate_hz &&
+	*rate = cmd_rate_hz(&c->cmd);
+	if (rc == 0 && fabs(*rate - cfg->rate_hz) > COMEDI_RATE_TOLERANCE * cfg->rate_hz &&
 	    c->cmd.scan_begin_src == TRIG_TIMER && c->cmd.convert_src == TRIG_TIMER) {
 		/*
 		 * The conversion period (scan period / n) was rounded up and n
@@ -588,8 +598,43 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 		if (rc < 0)
 			return ad_error_set(err, AD_ERR_DEVICE, "%s: comedi_command_test: %s",
 					    c->path, cmderr());
-		rate = cmd_rate_hz(&c->cmd);
+		*rate = cmd_rate_hz(&c->cmd);
 	}
+	return rc;
+}
+
+/* The user-space buffer: whole scans, at most COMEDI_READ_CHUNK bytes. */
+static int size_read_buffer(struct comedi_priv *c, struct ad_error *err)
+{
+	size_t scan_bytes = c->n_chan * c->sample_bytes;
+	size_t cap = COMEDI_READ_CHUNK - COMEDI_READ_CHUNK % scan_bytes;
+	if (cap < scan_bytes)
+		cap = scan_bytes;
+	unsigned char *nb = realloc(c->ibuf, cap);
+	if (!nb)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	c->ibuf = nb;
+	c->ibuf_cap = cap;
+	c->ibuf_fill = 0;
+	return 0;
+}
+
+static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
+			       double *actual_rate_hz, struct daq_channel_info *infos,
+			       struct ad_error *err)
+{
+	struct comedi_priv *c = p;
+	double rate = 0.0;
+	int rc;
+	if (c->running) {
+		comedi_cancel(c->dev, c->subdev);
+		c->running = 0;
+	}
+	c->configured = 0;
+	if ((rc = check_stream_config(cfg, err)) < 0 ||
+	    (rc = build_chanlist(c, cfg, infos, err)) < 0 ||
+	    (rc = build_command(c, cfg, &rate, err)) < 0)
+		return rc;
 	if (rc > 0 || rate <= 0)
 		return ad_error_set(err, AD_ERR_RANGE,
 				    "[rig] rate_hz = %g: %s refuses %u channels at this rate "
@@ -608,17 +653,9 @@ static int comedi_configure_op(void *p, const struct daq_stream_config *cfg,
 			c->path, cfg->rate_hz, rate, 1e9 / rate);
 
 	size_buffer(c, cfg->buffer_bytes, err);
-
-	size_t scan_bytes = c->n_chan * c->sample_bytes;
-	size_t cap = COMEDI_READ_CHUNK - COMEDI_READ_CHUNK % scan_bytes;
-	if (cap < scan_bytes)
-		cap = scan_bytes;
-	unsigned char *nb = realloc(c->ibuf, cap);
-	if (!nb)
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-	c->ibuf = nb;
-	c->ibuf_cap = cap;
-	c->ibuf_fill = 0;
+	rc = size_read_buffer(c, err);
+	if (rc < 0)
+		return rc;
 	c->configured = 1;
 	return 0;
 }
@@ -882,22 +919,6 @@ static int comedi_read_single_op(void *p, const struct daq_channel_req *ch, doub
 	return 0;
 }
 
-const struct daq_backend_ops daq_comedi_ops = {
-	.scheme = "comedi",
-	.open = comedi_open_op,
-	.close = comedi_close_op,
-	.board_name = comedi_board_op,
-	.configure = comedi_configure_op,
-	.start = comedi_start_op,
-	.read = comedi_read_op,
-	.stop = comedi_stop_op,
-	.fire = NULL,
-	.output_configure = comedi_output_configure_op,
-	.output_set = comedi_output_set_op,
-	.read_single = comedi_read_single_op,
-	.sim_set_load_kg = NULL,
-};
-
 /* ---- description for `aerodaq devices` ------------------------------- */
 
 /*
@@ -941,6 +962,69 @@ static void add_streaming(cJSON *o, comedi_t *dev, unsigned sub, int flags, int 
 	cJSON_AddNumberToObject(s, "max_buffer_bytes", comedi_get_max_buffer_size(dev, sub));
 }
 
+/* One subdevice: type, flags, channels, maxdata, aref, channel 0's ranges, streaming. */
+static cJSON *describe_subdevice(comedi_t *dev, int s)
+{
+	static const struct { int bit; const char *name; } fnames[] = {
+		{ SDF_READABLE, "readable" }, { SDF_WRITABLE, "writable" },
+		{ SDF_CMD_READ, "cmd_read" }, { SDF_CMD_WRITE, "cmd_write" },
+		{ SDF_LSAMPL, "lsampl" }, { SDF_SOFT_CALIBRATED, "soft_calibrated" },
+		{ SDF_MAXDATA, "maxdata_per_channel" }, { SDF_RANGETYPE, "range_per_channel" },
+		{ SDF_INTERNAL, "internal" }, { SDF_MMAP, "mmap" },
+	};
+	static const int aflags[] = { SDF_GROUND, SDF_COMMON, SDF_DIFF, SDF_OTHER };
+	cJSON *so = cJSON_CreateObject();
+	int type = comedi_get_subdevice_type(dev, (unsigned)s);
+	int flags = comedi_get_subdevice_flags(dev, (unsigned)s);
+	int nch = comedi_get_n_channels(dev, (unsigned)s);
+
+	cJSON_AddNumberToObject(so, "index", s);
+	cJSON_AddStringToObject(so, "type", subdev_type_name(type));
+	cJSON *fl = cJSON_AddArrayToObject(so, "flags");
+	if (flags > 0)
+		for (size_t i = 0; i < AD_ARRAY_SIZE(fnames); i++)
+			if (flags & fnames[i].bit)
+				cJSON_AddItemToArray(fl, cJSON_CreateString(fnames[i].name));
+	cJSON_AddNumberToObject(so, "n_channels", nch);
+	if (type == COMEDI_SUBD_UNUSED || nch <= 0)
+		return so;
+	cJSON_AddNumberToObject(so, "maxdata", comedi_get_maxdata(dev, (unsigned)s, 0));
+	cJSON_AddBoolToObject(so, "maxdata_per_channel", flags > 0 && (flags & SDF_MAXDATA));
+	cJSON_AddNumberToObject(so, "sample_bytes", flags > 0 && (flags & SDF_LSAMPL) ? 4 : 2);
+	cJSON *ar = cJSON_AddArrayToObject(so, "aref");
+	for (int i = 0; i < 4; i++)
+		if (flags > 0 && (flags & aflags[i]))
+			cJSON_AddItemToArray(ar, cJSON_CreateString(rig_aref_name((enum rig_aref)i)));
+	cJSON_AddArrayToObject(so, "ranges");
+	int nr = comedi_get_n_ranges(dev, (unsigned)s, 0);
+	for (int r = 0; r < nr; r++) {
+		comedi_range *rg = comedi_get_range(dev, (unsigned)s, 0, (unsigned)r);
+		if (rg)
+			daq_describe_range(so, r, rg->min, rg->max, unit_name(rg->unit));
+	}
+	cJSON_AddBoolToObject(so, "ranges_per_channel", flags > 0 && (flags & SDF_RANGETYPE));
+	if (flags > 0 && (flags & (SDF_CMD_READ | SDF_CMD_WRITE)))
+		add_streaming(so, dev, (unsigned)s, flags, nch);
+	return so;
+}
+
+/* The board behind dev (opened from path) into root (daq_comedi_describe's keys). */
+static void describe_board(comedi_t *dev, const char *path, cJSON *root)
+{
+	char vbuf[32];
+	int v = comedi_get_version_code(dev);
+
+	cJSON_AddStringToObject(root, "path", path);
+	cJSON_AddStringToObject(root, "board", comedi_get_board_name(dev));
+	cJSON_AddStringToObject(root, "driver", comedi_get_driver_name(dev));
+	snprintf(vbuf, sizeof(vbuf), "%d.%d.%d", (v >> 16) & 0xff, (v >> 8) & 0xff, v & 0xff);
+	cJSON_AddStringToObject(root, "version", vbuf);
+	cJSON *subs = cJSON_AddArrayToObject(root, "subdevices");
+	int nsub = comedi_get_n_subdevices(dev);
+	for (int s = 0; s < nsub; s++)
+		cJSON_AddItemToArray(subs, describe_subdevice(dev, s));
+}
+
 int daq_comedi_describe(const char *path_in, cJSON **out, struct ad_error *err)
 {
 	char path[256];
@@ -952,74 +1036,24 @@ int daq_comedi_describe(const char *path_in, cJSON **out, struct ad_error *err)
 	if (!dev)
 		return AD_ERR_DEVICE;
 	cJSON *root = cJSON_CreateObject();
-	cJSON_AddStringToObject(root, "path", path);
-	cJSON_AddStringToObject(root, "board", comedi_get_board_name(dev));
-	cJSON_AddStringToObject(root, "driver", comedi_get_driver_name(dev));
-	int v = comedi_get_version_code(dev);
-	char vbuf[32];
-	snprintf(vbuf, sizeof(vbuf), "%d.%d.%d", (v >> 16) & 0xff, (v >> 8) & 0xff, v & 0xff);
-	cJSON_AddStringToObject(root, "version", vbuf);
-	cJSON *subs = cJSON_AddArrayToObject(root, "subdevices");
-	int nsub = comedi_get_n_subdevices(dev);
-	for (int s = 0; s < nsub; s++) {
-		cJSON *so = cJSON_CreateObject();
-		int type = comedi_get_subdevice_type(dev, (unsigned)s);
-		int flags = comedi_get_subdevice_flags(dev, (unsigned)s);
-		int nch = comedi_get_n_channels(dev, (unsigned)s);
-		cJSON_AddNumberToObject(so, "index", s);
-		cJSON_AddStringToObject(so, "type", subdev_type_name(type));
-		cJSON *fl = cJSON_AddArrayToObject(so, "flags");
-		static const struct { int bit; const char *name; } fnames[] = {
-			{ SDF_READABLE, "readable" }, { SDF_WRITABLE, "writable" },
-			{ SDF_CMD_READ, "cmd_read" }, { SDF_CMD_WRITE, "cmd_write" },
-			{ SDF_LSAMPL, "lsampl" }, { SDF_SOFT_CALIBRATED, "soft_calibrated" },
-			{ SDF_MAXDATA, "maxdata_per_channel" }, { SDF_RANGETYPE, "range_per_channel" },
-			{ SDF_INTERNAL, "internal" }, { SDF_MMAP, "mmap" },
-		};
-		if (flags > 0)
-			for (size_t i = 0; i < AD_ARRAY_SIZE(fnames); i++)
-				if (flags & fnames[i].bit)
-					cJSON_AddItemToArray(fl, cJSON_CreateString(fnames[i].name));
-		cJSON_AddNumberToObject(so, "n_channels", nch);
-		if (type == COMEDI_SUBD_UNUSED || nch <= 0) {
-			cJSON_AddItemToArray(subs, so);
-			continue;
-		}
-		cJSON_AddNumberToObject(so, "maxdata", comedi_get_maxdata(dev, (unsigned)s, 0));
-		cJSON_AddBoolToObject(so, "maxdata_per_channel", flags > 0 && (flags & SDF_MAXDATA));
-		cJSON_AddNumberToObject(so, "sample_bytes",
-					flags > 0 && (flags & SDF_LSAMPL) ? 4 : 2);
-		cJSON *ar = cJSON_AddArrayToObject(so, "aref");
-		static const int aflags[] = { SDF_GROUND, SDF_COMMON, SDF_DIFF, SDF_OTHER };
-		for (int i = 0; i < 4; i++)
-			if (flags > 0 && (flags & aflags[i]))
-				cJSON_AddItemToArray(ar, cJSON_CreateString(rig_aref_name((enum rig_aref)i)));
-		cJSON *rs = cJSON_AddArrayToObject(so, "ranges");
-		int nr = comedi_get_n_ranges(dev, (unsigned)s, 0);
-		for (int r = 0; r < nr; r++) {
-			comedi_range *rg = comedi_get_range(dev, (unsigned)s, 0, (unsigned)r);
-			if (!rg)
-				continue;
-			cJSON *ro = cJSON_CreateObject();
-			cJSON_AddNumberToObject(ro, "index", r);
-			cJSON_AddNumberToObject(ro, "min", rg->min);
-			cJSON_AddNumberToObject(ro, "max", rg->max);
-			cJSON_AddStringToObject(ro, "unit", unit_name(rg->unit));
-			cJSON_AddItemToArray(rs, ro);
-		}
-		cJSON_AddBoolToObject(so, "ranges_per_channel", flags > 0 && (flags & SDF_RANGETYPE));
-		if (flags > 0 && (flags & (SDF_CMD_READ | SDF_CMD_WRITE)))
-			add_streaming(so, dev, (unsigned)s, flags, nch);
-		cJSON_AddItemToArray(subs, so);
-	}
+	describe_board(dev, path, root);
 	comedi_close(dev);
 	*out = root;
 	return 0;
 }
 
+static int comedi_describe_op(void *p, cJSON *root, struct ad_error *err)
+{
+	struct comedi_priv *c = p;
+
+	(void)err;
+	describe_board(c->dev, c->path, root);
+	return 0;
+}
+
 /* ---- benchmark ceiling ---------------------------------------------- */
 
-int daq_comedi_bare_read(const char *path_in, unsigned n_channels, double rate_hz,
+int daq_comedi_bare_read(const char *uri, unsigned n_channels, double rate_hz,
 			 uint64_t n_scans, uint64_t *scans_read, int *overrun,
 			 double *actual_rate_hz, struct ad_error *err)
 {
@@ -1027,7 +1061,12 @@ int daq_comedi_bare_read(const char *path_in, unsigned n_channels, double rate_h
 	struct daq_uri_opts o;
 	unsigned chans[COMEDI_MAX_CHANNELS];
 	comedi_cmd cmd;
-	int rc = split_uri(path_in, path, sizeof(path), &o, err);
+	size_t scheme_len = strlen(daq_comedi_ops.scheme);
+	if (strncmp(uri, daq_comedi_ops.scheme, scheme_len) != 0 || uri[scheme_len] != ':')
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s: the bare read loop reads a comedi board (comedi:/dev/comediN)",
+				    uri);
+	int rc = split_uri(uri + scheme_len + 1, path, sizeof(path), &o, err);
 	if (rc < 0)
 		return rc;
 	if (n_channels == 0 || n_channels > COMEDI_MAX_CHANNELS || n_scans > UINT_MAX ||
@@ -1094,3 +1133,20 @@ out:
 	comedi_close(dev);
 	return rc;
 }
+
+const struct daq_backend_ops daq_comedi_ops = {
+	.scheme = "comedi",
+	/* a board without an output subdevice says so when one is configured */
+	.caps = DAQ_CAP_OUTPUT | DAQ_CAP_READ_SINGLE,
+	.open = comedi_open_op,
+	.close = comedi_close_op,
+	.board_name = comedi_board_op,
+	.describe = comedi_describe_op,
+	.configure = comedi_configure_op,
+	.start = comedi_start_op,
+	.read = comedi_read_op,
+	.stop = comedi_stop_op,
+	.output_configure = comedi_output_configure_op,
+	.output_set = comedi_output_set_op,
+	.read_single = comedi_read_single_op,
+};

@@ -3,7 +3,7 @@
  * `sim:balance?...` (model interface: daq/sim.h; user documentation:
  * docs/balance.md, "The simulated balance").
  *
- * Physics (seed 001, reference/dynamic-stability.md): a model pivoted at
+ * Physics (Mandell's equation of motion, docs/stability.md): a model pivoted at
  * its CG in a tunnel of airspeed V and density rho = p / (R T),
  *
  *   I theta'' = -(C1 + k_s) theta - (C2 + c_p) theta' - M_f sgn(theta') + tau(t)
@@ -324,12 +324,20 @@ static int balance_read_single(void *state, unsigned chan, double *volts, struct
 	return 0;
 }
 
+/* The balance has no igniter, no load cell and no motor: single readings only. */
+static unsigned balance_caps(const void *state)
+{
+	(void)state;
+	return DAQ_CAP_READ_SINGLE;
+}
+
 const struct sim_model sim_balance_model = {
 	.name = "balance",
 	.board = "sim balance",
 	.keys = balance_keys,
 	.n_channels = CH_COUNT,
 	.channel_names = balance_channel_names,
+	.caps = balance_caps,
 	.open = balance_open,
 	.configure = balance_configure,
 	.generate = balance_generate,

@@ -8,18 +8,22 @@
 #include "analysis/cmd/cli.h"
 #include "common/util.h"
 
+/* The command's stop requests: a signal handler's counter is the one global it needs. */
+static volatile sig_atomic_t stop_requests;
+
 static void on_signal(int sig)
 {
 	(void)sig;
-	acq_request_stop();
+	acq_request_stop(&stop_requests);
 }
 
-void acq_cli_signals_install(void)
+volatile sig_atomic_t *acq_cli_signals_install(void)
 {
 	static const int sigs[] = { SIGINT, SIGTERM };
 
 	cli_catch_signals(on_signal, sigs, AD_ARRAY_SIZE(sigs));
-	acq_reset_stop();
+	stop_requests = 0;
+	return &stop_requests;
 }
 
 void acq_cli_signals_restore(void)

@@ -218,7 +218,7 @@ static int measure_points(const struct calibrate_cli *o, const struct rig *rig,
 				uri);
 		return cli_fail(2, "%s", err.msg);
 	}
-	is_sim = strcmp(daq_backend(m.dev), "sim") == 0;
+	is_sim = daq_can(m.dev, DAQ_CAP_SIM_LOAD);
 	m.req = daq_req_of_channel(ch);
 	m.rate = rig->rate_hz;
 	m.buf_scans = 65536;
