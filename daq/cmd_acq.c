@@ -7,22 +7,34 @@
 
 #include "common/cli.h"
 
+/*
+ * SIGINT and SIGTERM: one stop request each (a second cancels). SIGHUP
+ * (the terminal or the ssh link is gone) and SIGPIPE (the output pipe of
+ * a session without a terminal is gone) are one lost link, however many
+ * signals it brings (a shell relays SIGHUP to its jobs, every later write
+ * raises SIGPIPE): the first Ctrl-C's clean stop, asked once, never a
+ * cancel (docs/hardware.md, "Operating over ssh").
+ */
 static void on_signal(int sig)
 {
-	(void)sig;
+	if ((sig == SIGHUP || sig == SIGPIPE) && acq_stop_requests() > 0)
+		return;
 	acq_request_stop();
 }
 
 void acq_cli_signals_install(void)
 {
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP, SIGPIPE };
 	struct sigaction sa;
 
 	memset(&sa, 0, sizeof(sa));
 	sa.sa_handler = on_signal;
 	sigemptyset(&sa.sa_mask);
+	for (size_t i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++)
+		sigaddset(&sa.sa_mask, sigs[i]);	/* one handler at a time */
 	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	for (size_t i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++)
+		sigaction(sigs[i], &sa, NULL);
 	acq_reset_stop();
 }
 
@@ -30,6 +42,8 @@ void acq_cli_signals_restore(void)
 {
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
+	signal(SIGHUP, SIG_DFL);
+	signal(SIGPIPE, SIG_DFL);
 }
 
 void acq_cli_die_if_unfinished(int rc, const struct acq_result *res,

@@ -12,8 +12,10 @@
 
 /*
  * SIGINT and SIGTERM ask the loop to stop (the first Ctrl-C keeps the
- * data, a second cancels: acquire.h). No SA_RESTART, so a blocked read
- * returns at once. _restore puts the default handlers back.
+ * data, a second cancels: acquire.h); SIGHUP and SIGPIPE (a lost link)
+ * ask for the first Ctrl-C's clean stop once and never cancel. No
+ * SA_RESTART, so a blocked read returns at once. _restore puts the
+ * default handlers back.
  */
 void acq_cli_signals_install(void);
 void acq_cli_signals_restore(void);

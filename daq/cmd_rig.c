@@ -71,6 +71,8 @@ static void print_text(const struct rig *r)
 		const struct rig_igniter *g = &r->igniter;
 		printf("  igniter    %s subdevice %d channel %d", g->output.analog ? "ao" : "dio",
 		       g->output.subdevice, g->output.channel);
+		if (g->output_device[0])
+			printf(" of %s", g->output_device);
 		if (g->output.analog)
 			printf(" on %g V", g->output.on_value);
 		if (g->continuity_present)
@@ -127,6 +129,8 @@ static void print_json(const struct rig *r)
 		const struct rig_igniter *g = &r->igniter;
 		cJSON *j = cJSON_AddObjectToObject(o, "igniter");
 		cJSON_AddStringToObject(j, "output", g->output.analog ? "ao" : "dio");
+		cJSON_AddStringToObject(j, "output_device",
+					g->output_device[0] ? g->output_device : r->device);
 		cJSON_AddNumberToObject(j, "output_subdevice", g->output.subdevice);
 		cJSON_AddNumberToObject(j, "output_channel", g->output.channel);
 		cJSON_AddNumberToObject(j, "on_voltage", g->output.on_value);

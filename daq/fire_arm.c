@@ -30,6 +30,7 @@ struct fire_arm {
 	int yes;
 	struct igniter *ig;
 	struct daq_device *dev;	/* valid only inside the hook / acq_run */
+	struct daq_device *out_dev;	/* [igniter] output_device, open until _free; NULL: dev */
 	int cont_idx;		/* rig channel streaming the continuity sense, -1 */
 	int tty_in, tty_err;
 	int stdin_open;
@@ -48,9 +49,17 @@ struct fire_arm {
 
 static volatile sig_atomic_t arm_signal;	/* last signal number */
 static volatile sig_atomic_t arm_signals;	/* how many */
+static volatile sig_atomic_t arm_link_lost;	/* a SIGHUP or SIGPIPE came */
 
 static void on_arm_signal(int sig)
 {
+	/* A lost link (SIGHUP relayed by the shell, SIGPIPE on every later
+	 * write) is one abort, however many signals it brings, not a cancel. */
+	if (sig == SIGHUP || sig == SIGPIPE) {
+		if (arm_link_lost)
+			return;
+		arm_link_lost = 1;
+	}
 	arm_signal = sig;
 	arm_signals++;
 	/* The second signal cancels the acquisition outright (acquire.h). */
@@ -62,19 +71,23 @@ static void on_arm_signal(int sig)
 
 void fire_arm_install_signals(void)
 {
+	/* SIGPIPE: a session without a terminal lost its link. SIGTSTP:
+	 * Ctrl-Z would freeze the process with the output possibly high. */
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT, SIGTSTP };
 	struct sigaction sa;
 	memset(&sa, 0, sizeof(sa));
 	sa.sa_handler = on_arm_signal;
 	sigemptyset(&sa.sa_mask);
+	/* One handler at a time: signals pending together are taken in
+	 * order, not nested (the kernel would run the last one first). */
+	for (size_t i = 0; i < AD_ARRAY_SIZE(sigs); i++)
+		sigaddset(&sa.sa_mask, sigs[i]);
 	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-	sigaction(SIGHUP, &sa, NULL);
-	sigaction(SIGQUIT, &sa, NULL);
-	/* Ctrl-Z would freeze the process with the output possibly high: abort. */
-	sigaction(SIGTSTP, &sa, NULL);
+	for (size_t i = 0; i < AD_ARRAY_SIZE(sigs); i++)
+		sigaction(sigs[i], &sa, NULL);
 	arm_signal = 0;
 	arm_signals = 0;
+	arm_link_lost = 0;
 }
 
 /* ---- terminal -------------------------------------------------------- */
@@ -150,19 +163,21 @@ static void on_status(const struct igniter_status *st, void *user)
 static int io_config(void *user, const struct daq_output_req *req, struct ad_error *err)
 {
 	struct fire_arm *fa = user;
-	return daq_output_configure(fa->dev, req, err);
+	return daq_output_configure(fa->out_dev ? fa->out_dev : fa->dev, req, err);
 }
 
 /*
- * After acq_run the device is closed, and daq_close drove the output low
- * before anything else: "low" is then already true.
+ * After acq_run the stream's device is closed, and daq_close drove the
+ * output low before anything else: "low" is then already true. An
+ * output_device stays open (and is driven) until fire_arm_free.
  */
 static int io_set(void *user, int on, struct ad_error *err)
 {
 	struct fire_arm *fa = user;
-	if (!fa->dev)
+	struct daq_device *d = fa->out_dev ? fa->out_dev : fa->dev;
+	if (!d)
 		return on ? ad_error_set(err, AD_ERR_DEVICE, "the device is closed") : 0;
-	return daq_output_set(fa->dev, on, err);
+	return daq_output_set(d, on, err);
 }
 
 static int io_read(void *user, const struct daq_channel_req *ch, double *v,
@@ -184,13 +199,29 @@ int fire_arm_new(const struct rig *rig, const char *uri, int yes, struct fire_ar
 		return ad_error_set(err, AD_ERR_ARG,
 				    "%s: --arm needs an [igniter] section (output, continuity "
 				    "channel, countdown; docs/hardware.md)", rig->path);
-	if (yes && strncmp(uri, "sim:", 4) != 0)
+	/* the output on another board than the stream (same URI: the same device) */
+	const char *out_uri = ri->output_device[0] && strcmp(ri->output_device, uri) != 0
+				      ? ri->output_device : NULL;
+	const char *real = strncmp(uri, "sim:", 4) != 0 ? uri
+			   : out_uri && strncmp(out_uri, "sim:", 4) != 0 ? out_uri : NULL;
+	if (yes && real)
 		return ad_error_set(err, AD_ERR_ARG,
 				    "--yes is accepted only on a simulated device (sim:...); on %s "
-				    "type the rig's name when asked", uri);
+				    "type the rig's name when asked", real);
 	struct fire_arm *fa = calloc(1, sizeof(*fa));
 	if (!fa)
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if (out_uri) {	/* opened now: a wrong URI is refused before anything runs */
+		int orc = daq_open(out_uri, &fa->out_dev, err);
+		if (orc) {
+			ad_error_prefix(err, "%s: [igniter] output_device = %s", rig->path, out_uri);
+			free(fa);
+			/* exit status 2 as for the stream's device (aerodaq-fire.1) */
+			if (orc != AD_ERR_NOMEM && orc != AD_ERR_IO && err)
+				err->code = orc = AD_ERR_ARG;
+			return orc;
+		}
+	}
 	fa->rig = rig;
 	fa->yes = yes;
 	fa->cont_idx = -1;
@@ -223,6 +254,7 @@ int fire_arm_new(const struct rig *rig, const char *uri, int yes, struct fire_ar
 	int rc = igniter_new(NULL, &cfg, &io, on_status, fa, &fa->ig, err);
 	if (rc) {
 		ad_error_prefix(err, "%s", rig->path);
+		daq_close(fa->out_dev);
 		free(fa);
 		return rc;
 	}
@@ -292,6 +324,7 @@ static const char *signame(int sig)
 	case SIGINT: return "Ctrl-C (SIGINT)";
 	case SIGTERM: return "SIGTERM";
 	case SIGHUP: return "SIGHUP (terminal lost)";
+	case SIGPIPE: return "SIGPIPE (output pipe lost)";
 	case SIGQUIT: return "SIGQUIT";
 	case SIGTSTP: return "Ctrl-Z (SIGTSTP)";
 	default: return "signal";
@@ -416,7 +449,7 @@ void fire_arm_attach(struct fire_arm *fa, struct acq_options *o)
 int fire_arm_finish(struct fire_arm *fa, int acq_rc, const struct ad_error *acq_err,
 		    struct ad_error *err)
 {
-	fa->dev = NULL;	/* closed by acq_run: daq_close drove the output low */
+	fa->dev = NULL;	/* closed by acq_run: daq_close drove its output low */
 	if (fa->started && fa->result == AD_ERR_SAFETY && !fa->ended_reported &&
 	    igniter_state(fa->ig) != IGNITER_SAFE) {
 		/* The run ended under the sequence (overrun, lost device, setup):
@@ -444,6 +477,7 @@ void fire_arm_free(struct fire_arm *fa)
 		return;
 	term_restore();
 	fa->dev = NULL;
-	igniter_free(fa->ig);	/* no device: nothing is touched */
+	igniter_free(fa->ig);	/* drives an output_device low; the stream's is closed */
+	daq_close(fa->out_dev);	/* and low again, as every daq_close does */
 	free(fa);
 }

@@ -28,7 +28,7 @@ int fire_arm_new(const struct rig *rig, const char *uri, int yes, struct fire_ar
 /* Hooks the sequence into o (hook, hook_user, hook_triggers). */
 void fire_arm_attach(struct fire_arm *fa, struct acq_options *o);
 /*
- * Installs the SIGINT/SIGTERM/SIGHUP/SIGQUIT/SIGTSTP handlers of the armed run:
+ * Installs the SIGINT/SIGTERM/SIGHUP/SIGPIPE/SIGQUIT/SIGTSTP handlers of the armed run:
  * the first signal aborts the sequence (output low first, reported) and
  * stops the acquisition cleanly through the hook; a second cancels.
  */

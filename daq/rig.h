@@ -57,6 +57,7 @@ struct rig_channel {
 struct rig_igniter {
 	int present;		/* an [igniter] section exists */
 	struct daq_output_req output;
+	char output_device[1024];	/* URI of the output's device; "": [rig] device */
 	int continuity_present;
 	struct daq_channel_req continuity;	/* AI channel sensing the igniter */
 	double continuity_min, continuity_max;	/* acceptable reading, V */

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_fire.sh - `aerodaq fire` on the simulated stand: both example rigs
 # at speed=max (complete run file, metadata, row count), Ctrl-C (one keeps
-# the data, two cancel), SIGKILL (the reader reads every row flushed),
+# the data, two cancel), a lost ssh link (the pty's SIGHUP, SIGPIPE: kept
+# as after one Ctrl-C), SIGKILL (the reader reads every row flushed),
 # the threshold trigger, and the refusals (bad rig, bad device, options).
 . "$(dirname "$0")/lib.sh"
 
@@ -111,6 +112,57 @@ test_second_sigint_cancels() {
 	[ "$(meta "$run" status)" = incomplete ] || fail "status $(meta "$run" status)"
 	[ "$(meta "$run" reason)" = cancelled ] || fail "reason $(meta "$run" reason)"
 	grep -q cancelled "$TMP/bg.err" || fail "no cancel message"
+}
+
+# A dropped ssh link keeps the data as the first Ctrl-C does. The
+# terminal's hangup: aerodaq runs on a pty (script(1)) as its session
+# leader, as under `ssh -t`; killing script closes the pty's master as a
+# dying sshd does, and the kernel sends SIGHUP.
+test_terminal_hangup_keeps_the_data() {
+	err=
+	local run=$TMP/hup.csv spid apid i
+	sleep 8 | script -qfc "echo \$\$ > '$TMP/hup.pid'; exec '$AERODAQ' fire --rig rigs/stand-50kgf.rig -o '$run'" \
+		/dev/null >"$TMP/hup.log" 2>&1 &
+	spid=$!
+	sleep 1.6
+	apid=$(cat "$TMP/hup.pid")
+	kill -KILL "$spid"
+	for i in $(seq 60); do kill -0 "$apid" 2>/dev/null || break; sleep 0.1; done
+	kill -0 "$apid" 2>/dev/null && { kill -KILL "$apid"; fail "still running 6 s after the hangup"; return; }
+	[ "$(meta "$run" status)" = complete ] || fail "status '$(meta "$run" status)' (killed by SIGHUP?)"
+	meta "$run" reason | grep -q "stopped by the user" || fail "reason $(meta "$run" reason)"
+	# as after one Ctrl-C: the rig's 1 s tail recorded after the hangup
+	local rows; rows=$(data_rows "$run")
+	[ "$rows" -ge 11000 ] && [ "$rows" -le 16000 ] && [ "$rows" = "$(meta "$run" scans)" ] || fail "rows $rows"
+}
+
+# The shell's relay of SIGHUP and the SIGPIPE of a later write are the
+# same lost link: one clean stop, never the second Ctrl-C's cancel.
+test_lost_link_signals_stop_once() {
+	err=
+	local run=$TMP/hup2.csv pid
+	start_realtime "$run"
+	sleep 1.6
+	kill -HUP "$pid"; kill -HUP "$pid"; kill -PIPE "$pid"
+	wait "$pid"; status=$?
+	err=$(cat "$TMP/bg.err")
+	status_is 0
+	[ "$(meta "$run" status)" = complete ] || fail "status $(meta "$run" status), reason $(meta "$run" reason)"
+	meta "$run" reason | grep -q "stopped by the user" || fail "reason $(meta "$run" reason)"
+}
+
+# Over ssh without a terminal the lost link is the closed pipe of
+# stderr: the next log line raises SIGPIPE, which stops cleanly.
+test_closed_stderr_pipe_keeps_the_data() {
+	err=
+	local run=$TMP/pipe.csv t0 rc
+	t0=$(date +%s)
+	"$AERODAQ" fire --rig rigs/stand-50kgf.rig -o "$run" 2>&1 >/dev/null | head -n 2 >/dev/null
+	rc=${PIPESTATUS[0]}
+	[ "$rc" = 0 ] || fail "exit status $rc after the pipe closed (141: killed by SIGPIPE)"
+	[ "$(meta "$run" status)" = complete ] || fail "status '$(meta "$run" status)'"
+	meta "$run" reason | grep -q "stopped by the user" || fail "reason $(meta "$run" reason)"
+	[ $(($(date +%s) - t0)) -le 8 ] || fail "ran on for $(($(date +%s) - t0)) s after the pipe closed"
 }
 
 test_sigkill_leaves_a_readable_file() {
