@@ -115,7 +115,7 @@ thrustcurve-db:
 demo: $(BUILD)/aerodaq | deps-runtime
 	@scripts/demo.sh
 
-check-comedi: $(BUILD)/aerodaq
+check-comedi: $(BUILD)/aerodaq $(BUILD)/tests/test_device
 	@scripts/check-comedi.sh
 
 # The fuzz tier: a libFuzzer target per file parser (tests/fuzz/), built
@@ -150,7 +150,7 @@ fuzz: $(FUZZ_BINS)
 		echo "== fuzz $$name ($(FUZZ_SECONDS) s)"; \
 		$$f -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 $$corpus 2>&1 | tail -3 || exit 1; \
 	done
-bench-comedi: $(BUILD)/aerodaq
+bench-comedi: $(BUILD)/aerodaq $(BUILD)/tests/test_device
 	@bash tests/bench/bench_comedi.sh
 
 install: $(BUILD)/aerodaq

@@ -4,21 +4,28 @@
 # modules on the host (reference/comedi.md).
 #
 #  1. scripts/deps.sh vm: qemu-system-x86, busybox-static, cpio, libcomedi0
-#     and the Debian cloud kernel (vmlinuz, comedi.ko, comedi_test.ko);
-#  2. an initramfs with build/aerodaq and its shared libraries at their
-#     real paths (ldd), comedi_config, busybox, the rig files and scripts
-#     of scripts/vm/, and /init;
-#  3. boots it under qemu with software emulation (TCG) under `timeout`;
-#     the guest loads the modules, attaches comedi_test and runs aerodaq
-#     itself (scripts/vm/guest-tests.sh), printing PASS/FAIL per check;
+#     and the Debian cloud kernel (vmlinuz, comedi.ko, comedi_test.ko,
+#     comedi_parport.ko);
+#  2. an initramfs with build/aerodaq and build/tests/test_device and
+#     their shared libraries at their real paths (ldd), comedi_config,
+#     busybox, portpeek (scripts/vm/portpeek.c, static), the rig files and
+#     scripts of scripts/vm/, and /init;
+#  3. boots it under qemu with software emulation (TCG) under `timeout`,
+#     with the pc machine's parallel port at 0x378 (-parallel null: no
+#     backend, the registers are enough); the guest loads the modules,
+#     attaches comedi_test (/dev/comedi0) and comedi_parport (/dev/comedi1)
+#     and runs aerodaq itself (scripts/vm/guest-tests.sh), printing
+#     PASS/FAIL per check;
 #  4. greps the serial log: exits non-zero on any FAIL or missing line.
 #
-#   scripts/check-comedi.sh            the five checks of issue 3
+#   scripts/check-comedi.sh            the checks (docs/hardware.md §6)
 #   scripts/check-comedi.sh --bench    the benchmark (tests/bench/bench_comedi.sh)
 set -u
 TOP=$(cd "$(dirname "$0")/.." && pwd)
 VM=${AERODAQ_VM_DIR:-$TOP/build/vm}
 AERODAQ_BIN=${AERODAQ:-$TOP/build/aerodaq}
+# the unit test whose device conformance body also runs in the guest
+TEST_DEVICE_BIN=$(dirname "$AERODAQ_BIN")/tests/test_device
 MODE=check
 [ "${1:-}" = "--bench" ] && MODE=bench
 # A hung guest must not hang CI: the whole boot is bounded.
@@ -34,6 +41,10 @@ echo "check-comedi: dependencies (scripts/deps.sh vm)"
 if [ ! -x "$AERODAQ_BIN" ]; then
 	make -C "$TOP" -j2 >/dev/null || { echo "FAIL check-comedi: build failed"; exit 1; }
 fi
+if [ ! -x "$TEST_DEVICE_BIN" ]; then
+	make -C "$TOP" -j2 "${TEST_DEVICE_BIN#$TOP/}" >/dev/null ||
+		{ echo "FAIL check-comedi: cannot build $TEST_DEVICE_BIN"; exit 1; }
+fi
 
 K=$VM/kernel
 ROOT=$VM/initramfs
@@ -42,24 +53,33 @@ mkdir -p "$ROOT/bin" "$ROOT/sbin" "$ROOT/proc" "$ROOT/sys" "$ROOT/dev" "$ROOT/tm
 	"$ROOT/lib/modules" "$ROOT/vm" "$ROOT/etc"
 
 # A binary and every shared library it needs, at the paths the dynamic
-# loader will look for them (the ldd path and the real path).
+# loader will look for them: the real path, and the ldd path as a link to
+# it (one copy: the guest unpacks every byte of the initramfs under TCG).
 copy_with_libs() {
 	src=$1 dst=$2
 	mkdir -p "$ROOT$(dirname "$dst")"
 	cp "$src" "$ROOT$dst" || return 1
 	for lib in $(ldd "$src" | awk '/=> \// {print $3} /^[ \t]*\// {print $1}'); do
-		for p in "$lib" "$(readlink -f "$lib")"; do
-			[ -e "$ROOT$p" ] && continue
-			mkdir -p "$ROOT$(dirname "$p")"
-			cp -L "$lib" "$ROOT$p" || return 1
-		done
+		real=$(readlink -f "$lib")
+		if [ ! -e "$ROOT$real" ]; then
+			mkdir -p "$ROOT$(dirname "$real")"
+			cp -L "$lib" "$ROOT$real" || return 1
+		fi
+		if [ "$lib" != "$real" ] && [ ! -e "$ROOT$lib" ]; then
+			mkdir -p "$ROOT$(dirname "$lib")"
+			ln -s "$real" "$ROOT$lib" || return 1
+		fi
 	done
 }
 copy_with_libs "$AERODAQ_BIN" /bin/aerodaq || { echo "FAIL check-comedi: cannot copy aerodaq"; exit 1; }
+copy_with_libs "$TEST_DEVICE_BIN" /bin/test_device || { echo "FAIL check-comedi: cannot copy test_device"; exit 1; }
 copy_with_libs /usr/sbin/comedi_config /sbin/comedi_config ||
 	{ echo "FAIL check-comedi: comedi_config missing (libcomedi0)"; exit 1; }
 cp /bin/busybox "$ROOT/bin/busybox"
-cp "$K/comedi.ko" "$K/comedi_test.ko" "$ROOT/lib/modules/"
+# static: no library of its own to copy
+${CC:-gcc} -std=c11 -O2 -Wall -Wextra -Werror -static -o "$ROOT/bin/portpeek" \
+	"$TOP/scripts/vm/portpeek.c" || { echo "FAIL check-comedi: cannot build portpeek"; exit 1; }
+cp "$K/comedi.ko" "$K/comedi_test.ko" "$K/comedi_parport.ko" "$ROOT/lib/modules/"
 cp "$TOP"/scripts/vm/*.rig "$TOP"/scripts/vm/*.sh "$TOP"/scripts/vm/*.awk "$ROOT/vm/" 2>/dev/null
 cp "$TOP/scripts/vm/init" "$ROOT/init"
 chmod +x "$ROOT/init" "$ROOT"/vm/*.sh
@@ -72,7 +92,7 @@ echo "check-comedi: booting $(cat "$K/package" 2>/dev/null) under qemu (TCG), lo
 timeout "$VM_TIMEOUT" qemu-system-x86_64 -accel tcg -cpu max -m $VM_MEM -smp 1 \
 	-kernel "$K/vmlinuz" -initrd "$VM/initramfs.cpio.gz" \
 	-append "console=ttyS0 panic=-1 quiet loglevel=3" \
-	-nographic -no-reboot -nic none </dev/null >"$LOG" 2>&1
+	-nographic -no-reboot -nic none -parallel null </dev/null >"$LOG" 2>&1
 qrc=$?
 tr -d '\r' < "$LOG" > "$LOG.txt"
 grep -E '^(PASS|FAIL|INFO|BENCH) ' "$LOG.txt"
@@ -89,9 +109,9 @@ fi
 status=0
 if [ "$MODE" = check ]; then
 	# Every check must report, and pass.
-	for c in counted continuous overrun devices igniter; do
-		if ! grep -q "^PASS $c" "$LOG.txt"; then
-			grep -q "^FAIL $c" "$LOG.txt" || echo "FAIL $c: no result line from the guest"
+	for c in counted continuous overrun devices conformance igniter igniter-dio; do
+		if ! grep -q "^PASS $c:" "$LOG.txt"; then
+			grep -q "^FAIL $c[:( ]" "$LOG.txt" || echo "FAIL $c: no result line from the guest"
 			status=1
 		fi
 	done

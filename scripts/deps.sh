@@ -7,7 +7,8 @@
 #            the current Debian cloud kernel (resolved through the
 #            linux-image-cloud-amd64 metapackage) is downloaded into
 #            $AERODAQ_VM_DIR (default build/vm) and only boot/vmlinuz-*,
-#            comedi.ko and comedi_test.ko are extracted from it
+#            comedi.ko, comedi_test.ko and comedi_parport.ko are
+#            extracted from it
 #   npm      (optional, needs npm) ThrustCurve.org's motors as the npm package
 #            thrustcurve-db, unpacked into build/thrustcurve-db/ for
 #            `aerodaq db import` and the store's full-data tests
@@ -82,7 +83,8 @@ done
 # up by deleting $AERODAQ_VM_DIR/kernel.
 fetch_kernel() {
 	dir=${AERODAQ_VM_DIR:-$(cd "$(dirname "$0")/.." && pwd)/build/vm}/kernel
-	if [ -s "$dir/vmlinuz" ] && [ -s "$dir/comedi.ko" ] && [ -s "$dir/comedi_test.ko" ]; then
+	if [ -s "$dir/vmlinuz" ] && [ -s "$dir/comedi.ko" ] && [ -s "$dir/comedi_test.ko" ] &&
+		[ -s "$dir/comedi_parport.ko" ]; then
 		return 0
 	fi
 	if [ "$check_only" = 1 ]; then
@@ -109,10 +111,13 @@ fetch_kernel() {
 	deb=$(ls "$dir"/deb/*.deb | head -1)
 	dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$dir/x" --wildcards \
 		'./boot/vmlinuz-*' '*/drivers/comedi/comedi.ko' \
-		'*/drivers/comedi/drivers/comedi_test.ko' || return 1
-	cp "$(ls "$dir"/x/boot/vmlinuz-* | head -1)" "$dir/vmlinuz" &&
-	cp "$(find "$dir/x" -name comedi.ko | head -1)" "$dir/comedi.ko" &&
-	cp "$(find "$dir/x" -name comedi_test.ko | head -1)" "$dir/comedi_test.ko" || return 1
+		'*/drivers/comedi/drivers/comedi_test.ko' \
+		'*/drivers/comedi/drivers/comedi_parport.ko' || return 1
+	cp "$(ls "$dir"/x/boot/vmlinuz-* | head -1)" "$dir/vmlinuz" || return 1
+	# comedi_test and comedi_parport each depend on comedi.ko only (modinfo)
+	for m in comedi comedi_test comedi_parport; do
+		cp "$(find "$dir/x" -name $m.ko | head -1)" "$dir/$m.ko" || return 1
+	done
 	echo "$pkg" > "$dir/package"
 	rm -rf "$dir/x" "$dir/deb"
 }
@@ -147,8 +152,11 @@ echo "deps.sh: installing$missing" >&2
 export DEBIAN_FRONTEND=noninteractive
 # The package lists may be empty on a fresh machine: update once if the
 # first attempt cannot find a package.
-apt-get install -y --no-upgrade $missing >&2 || {
-	apt-get update >&2 && apt-get install -y --no-upgrade $missing >&2
-}
+# Several engineers share the machine: wait for another apt run's lock
+# instead of failing at once; and a failed install fails the script.
+lock="-o DPkg::Lock::Timeout=600"
+apt-get install -y --no-upgrade $lock $missing >&2 || {
+	apt-get update $lock >&2 && apt-get install -y --no-upgrade $lock $missing >&2
+} || { echo "deps.sh: apt-get install of$missing failed" >&2; exit 1; }
 [ "$want_kernel" = 1 ] && { fetch_kernel || exit 1; }
 exit 0

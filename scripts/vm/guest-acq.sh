@@ -1,10 +1,12 @@
 # guest-acq.sh - sourced by guest-tests.sh: checks (1) counted, (2)
-# continuous + SIGINT, (3) overrun, (5) igniter, all through `aerodaq fire`.
+# continuous + SIGINT and SIGHUP, (3) overrun, (5) igniter, all through
+# `aerodaq fire`.
 
 # A run file is readable: a header, rows of the header's field count, and
 # contiguous times. Prints the row count.
 rows_of() { awk -F, '/^#/ {next} !h {h=NF; next} NF != h {bad=1} {n++} END {if (bad || !h) print -1; else print n}' "$1"; }
-trailer() { grep "^# $2:" "$1" | head -1 | sed "s/^# $2: *//"; }
+# A trailer value (the last lines: busybox grep reads 1 MB/s under TCG).
+trailer() { tail -n 8 "$1" | grep "^# $2:" | head -1 | sed "s/^# $2: *//"; }
 
 # ---- (1) a counted multi-channel acquisition ----------------------------
 check_counted() {
@@ -49,14 +51,31 @@ check_continuous() {
 	st=$(trailer $W/cont.csv status)
 	if [ $rc != 0 ]; then fail "continuous: exit $rc after one SIGINT: $(head -3 $W/s.err)"; return; fi
 	case $st in complete*) ;; *) fail "continuous: status '$st'"; return ;; esac
-	grep -q 'stopped by the user' $W/cont.csv || { fail "continuous: no 'stopped by the user' reason"; return; }
+	case $(trailer $W/cont.csv reason) in "stopped by the user"*) ;;
+	*) fail "continuous: reason '$(trailer $W/cont.csv reason)', want 'stopped by the user'"; return ;; esac
 	if [ "$n" -lt 1000 ] || [ "$n" -gt 4000 ]; then fail "continuous: $n rows after ~2 s at 1 kHz"; return; fi
 	# the same waveforms, nothing lost in the middle (rows = what was read)
 	res=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=$n \
 		-f /vm/wave-check.awk $W/cont.csv)
-	case $res in
-	ok*) pass "continuous: SIGINT after 2 s kept $n rows, status complete: ${res#ok }" ;;
-	*) fail "continuous: ${res#bad }" ;;
+	case $res in ok*) ;; *) fail "continuous: ${res#bad }"; return ;; esac
+	# A dropped ssh link (SIGHUP) keeps the data as the first Ctrl-C does.
+	aerodaq fire --rig /vm/waves.rig --duration 60 -o $W/hup.csv -q > $W/h.out 2> $W/h.err &
+	pid=$!
+	sleep 1
+	kill -HUP $pid
+	wait $pid
+	rc=$?
+	nh=$(rows_of $W/hup.csv)
+	[ $rc = 0 ] || { fail "continuous: exit $rc after SIGHUP: $(head -3 $W/h.err)"; return; }
+	case $(trailer $W/hup.csv status)/$(trailer $W/hup.csv reason) in
+	complete/stopped\ by\ the\ user*) ;;
+	*) fail "continuous: after SIGHUP status '$(trailer $W/hup.csv status)', reason '$(trailer $W/hup.csv reason)'"; return ;;
+	esac
+	resh=$(awk -v amp_uv=$AMP_UV -v period_us=$PERIOD_US -v rate_hz=1000 -v rows=$nh \
+		-f /vm/wave-check.awk $W/hup.csv)
+	case $resh in
+	ok*) pass "continuous: SIGINT after 2 s kept $n rows, status complete: ${res#ok }; SIGHUP after 1 s kept $nh rows the same way" ;;
+	*) fail "continuous (SIGHUP): ${resh#bad }" ;;
 	esac
 }
 
@@ -88,9 +107,9 @@ check_overrun() {
 	pass "overrun: exit $rc, '$(head -1 $W/o.err | cut -c1-110)', file readable ($n rows), status '$st' ($why)"
 }
 
-check_counted
-check_continuous
-check_overrun
+t0=$(now); check_counted; echo "INFO time counted: $(since $t0) s"
+t0=$(now); check_continuous; echo "INFO time continuous: $(since $t0) s"
+t0=$(now); check_overrun; echo "INFO time overrun: $(since $t0) s"
 if [ -f /vm/guest-igniter.sh ]; then
 	. /vm/guest-igniter.sh
 else

@@ -8,16 +8,26 @@ AMP_UV=2500000		# attached amplitude, microvolts
 PERIOD_US=40000		# attached period, microseconds
 DEV=/dev/comedi0
 URI=comedi:$DEV
+DIO_DEV=/dev/comedi1	# comedi_parport on qemu's parallel port
+PARPORT_BASE=0x378	# the first ISA parallel port of qemu's pc machine
 W=/tmp/w
 mkdir -p $W
 cd /vm || exit 1
 
 pass() { echo "PASS $*"; }
 fail() { echo "FAIL $*"; }
+now() { cut -d' ' -f1 /proc/uptime; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 
 if ! comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US; then
 	fail "setup: comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US"
 	exit 0
+fi
+PARPORT_OK=
+if comedi_config $DIO_DEV comedi_parport $PARPORT_BASE; then
+	PARPORT_OK=1
+else
+	fail "setup: comedi_config $DIO_DEV comedi_parport $PARPORT_BASE"
 fi
 
 if [ "$MODE" = bench ]; then
@@ -65,11 +75,20 @@ check_devices() {
 	pass "devices: board comedi_test, 2 subdevices (ai 8 ch, ao 8 ch), ranges +-10/+-5 V, streaming ai; range 7 and 300 kHz x 3 refused naming the key"
 }
 
-# ---- --read round trip through the AO loopback -------------------------
-# (used by the igniter check: comedi_test returns the AO value written)
-ao_read() { aerodaq devices $URI --read 1/0 2>/dev/null; }
+# ---- the device conformance body of tests/unit/test_device.c -----------
+# on comedi_test, with the capabilities its board profile there lists
+check_conformance() {
+	AERODAQ_CONFORMANCE_URI=$URI test_device conformance_all_uris > $W/conf.out 2>&1
+	rc=$?
+	if [ $rc = 0 ] && grep -q '^PASS conformance_all_uris$' $W/conf.out; then
+		pass "conformance: test_device's body on $(grep "^  $URI:" $W/conf.out | sed 's/^  //')"
+	else
+		fail "conformance: exit $rc: $(grep -v '^PASS' $W/conf.out | head -6 | tr '\n' ' ')"
+	fi
+}
 
-check_devices
+t0=$(now); check_devices; echo "INFO time devices: $(since $t0) s"
+t0=$(now); check_conformance; echo "INFO time conformance: $(since $t0) s"
 if [ -x /vm/guest-acq.sh ] || [ -f /vm/guest-acq.sh ]; then
 	. /vm/guest-acq.sh
 else

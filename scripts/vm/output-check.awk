@@ -1,7 +1,9 @@
 # output-check.awk - reads the merged log of an armed `aerodaq fire`
-# (its stderr) and of a sampler reading the igniter's AO value back
-# (lines of just a number, volts: comedi_test's loopback), appended in
-# time order, and
+# (its stderr) and of a sampler reading the igniter's output back, lines
+# appended in time order: just a number, volts (an AO read back through
+# comedi_test's loopback; high above 2.5 V), or "dio 0" / "dio 1" (a
+# digital line read by portpeek; "dio-bad ..." when another line is high),
+# and
 # checks that the output was high only during the firing pulse:
 #   - no high reading before the "FIRING" report (the igniter reports
 #     FIRING before it raises the output);
@@ -13,13 +15,14 @@
 # min_high=-1 any number.
 # Prints "ok ..." or "bad ...".
 BEGIN { phase = 0; high = 0; bad = "" }
-/^-?[0-9]+\.[0-9]+$/ {
-	v = $1 + 0; h = v > 2.5
-	if (phase == 0 && h && bad == "") bad = "output high (" v " V) before FIRING was reported"
+/^dio-bad/ { if (bad == "") bad = "a line other than the igniter's is high: " $0; next }
+/^-?[0-9]+\.[0-9]+$|^dio [01]$/ {
+	if ($1 == "dio") { v = $2; h = $2 == 1 } else { v = $1 + 0; h = v > 2.5 }
+	if (phase == 0 && h && bad == "") bad = "output high (" v ") before FIRING was reported"
 	if (phase == 1 && h) high++
 	if (phase == 2) {
 		after++
-		if (h && (seen_low || after > 1) && bad == "") bad = "output high (" v " V) after the end of the sequence"
+		if (h && (seen_low || after > 1) && bad == "") bad = "output high (" v ") after the end of the sequence"
 		if (!h) seen_low = 1
 	}
 	n++

@@ -190,6 +190,16 @@ test_sighup_in_the_countdown_never_fires() {
 	case "$err" in *FIRING*) fail "fired after the hangup";; esac
 }
 
+test_sighup_after_the_pulse_keeps_the_data() {
+	start_armed h5 "$RIG" "SAFE:"
+	sleep 0.3
+	kill -HUP $pid
+	finish_armed h5
+	status_is 0
+	case "$err" in *ABORTED*) fail "aborted after the pulse";; esac
+	grep -q '^# status: complete' "$TMP/h5.csv" || fail "run file: $(tail -2 "$TMP/h5.csv")"
+}
+
 # The shell's relay of SIGHUP and the SIGPIPE of the next write are the
 # same lost link: one abort (output low, reported), never a cancel that
 # would end the run under the sequence.

@@ -1,6 +1,10 @@
 /*
  * Device interface: the same conformance body runs against every URI in
  * conformance_uris[] (STYLE.md §6), plus URI parsing and replay specifics.
+ * With AERODAQ_CONFORMANCE_URI set (the check-comedi guest sets it to
+ * comedi:/dev/comedi0, scripts/vm/guest-tests.sh) the body runs against
+ * that device alone, with the capabilities board_profiles[] gives its
+ * board: `test_device conformance_all_uris`.
  */
 #include "tests/test.h"
 
@@ -12,25 +16,59 @@
 #include "daq/device.h"
 
 /*
+ * What a device does besides streaming, checked capability by capability:
+ * one it has must work, one it lacks must be refused with a message.
+ */
+enum {
+	CAP_FIRE = 1 << 0,	/* daq_fire: the simulated launch controller */
+	CAP_OUT_DIO = 1 << 1,	/* an igniter output on a digital line */
+	CAP_OUT_AO = 1 << 2,	/* an igniter output on an analog output */
+	CAP_READ_SINGLE = 1 << 3,	/* one software-timed reading */
+	CAP_LOAD = 1 << 4,	/* daq_sim_set_load_kg */
+	/* a single reading of AI channel n returns the volts last written to
+	 * AO channel n: the output is read back (comedi_test's loopback) */
+	CAP_AO_LOOPBACK = 1 << 5,
+};
+#define CAP_SIM_STAND (CAP_FIRE | CAP_OUT_DIO | CAP_OUT_AO | CAP_READ_SINGLE | CAP_LOAD)
+
+/*
  * ---- The URIs the conformance body runs against ----------------------
  * "@FIX@" is replaced by the fixtures directory. Each backend's engineer
  * adds its URIs here (counted acquisitions must end by themselves):
- *   stand:  { "sim:stand?motor=@FIX@/motors/...&seed=1&speed=max", N, RATE },
- *   comedi: the comedi_test URIs run in the VM tests (scripts/check-comedi.sh).
+ *   stand:  { "sim:stand?motor=@FIX@/motors/...&seed=1&speed=max", N, RATE, CAPS },
+ *   comedi: a board in board_profiles[], run in the VM (scripts/check-comedi.sh).
  */
 struct conformance_uri {
 	const char *uri;
 	size_t n_channels;	/* channels to configure: 0 .. n-1 */
 	double rate_hz;		/* rate to ask for */
+	unsigned caps;		/* CAP_* */
 };
 
 static const struct conformance_uri conformance_uris[] = {
-	{ "replay:@FIX@/runs/replay-2ch.csv?speed=max", 2, 1000 },
-	{ "replay:@FIX@/runs/replay-2ch.csv", 1, 1000 },	/* real time, one channel */
-	{ "sim:stand?motor=@FIX@/motors/AeroTech_G80T.eng&seed=1&speed=max", 2, 5000 },
-	{ "sim:stand?motor=@FIX@/motors/AeroTech_F32T.eng&seed=2&bits=12&speed=max", 1, 1000 },
-	{ "sim:balance?airspeed_mps=15&seed=2&speed=max", 3, 1000 },
-	/* comedi: comedi_test URIs run in the VM (scripts/check-comedi.sh) */
+	{ "replay:@FIX@/runs/replay-2ch.csv?speed=max", 2, 1000, 0 },
+	{ "replay:@FIX@/runs/replay-2ch.csv", 1, 1000, 0 },	/* real time, one channel */
+	{ "sim:stand?motor=@FIX@/motors/AeroTech_G80T.eng&seed=1&speed=max", 2, 5000, CAP_SIM_STAND },
+	{ "sim:stand?motor=@FIX@/motors/AeroTech_F32T.eng&seed=2&bits=12&speed=max", 1, 1000,
+	  CAP_SIM_STAND },
+	{ "sim:balance?airspeed_mps=15&seed=2&speed=max", 3, 1000, CAP_READ_SINGLE },
+};
+
+/*
+ * Boards met through AERODAQ_CONFORMANCE_URI, by the name the device
+ * reports. comedi_test (the kernel's drivers/comedi/drivers/comedi_test.c;
+ * docs/hardware.md §6): an 8-channel AI subdevice that streams and an
+ * 8-channel AO subdevice whose values AI single readings return; no DIO.
+ */
+struct board_profile {
+	const char *board;
+	size_t n_channels;
+	double rate_hz;
+	unsigned caps;
+};
+
+static const struct board_profile board_profiles[] = {
+	{ "comedi_test", 3, 1000, CAP_OUT_AO | CAP_READ_SINGLE | CAP_AO_LOOPBACK },
 };
 /* ----------------------------------------------------------------------- */
 
@@ -49,6 +87,132 @@ static const char *expand(const char *uri)
 	return buf;
 }
 
+/* A capability the device lacks: refused, with a message. */
+static void check_refused(int rc, const struct ad_error *err, const char *uri, const char *what)
+{
+	CHECK_MSG(rc < 0, "%s: %s accepted, but the device should not have it", uri, what);
+	CHECK_MSG(rc >= 0 || err->msg[0], "%s: %s refused without a message", uri, what);
+}
+
+/* Volts within one LSB of a 16-bit +-10 V range (comedi_test's range 0). */
+#define LOOPBACK_TOL_V (1.01 * 20.0 / 65535)
+#define LOOPBACK_ON_V 3.25
+
+/* The igniter output of one kind (DIO or AO): configured low, on, off. */
+static void check_output(struct daq_device *dev, const char *uri, unsigned caps, int analog)
+{
+	struct ad_error err = { 0 };
+	struct daq_output_req req = { -1, 0, analog, LOOPBACK_ON_V, 0 };
+	struct daq_channel_req ai0 = { "conf", -1, 0, 0, DAQ_AREF_GROUND };
+	const char *what = analog ? "an analog igniter output" : "a digital igniter output";
+	double v = NAN;
+	int rc = daq_output_configure(dev, &req, &err);
+
+	if (!(caps & (analog ? CAP_OUT_AO : CAP_OUT_DIO))) {
+		check_refused(rc, &err, uri, what);
+		/* not the device's key table: the message names the rig key or the backend */
+		CHECK_MSG(rc == AD_ERR_UNSUPPORTED || strstr(err.msg, "[igniter] output"),
+			  "%s: %s refused with '%s'", uri, what, err.msg);
+		return;
+	}
+	CHECK_MSG(rc == 0, "%s: %s: configure: %s", uri, what, err.msg);
+	if (analog && (caps & CAP_AO_LOOPBACK)) {	/* configured means low */
+		CHECK_INT(daq_read_single(dev, &ai0, &v, &err), 0);
+		CHECK_NEAR(v, 0.0, LOOPBACK_TOL_V);
+	}
+	CHECK_MSG(daq_output_set(dev, 1, &err) == 0, "%s: %s: on: %s", uri, what, err.msg);
+	if (analog && (caps & CAP_AO_LOOPBACK)) {
+		CHECK_INT(daq_read_single(dev, &ai0, &v, &err), 0);
+		CHECK_NEAR(v, LOOPBACK_ON_V, LOOPBACK_TOL_V);
+	}
+	CHECK_MSG(daq_output_set(dev, 0, &err) == 0, "%s: %s: off: %s", uri, what, err.msg);
+	if (analog && (caps & CAP_AO_LOOPBACK)) {
+		CHECK_INT(daq_read_single(dev, &ai0, &v, &err), 0);
+		CHECK_NEAR(v, 0.0, LOOPBACK_TOL_V);
+	}
+}
+
+/*
+ * Everything but the stream, once it has stopped (a board's AI subdevice
+ * gives no single reading while it streams). range0 is channel 0's range.
+ */
+static void conformance_caps(struct daq_device *dev, const char *uri, unsigned caps,
+			     const struct daq_channel_info *range0)
+{
+	struct ad_error err = { 0 };
+	struct daq_channel_req ai0 = { "conf", -1, 0, 0, DAQ_AREF_GROUND };
+	double v = NAN;
+	uint64_t at = 0;
+	int rc;
+
+	/* an output set before it was configured is refused, whatever the device */
+	CHECK_MSG(daq_output_set(dev, 1, &err) < 0, "%s: output set before configure", uri);
+
+	rc = daq_read_single(dev, &ai0, &v, &err);
+	if (caps & CAP_READ_SINGLE) {
+		CHECK_MSG(rc == 0, "%s: single reading: %s", uri, err.msg);
+		CHECK_MSG(v >= range0->range_min && v <= range0->range_max,
+			  "%s: single reading %g outside the range %g..%g", uri, v,
+			  range0->range_min, range0->range_max);
+		ai0.channel = 9999;
+		ai0.name = "bogus";
+		CHECK(daq_read_single(dev, &ai0, &v, &err) < 0);
+		CHECK_MSG(strstr(err.msg, "bogus") != NULL, "%s: bad-channel message '%s' lacks the name",
+			  uri, err.msg);
+	} else {
+		check_refused(rc, &err, uri, "a single reading");
+		CHECK_INT(rc, AD_ERR_UNSUPPORTED);
+	}
+
+	/* before the outputs: on a stand an output's rising edge lights the motor too */
+	rc = daq_fire(dev, &at, &err);
+	if (caps & CAP_FIRE)
+		CHECK_MSG(rc == 0, "%s: fire: %s", uri, err.msg);
+	else {
+		check_refused(rc, &err, uri, "the fire command");
+		CHECK_INT(rc, AD_ERR_UNSUPPORTED);
+	}
+	check_output(dev, uri, caps, 0);
+	check_output(dev, uri, caps, 1);
+
+	rc = daq_sim_set_load_kg(dev, 1.0, &err);
+	if (caps & CAP_LOAD)
+		CHECK_MSG(rc == 0, "%s: static load: %s", uri, err.msg);
+	else {
+		check_refused(rc, &err, uri, "a static load");
+		CHECK_INT(rc, AD_ERR_UNSUPPORTED);
+	}
+}
+
+/*
+ * daq_close drives a configured output low (device.c's safety rule),
+ * seen through the loopback by the next user of the board.
+ */
+static void check_close_drives_low(const char *uri)
+{
+	struct daq_device *dev = NULL;
+	struct ad_error err = { 0 };
+	struct daq_output_req req = { -1, 0, 1, LOOPBACK_ON_V, 0 };
+	struct daq_channel_req ai0 = { "conf", -1, 0, 0, DAQ_AREF_GROUND };
+	double v = NAN;
+
+	CHECK_MSG(daq_open(uri, &dev, &err) == 0, "%s: open: %s", uri, err.msg);
+	if (!dev)
+		return;
+	CHECK_INT(daq_output_configure(dev, &req, &err), 0);
+	CHECK_INT(daq_output_set(dev, 1, &err), 0);
+	CHECK_INT(daq_read_single(dev, &ai0, &v, &err), 0);
+	CHECK_NEAR(v, LOOPBACK_ON_V, LOOPBACK_TOL_V);
+	daq_close(dev);	/* with the output on */
+	dev = NULL;
+	CHECK_MSG(daq_open(uri, &dev, &err) == 0, "%s: reopen: %s", uri, err.msg);
+	if (!dev)
+		return;
+	CHECK_INT(daq_read_single(dev, &ai0, &v, &err), 0);
+	CHECK_MSG(fabs(v) <= LOOPBACK_TOL_V, "%s: the output reads %g V after daq_close", uri, v);
+	daq_close(dev);
+}
+
 static void conformance(const struct conformance_uri *cu)
 {
 	const char *uri = expand(cu->uri);
@@ -57,6 +221,7 @@ static void conformance(const struct conformance_uri *cu)
 	struct daq_channel_req ch[16];
 	struct daq_stream_config cfg = { 0 };
 	const uint64_t want_scans = 300;
+	struct daq_channel_info range0 = { 0 };
 	uint32_t *buf;
 	uint64_t total = 0;
 	long n;
@@ -103,6 +268,8 @@ static void conformance(const struct conformance_uri *cu)
 		CHECK_NEAR(lo, in.range_min, 0.01 * span);
 		CHECK_NEAR(hi, in.range_max, 0.01 * span);
 		CHECK(in.conv_source[0] != '\0');
+		if (i == 0)
+			range0 = in;
 	}
 	{
 		struct daq_channel_info in;
@@ -142,11 +309,63 @@ static void conformance(const struct conformance_uri *cu)
 	CHECK_INT(daq_stream_stop(dev), 0);
 	CHECK_INT(daq_stream_stop(dev), 0);	/* twice is safe */
 	free(buf);
+	conformance_caps(dev, uri, cu->caps, &range0);
 	daq_close(dev);
+	if (cu->caps & CAP_AO_LOOPBACK)
+		check_close_drives_low(uri);
+}
+
+/* The capabilities, in words, for the line the VM prints. */
+static void print_caps(const char *uri, const char *board, unsigned caps)
+{
+	static const struct { unsigned cap; const char *name; } names[] = {
+		{ CAP_FIRE, "fire" }, { CAP_OUT_DIO, "dio output" }, { CAP_OUT_AO, "ao output" },
+		{ CAP_READ_SINGLE, "single reading" }, { CAP_LOAD, "static load" },
+		{ CAP_AO_LOOPBACK, "ao loopback (read back; low after close)" },
+	};
+	printf("  %s: board %s; has:", uri, board);
+	for (size_t i = 0; i < AD_ARRAY_SIZE(names); i++)
+		if (caps & names[i].cap)
+			printf(" %s,", names[i].name);
+	printf(" refuses:");
+	for (size_t i = 0; i < AD_ARRAY_SIZE(names); i++)
+		if (!(caps & names[i].cap) && names[i].cap != CAP_AO_LOOPBACK)
+			printf(" %s,", names[i].name);
+	printf(" streams\n");
+}
+
+/* AERODAQ_CONFORMANCE_URI: that device alone, its board's profile. */
+static void conformance_env(const char *uri)
+{
+	struct daq_device *dev = NULL;
+	struct ad_error err = { 0 };
+	char board[160];
+
+	CHECK_MSG(daq_open(uri, &dev, &err) == 0, "%s: open: %s", uri, err.msg);
+	if (!dev)
+		return;
+	ad_strlcpy(board, daq_board_name(dev), sizeof(board));
+	daq_close(dev);
+	for (size_t i = 0; i < AD_ARRAY_SIZE(board_profiles); i++) {
+		const struct board_profile *bp = &board_profiles[i];
+		if (strcmp(bp->board, board) != 0)
+			continue;
+		struct conformance_uri cu = { uri, bp->n_channels, bp->rate_hz, bp->caps };
+		print_caps(uri, board, bp->caps);
+		conformance(&cu);
+		return;
+	}
+	CHECK_MSG(0, "%s: board '%s' has no entry in board_profiles[] (tests/unit/test_device.c)",
+		  uri, board);
 }
 
 TEST(conformance_all_uris)
 {
+	const char *env = getenv("AERODAQ_CONFORMANCE_URI");
+	if (env && *env) {
+		conformance_env(env);
+		return;
+	}
 	for (size_t i = 0; i < AD_ARRAY_SIZE(conformance_uris); i++)
 		conformance(&conformance_uris[i]);
 }
