@@ -67,11 +67,12 @@ arm_wait() { wait $pid; rc=$?; kill $FEEDER 2>/dev/null; sampler_stop; }
 wait_firing() {
 	i=0; while [ $i -lt 100 ] && ! grep -q FIRING $L; do sleep 0.05; i=$((i + 1)); done
 }
-# The merged log: high only during the pulse (output-check.awk), low now.
+# The line low now, and the merged log: high only during the pulse
+# (output-check.awk).
 line_check() {	# $1: min_high, $2: what
+	line_low || { fail "$IG: $IG_LINE reads $(line_read) after $2"; return 1; }
 	res=$(awk -v min_high=$1 -f /vm/output-check.awk $L)
 	case $res in ok*) ;; *) fail "$IG ($2): ${res#bad }"; return 1 ;; esac
-	line_low || { fail "$IG: $IG_LINE reads $(line_read) after $2"; return 1; }
 	echo "INFO $IG ($step) $2 [$(since $step_t0) s]: ${res#ok }"
 }
 rig_variant() {	# $1: step, then sed expressions
@@ -101,9 +102,9 @@ ign_signal() {	# $1: step, $2: signal, $3: the abort report
 	sleep 0.6
 	kill -$2 $pid
 	arm_wait
+	line_check 3 "SIG$2 in the pulse" || return 1
 	[ $rc != 0 ] || { fail "$IG: exit 0 after SIG$2 during the pulse"; return 1; }
 	grep -q "$3" $L || { fail "$IG: no '$3': $(grep -v '^dio\|^[-0-9]' $L | tail -2)"; return 1; }
-	line_check 3 "SIG$2 in the pulse"
 }
 
 # (c) a key during the countdown: never high
