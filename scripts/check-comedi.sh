@@ -42,7 +42,8 @@ if [ ! -x "$AERODAQ_BIN" ]; then
 	make -C "$TOP" -j2 >/dev/null || { echo "FAIL check-comedi: build failed"; exit 1; }
 fi
 if [ ! -x "$TEST_DEVICE_BIN" ]; then
-	make -C "$TOP" -j2 "${TEST_DEVICE_BIN#$TOP/}" >/dev/null ||
+	san=; case $TEST_DEVICE_BIN in */build-san/*) san=SANITIZE=1 ;; esac
+	make -C "$TOP" -j2 $san "${TEST_DEVICE_BIN#$TOP/}" >/dev/null ||
 		{ echo "FAIL check-comedi: cannot build $TEST_DEVICE_BIN"; exit 1; }
 fi
 

@@ -7,6 +7,10 @@
 rows_of() { awk -F, '/^#/ {next} !h {h=NF; next} NF != h {bad=1} {n++} END {if (bad || !h) print -1; else print n}' "$1"; }
 # A trailer value (the last lines: busybox grep reads 1 MB/s under TCG).
 trailer() { tail -n 8 "$1" | grep "^# $2:" | head -1 | sed "s/^# $2: *//"; }
+# Waits (at most 10 s) for a run file to appear: it is created after the
+# signal handlers are in place (a signal before them kills, as it should
+# before anything is recorded; a slow sanitizer build starts in seconds).
+wait_file() { i=0; while [ $i -lt 200 ] && [ ! -e "$1" ]; do sleep 0.05; i=$((i + 1)); done; }
 
 # ---- (1) a counted multi-channel acquisition ----------------------------
 check_counted() {
@@ -43,6 +47,7 @@ check_counted() {
 check_continuous() {
 	aerodaq fire --rig /vm/waves.rig --duration 60 -o $W/cont.csv -q > $W/s.out 2> $W/s.err &
 	pid=$!
+	wait_file $W/cont.csv
 	sleep 2
 	kill -INT $pid
 	wait $pid
@@ -61,6 +66,7 @@ check_continuous() {
 	# A dropped ssh link (SIGHUP) keeps the data as the first Ctrl-C does.
 	aerodaq fire --rig /vm/waves.rig --duration 60 -o $W/hup.csv -q > $W/h.out 2> $W/h.err &
 	pid=$!
+	wait_file $W/hup.csv
 	sleep 1
 	kill -HUP $pid
 	wait $pid
@@ -83,6 +89,7 @@ check_continuous() {
 check_overrun() {
 	aerodaq fire --rig /vm/fast.rig -o $W/over.csv -q > $W/o.out 2> $W/o.err &
 	pid=$!
+	wait_file $W/over.csv
 	sleep 1.5
 	kill -STOP $pid; sleep 2; kill -CONT $pid
 	wait $pid

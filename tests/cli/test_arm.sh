@@ -171,7 +171,9 @@ test_sighup_while_armed() {
 	"$AERODAQ" fire --rig "$RIG" -o "$TMP/h1.csv" --arm --device "$REALTIME" \
 		< <(sleep 5) >"$TMP/h1.out" 2>"$TMP/h1.err" &
 	pid=$!
-	sleep 1
+	local i
+	for i in $(seq 60); do grep -q ARMED "$TMP/h1.err" && break; sleep 0.1; done
+	sleep 0.3
 	kill -HUP $pid
 	finish_armed h1
 	status_is 1
