@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # test_swing.sh - `aerodaq swing`: the simulated balance recorded through
 # the acquisition library (angle, pitot, temperature; releases found),
-# foreign files converted (--from), and the refusals.
+# foreign files converted (--from), a lost ssh link, and the refusals.
 . "$(dirname "$0")/lib.sh"
 
 RIG=$TOP/rigs/balance.rig
@@ -31,6 +31,22 @@ test_live_display_when_not_quiet() {
 	error_contains "angle"
 	echo "$err" | grep -Eq 'airspeed +1(4\.[6-9]|5\.[0-4])[0-9]* m/s' || fail "live airspeed not ~15 m/s"
 	error_contains "(release)"
+}
+
+# A dropped ssh link (SIGHUP, then the shell's relay and a SIGPIPE) stops
+# the recording as one Ctrl-C does: the data kept, complete, exit 0.
+test_lost_link_keeps_the_data() {
+	"$AERODAQ" swing --rig "$RIG" -d 'sim:balance?airspeed_mps=15&releases=1&seed=3' -D 30 -q \
+		-o "$TMP/hup.csv" >"$TMP/hup.out" 2>"$TMP/hup.err" &
+	local pid=$! i
+	for i in $(seq 50); do [ -e "$TMP/hup.csv" ] && break; sleep 0.1; done
+	sleep 1
+	kill -HUP $pid; kill -HUP $pid; kill -PIPE $pid
+	wait $pid; status=$?
+	err=$(cat "$TMP/hup.err"); out=$(cat "$TMP/hup.out")
+	status_is 0
+	output_contains "status: complete (stopped by the user"
+	grep -q '^# status: complete' "$TMP/hup.csv" || fail "run file: $(tail -2 "$TMP/hup.csv")"
 }
 
 test_refuses_to_overwrite() {
