@@ -243,6 +243,10 @@ void cli_catch_signals(void (*handler)(int), const int *sigs, size_t n)
 	memset(&sa, 0, sizeof(sa));
 	sa.sa_handler = handler;
 	sigemptyset(&sa.sa_mask);
+	/* one handler at a time: signals that arrive together are then seen
+	 * in the order they came, not last-first */
+	for (size_t i = 0; i < n; i++)
+		sigaddset(&sa.sa_mask, sigs[i]);
 	sa.sa_flags = 0;	/* no SA_RESTART: a blocked read returns at once */
 	for (size_t i = 0; i < n; i++)
 		sigaction(sigs[i], &sa, NULL);

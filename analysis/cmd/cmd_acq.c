@@ -11,15 +11,24 @@
 /* The command's stop requests: a signal handler's counter is the one global it needs. */
 static volatile sig_atomic_t stop_requests;
 
+/*
+ * SIGINT and SIGTERM: one stop request each (a second cancels). SIGHUP
+ * (the terminal or the ssh link is gone) and SIGPIPE (the output pipe of
+ * a session without a terminal is gone) are one lost link, however many
+ * signals it brings (a shell relays SIGHUP to its jobs, every later write
+ * raises SIGPIPE): the first Ctrl-C's clean stop, asked once, never a
+ * cancel (docs/hardware.md, "Operating over ssh").
+ */
 static void on_signal(int sig)
 {
-	(void)sig;
+	if ((sig == SIGHUP || sig == SIGPIPE) && stop_requests > 0)
+		return;
 	acq_request_stop(&stop_requests);
 }
 
 volatile sig_atomic_t *acq_cli_signals_install(void)
 {
-	static const int sigs[] = { SIGINT, SIGTERM };
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP, SIGPIPE };
 
 	cli_catch_signals(on_signal, sigs, AD_ARRAY_SIZE(sigs));
 	stop_requests = 0;
@@ -30,6 +39,8 @@ void acq_cli_signals_restore(void)
 {
 	signal(SIGINT, SIG_DFL);
 	signal(SIGTERM, SIG_DFL);
+	signal(SIGHUP, SIG_DFL);
+	signal(SIGPIPE, SIG_DFL);
 }
 
 int acq_cli_unfinished(int rc, const struct acq_result *res, const struct ad_error *err)

@@ -78,6 +78,7 @@ struct rig_channel {
 struct rig_igniter {
 	int present;		/* an [igniter] section exists */
 	struct rig_output output;
+	char output_device[1024];	/* URI of the output's device; "": [rig] device */
 	int continuity_present;
 	struct rig_address continuity;	/* AI channel sensing the igniter */
 	double continuity_min, continuity_max;	/* acceptable reading, V */

@@ -8,16 +8,26 @@ AMP_UV=2500000		# attached amplitude, microvolts
 PERIOD_US=40000		# attached period, microseconds
 DEV=/dev/comedi0
 URI=comedi:$DEV
+DIO_DEV=/dev/comedi1	# comedi_parport on qemu's parallel port
+PARPORT_BASE=0x378	# the first ISA parallel port of qemu's pc machine
 W=/tmp/w
 mkdir -p $W
 cd /vm || exit 1
 
 pass() { echo "PASS $*"; }
 fail() { echo "FAIL $*"; }
+now() { cut -d' ' -f1 /proc/uptime; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 
 if ! comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US; then
 	fail "setup: comedi_config $DEV comedi_test $AMP_UV,$PERIOD_US"
 	exit 0
+fi
+PARPORT_OK=
+if comedi_config $DIO_DEV comedi_parport $PARPORT_BASE; then
+	PARPORT_OK=1
+else
+	fail "setup: comedi_config $DIO_DEV comedi_parport $PARPORT_BASE"
 fi
 
 if [ "$MODE" = bench ]; then
@@ -65,11 +75,31 @@ check_devices() {
 	pass "devices: board comedi_test, 2 subdevices (ai 8 ch, ao 8 ch), ranges +-10/+-5 V, streaming ai; range 7 and 300 kHz x 3 refused naming the key"
 }
 
-# ---- --read round trip through the AO loopback -------------------------
-# (used by the igniter check: comedi_test returns the AO value written)
-ao_read() { aerodaq devices $URI --read 1/0 2>/dev/null; }
+# ---- the device conformance body of tests/unit/test_device.c -----------
+# on comedi_test, one check per run (the body needs no fixtures this way):
+# what the board can do must pass, what it cannot (the sim's fire command
+# and static load) must be refused, which the body reports as SKIP.
+check_conformance() {
+	local c got bad= summary=
+	for c in stream describe read_single output fire load; do
+		AERODAQ_CONFORMANCE_URI=$URI AERODAQ_CONFORMANCE_CHANNELS=2 \
+			test_device conformance_env_$c > $W/conf-$c.out 2>&1
+		got=$(grep -E "^(PASS|SKIP|FAIL) conformance_env_$c" $W/conf-$c.out | cut -d' ' -f1)
+		case $c:$got in
+		stream:PASS|describe:PASS|read_single:PASS|output:PASS|fire:SKIP|load:SKIP)
+			summary="$summary $c:$got" ;;
+		*) bad="$bad $c:${got:-none}($(grep -v '^PASS' $W/conf-$c.out | head -3 | tr '\n' ' '))" ;;
+		esac
+	done
+	if [ -z "$bad" ]; then
+		pass "conformance: test_device's body on $URI:$summary"
+	else
+		fail "conformance:$bad"
+	fi
+}
 
-check_devices
+t0=$(now); check_devices; echo "INFO time devices: $(since $t0) s"
+t0=$(now); check_conformance; echo "INFO time conformance: $(since $t0) s"
 if [ -x /vm/guest-acq.sh ] || [ -f /vm/guest-acq.sh ]; then
 	. /vm/guest-acq.sh
 else

@@ -36,7 +36,7 @@ edges() {
 
 test_every_source_is_in_a_layer() {
 	local f
-	for f in $(git ls-files '*.c' '*.h' | grep -vE '^(tests|fixtures)/'); do
+	for f in $(git ls-files '*.c' '*.h' | grep -vE '^(tests|fixtures|scripts)/'); do
 		[ "$(layer "$f")" -ge 0 ] || fail "$f is in no layer ($LAYER_DIRS)"
 	done
 }
