@@ -17,6 +17,7 @@
 #include "analysis/thrust.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -99,6 +100,52 @@ void thrust_options_default(struct thrust_options *o)
 	o->delay_s = THRUST_DELAY_UNKNOWN;
 	o->filter_kind = THRUST_FILTER_NONE;
 	o->prop_mass_kg = 0;
+}
+
+/*
+ * Every member of struct thrust_options, for thrust_options_json: a new
+ * option is a row here, and reaches every record of the options (the
+ * database's static tests) without a change anywhere else.
+ */
+static const struct {
+	const char *key;
+	size_t offset;
+	int is_int;
+} thrust_option_keys[] = {
+	{ "tare_window_s", offsetof(struct thrust_options, tare_window_s), 0 },
+	{ "drift_correction", offsetof(struct thrust_options, drift_correction), 1 },
+	{ "post_window_s", offsetof(struct thrust_options, post_window_s), 0 },
+	{ "prop_mass_kg", offsetof(struct thrust_options, prop_mass_kg), 0 },
+	{ "mass_loss", offsetof(struct thrust_options, mass_loss), 1 },
+	{ "delay_s", offsetof(struct thrust_options, delay_s), 0 },
+	{ "cal_rel_uncertainty", offsetof(struct thrust_options, cal_rel_uncertainty), 0 },
+	{ "filter_kind", offsetof(struct thrust_options, filter_kind), 1 },
+	{ "filter_hz", offsetof(struct thrust_options, filter_hz), 0 },
+	{ "notch_width_hz", offsetof(struct thrust_options, notch_width_hz), 0 },
+};
+
+int thrust_options_json(const struct thrust_options *o, char *buf, size_t size,
+			struct ad_error *err)
+{
+	size_t len = 0;
+
+	for (size_t i = 0; i < AD_ARRAY_SIZE(thrust_option_keys); i++) {
+		const char *m = (const char *)o + thrust_option_keys[i].offset;
+		double v = thrust_option_keys[i].is_int ? *(const int *)(const void *)m
+							: *(const double *)(const void *)m;
+		char *at = len < size ? buf + len : NULL;
+		size_t room = len < size ? size - len : 0;
+		int n = isfinite(v) ? snprintf(at, room, "%s\"%s\":%.17g", i ? "," : "{",
+					      thrust_option_keys[i].key, v)
+				    : snprintf(at, room, "%s\"%s\":null", i ? "," : "{",
+					      thrust_option_keys[i].key);
+		len += n > 0 ? (size_t)n : 0;
+	}
+	if (len + 2 > size)
+		return ad_error_set(err, AD_ERR_RANGE, "thrust options: %zu bytes of JSON for %zu",
+				    len + 2, size);
+	memcpy(buf + len, "}", 2);
+	return 0;
 }
 
 /* ---- small numeric helpers ------------------------------------------- */

@@ -104,6 +104,14 @@ struct thrust_result {
 #define THRUST_NOTCH_WIDTH_HZ 2.0
 
 void thrust_options_default(struct thrust_options *o);
+/*
+ * The options as a JSON object ({"tare_window_s":0,...}: every member
+ * under its own name, integers and numbers, null for a non-finite one),
+ * the record of what an analysis was run with (the database keeps it as
+ * it is). AD_ERR_RANGE when size is too small.
+ */
+int thrust_options_json(const struct thrust_options *o, char *buf, size_t size,
+			struct ad_error *err);
 
 /*
  * Analyses force f_n[i] at times t_s[i] (strictly increasing, n points).

@@ -3,6 +3,7 @@
  * command line (docs/man/aerodaq-db.1, docs/database.md). A thin layer
  * over analysis/store.h: parse, call, print.
  */
+#include <float.h>
 #include <getopt.h>
 #include <limits.h>
 #include <math.h>
@@ -289,16 +290,16 @@ static void print_json(cJSON *o)
 
 /* ---- text output ----------------------------------------------------- */
 
-/* "%.*f" or "-" for an unknown number, into a rotating buffer. */
+/* "%.*f" or "-" for an unknown number, into a rotating buffer (wide enough for any double). */
 static const char *num(double v, int decimals)
 {
-	static char bufs[8][32];
+	static char bufs[8][DBL_MAX_10_EXP + 32];
 	static int i;
 	char *b = bufs[i++ % 8];
 
 	if (!isfinite(v))
 		return "-";
-	snprintf(b, 32, "%.*f", decimals, v);
+	snprintf(b, sizeof bufs[0], "%.*f", decimals, v);
 	return b;
 }
 
@@ -419,19 +420,17 @@ static int do_import(struct db_opts *o, int argc, char **argv)
 {
 	struct store *st;
 	struct ad_error err = CLI_ERROR;
+	struct store_import_options opt = { o->source };
 	cJSON *arr = o->json ? cJSON_CreateArray() : NULL;
 	int rc = 0;
 
 	if (argc < 1)
 		cli_usage_error("db import: expected FILE...");
 	st = open_store(o);
-	ad_error_clear(&err);
-	if (o->source && store_set_import_source(st, o->source, &err) < 0)
-		cli_die_err(&err);
 	for (int i = 0; i < argc; i++) {
 		struct store_import_result r;
 		ad_error_clear(&err);
-		rc = store_import(st, argv[i], &r, &err);
+		rc = store_import(st, argv[i], &opt, &r, &err);
 		if (rc < 0) {
 			store_close(st);
 			cJSON_Delete(arr);
@@ -449,15 +448,20 @@ static int do_import(struct db_opts *o, int argc, char **argv)
 			cJSON_AddNumberToObject(j, "vehicles_added", (double)r.vehicles_added);
 			cJSON_AddNumberToObject(j, "flights_added", (double)r.flights_added);
 			cJSON_AddNumberToObject(j, "flights_linked", (double)r.flights_linked);
+			cJSON_AddNumberToObject(j, "curves_refused", (double)r.curves_refused);
+			cJSON_AddBoolToObject(j, "resumed", r.resumed);
 			cJSON_AddItemToArray(arr, j);
 		} else if (r.already_imported) {
 			printf("%s: already imported (same SHA-256), nothing added\n", argv[i]);
 		} else {
 			printf("%s (%s): %zu motors added, %zu already stored; %zu curves added, "
 			       "%zu already stored; %zu vehicles, %zu flights added; %zu flights linked "
-			       "to motors\n",
+			       "to motors",
 			       argv[i], r.kind, r.motors_added, r.motors_skipped, r.curves_added,
 			       r.curves_skipped, r.vehicles_added, r.flights_added, r.flights_linked);
+			if (r.curves_refused)
+				printf("; %zu curves refused (see the warnings)", r.curves_refused);
+			printf("%s\n", r.resumed ? "; an interrupted import completed" : "");
 		}
 	}
 	if (arr)
@@ -800,20 +804,9 @@ static int do_edit(struct db_opts *o, int argc, char **argv)
 		apply_settings(STORE_REC_MOTOR, &m, argc - 2, argv + 2);
 		rc = store_update_motor(st, &m, &err);
 	} else if (strcmp(argv[0], "flight") == 0) {
-		struct store_flight *fl, f;
-		size_t n;
-		long id = parse_id("db edit flight", argv[1]);
-		int found = 0;
-		if (store_list_flights(st, 0, &fl, &n, &err) < 0)
+		struct store_flight f;
+		if (store_get_flight(st, parse_id("db edit flight", argv[1]), &f, &err) < 0)
 			cli_die_err(&err);
-		for (size_t i = 0; i < n; i++)
-			if (fl[i].id == id) {
-				f = fl[i];
-				found = 1;
-			}
-		free(fl);
-		if (!found)
-			cli_die(2, "no flight #%ld", id);
 		{
 			char before[64];
 			ad_strlcpy(before, f.motor_name, sizeof before);
@@ -846,18 +839,18 @@ static int do_remove(struct db_opts *o, int argc, char **argv)
 		struct store_motor m;
 		if (store_find_motor(st, argv[1], &m, &err) < 0)
 			cli_die_err(&err);
-		rc = store_remove_motor(st, m.id, &err);
+		rc = store_remove(st, STORE_REC_MOTOR, m.id, &err);
 	} else if (strcmp(argv[0], "vehicle") == 0) {
 		struct store_vehicle v;
 		if (store_find_vehicle(st, argv[1], &v, &err) < 0)
 			cli_die_err(&err);
-		rc = store_remove_vehicle(st, v.id, &err);
+		rc = store_remove(st, STORE_REC_VEHICLE, v.id, &err);
 	} else if (strcmp(argv[0], "flight") == 0) {
-		rc = store_remove_flight(st, parse_id("db remove flight", argv[1]), &err);
+		rc = store_remove(st, STORE_REC_FLIGHT, parse_id("db remove flight", argv[1]), &err);
 	} else if (strcmp(argv[0], "test") == 0) {
-		rc = store_remove_static_test(st, parse_id("db remove test", argv[1]), &err);
+		rc = store_remove(st, STORE_REC_TEST, parse_id("db remove test", argv[1]), &err);
 	} else if (strcmp(argv[0], "balance") == 0) {
-		rc = store_remove_balance_run(st, parse_id("db remove balance", argv[1]), &err);
+		rc = store_remove(st, STORE_REC_BALANCE, parse_id("db remove balance", argv[1]), &err);
 	} else {
 		cli_usage_error("db remove: expected motor, vehicle, flight, test or balance, got '%s'",
 				argv[0]);
@@ -887,7 +880,6 @@ static int copy_to_stdout(const char *path)
 static int do_export(struct db_opts *o, int argc, char **argv)
 {
 	struct store_motor m;
-	struct motor_curve c;
 	struct ad_error err = CLI_ERROR;
 	struct store *st;
 	char tmp[] = "/tmp/aerodaq-export-XXXXXX";
@@ -902,8 +894,6 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 	ad_error_clear(&err);
 	if (store_find_motor(st, argv[0], &m, &err) < 0)
 		cli_die_err(&err);
-	if (store_load_curve(st, m.id, o->curve_id, &c, &err) < 0)
-		cli_die_err(&err);
 	if (!path || strcmp(path, "-") == 0) {
 		fd = mkstemp(tmp);
 		if (fd < 0)
@@ -911,8 +901,8 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 		close(fd);
 		path = tmp;
 	}
-	rc = o->eng ? motor_write_eng(path, &c, &err) : curve_write_rse(path, &c, &err);
-	motor_curve_free(&c);
+	rc = store_export(st, m.id, o->curve_id, o->eng ? STORE_EXPORT_ENG : STORE_EXPORT_RSE,
+			  path, &err);
 	if (rc == 0 && path == tmp)
 		copy_to_stdout(tmp);
 	if (path == tmp)
@@ -975,12 +965,16 @@ static int do_summary(struct db_opts *o)
 		cJSON_AddNumberToObject(j, "balance_runs", (double)c.balance_runs);
 		cJSON_AddNumberToObject(j, "flights", (double)c.flights);
 		cJSON_AddNumberToObject(j, "import_files", (double)c.import_files);
+		cJSON_AddNumberToObject(j, "imports_incomplete", (double)c.imports_incomplete);
 		print_json(j);
 	} else {
 		printf("%s (schema %d): %zu motors, %zu curves (%zu points), %zu static tests, "
 		       "%zu vehicles, %zu balance runs, %zu flights, %zu imported files\n",
 		       store_path(st), STORE_SCHEMA_VERSION, c.motors, c.curves, c.points,
 		       c.static_tests, c.vehicles, c.balance_runs, c.flights, c.import_files);
+		if (c.imports_incomplete)
+			printf("  %zu interrupted import(s): import the same file again to complete "
+			       "it (aerodaq db check lists them)\n", c.imports_incomplete);
 	}
 	store_close(st);
 	return 0;
@@ -995,6 +989,14 @@ static int do_check(struct db_opts *o)
 	if (store_integrity_check(st, &err) < 0)
 		cli_die_err(&err);
 	printf("%s: ok\n", store_path(st));
+	{
+		struct store_counts c;
+		if (store_count(st, &c, &err) < 0)
+			cli_die_err(&err);
+		if (c.imports_incomplete)
+			printf("%s: %zu interrupted import(s); import the same file again to complete "
+			       "it\n", store_path(st), c.imports_incomplete);
+	}
 	store_close(st);
 	return 0;
 }

@@ -503,10 +503,16 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 	struct store_provenance p = { 0 };
 	struct motor_curve m;
 	struct store *st;
+	char options[1024];
 	int rc = export_curve(c, in, corr, r, &m, err);
 
 	if (rc)
 		return rc;
+	if ((rc = thrust_options_json(&c->an, options, sizeof(options), err)) < 0) {
+		motor_curve_free(&m);
+		return rc;
+	}
+	p.options = options;
 	ad_strlcpy(m.name, c->hdr.name[0] ? c->hdr.name : c->motor, sizeof(m.name));
 	memcpy(m.manufacturer, c->hdr.manufacturer, sizeof(m.manufacturer));
 	memcpy(m.delays, c->hdr.delays, sizeof(m.delays));
@@ -519,7 +525,7 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 	p.rig = !in->is_motor && in->s.table ? table_meta(in->s.table, "rig_name") : NULL;
 	rc = store_open(c->db, &st, err);
 	if (!rc) {
-		rc = store_add_static_test(st, c->motor, &m, r, &c->an, &p, test_id, err);
+		rc = store_add_static_test(st, c->motor, &m, r, &p, test_id, err);
 		ad_strlcpy(db_path, store_path(st), db_size);
 		store_close(st);
 	}
@@ -794,9 +800,15 @@ int cmd_thrust(int argc, char **argv)
 		rc = store_test(&c, &in, corr, &r, cmdline, &test_id, db_path, sizeof(db_path),
 				&err);
 		if (rc) {
+			/* the measurement is not lost: say how to store it once the cause is gone */
+			int bad_input = ad_exit_status(rc) == 2;
 			free(corr);
 			free_input(&in);
-			cli_die_err(&err);
+			if (bad_input)
+				cli_die(2, "%s; the test is NOT stored (the run file %s is unchanged)",
+					err.msg, c.input);
+			cli_die(1, "%s; the test is NOT stored. The run file %s is unchanged: "
+				"store it later with: %s", err.msg, c.input, cmdline);
 		}
 	}
 	if (c.json)

@@ -159,7 +159,7 @@ int main(void)
 		die("open", &err);
 	t_parse = parse_only_s(tcdb);
 	t0 = clk_now();
-	if (store_import(st, tcdb, &r, &err) < 0)
+	if (store_import(st, tcdb, NULL, &r, &err) < 0)
 		die("import", &err);
 	t_import = clk_since(t0, 1);
 	printf("import %s (%zu motors, %zu curves): %.3f s (%.3f s wall), budget %.1f s; "
@@ -195,7 +195,7 @@ int main(void)
 
 	/* 3. listing 10 000 motors */
 	gen_json(gen, LIST_MOTORS, 0, 0);
-	if (store_open(db2, &st, &err) < 0 || store_import(st, gen, &r, &err) < 0)
+	if (store_open(db2, &st, &err) < 0 || store_import(st, gen, NULL, &r, &err) < 0)
 		die("list database", &err);
 	t0 = clk_now();
 	if (store_list_motors(st, NULL, &list, &n, &err) < 0)

@@ -129,9 +129,11 @@ test_export_eng_and_rse_pass_the_reader() {
 	error_contains "no thrust curve"
 }
 
-# ThrustCurve has curves with a repeated time (20 of 1070): stored as they
-# are, but never exported as a file that breaks the format.
-test_export_refuses_a_curve_that_breaks_the_format() {
+# ThrustCurve has curves with a repeated time (20 of 1070): the .eng reader
+# refuses those, so the import leaves the curve out, names the motor, and
+# keeps the motor; what was stored before that rule is never exported as a
+# file the reader would refuse.
+test_import_refuses_a_curve_the_reader_would_refuse() {
 	rm -f "$TMP/t.db"*
 	cat >"$TMP/dup.json" <<'JSON'
 [ { "manufacturer": "Cesaroni Technology", "designation": "129G79-13A", "commonName": "G79",
@@ -140,13 +142,45 @@ test_export_refuses_a_curve_that_breaks_the_format() {
 JSON
 	db import "$TMP/dup.json"
 	status_is 0
+	output_contains "1 motors added"
+	output_contains "0 curves added"
+	output_contains "1 curves refused"
+	error_contains "dup.json:1: motor 1 (Cesaroni Technology 129G79-13A): its curve is not imported: point 4: time 1.631 s after 1.631 s"
 	db export "G79" --eng
 	status_is 2
-	error_contains "Cesaroni Technology 129G79-13A: stdout: point"
+	error_contains "no thrust curve"
+	[ -z "$out" ] || fail "wrote something to stdout"
+	# a database written before the rule: the curve is in it, the export refuses it
+	sqlite3 "$TMP/t.db" "INSERT INTO thrust_curves (id, motor_id, source, format, points_sha256,
+		n_points, created_utc) VALUES (99, 1, 'cert', 'thrustcurve-db', 'x', 4, '2020');
+		INSERT INTO thrust_points (curve_id, idx, time_s, thrust_n) VALUES (99, 0, 0.1, 80),
+		(99, 1, 1.0, 90), (99, 2, 1.631, 40), (99, 3, 1.631, 0)" || { fail "sqlite3"; return; }
+	db export "G79" --eng
+	status_is 2
+	error_contains "Cesaroni Technology 129G79-13A: stdout: point 4"
 	[ -z "$out" ] || fail "wrote something to stdout"
 	db export "G79" --rse -o "$TMP/dup.rse"
 	status_is 2
 	[ ! -e "$TMP/dup.rse" ] || fail "left a file behind"
+	ls "$TMP"/dup.rse.tmp-* >/dev/null 2>&1 && fail "left a temporary file behind"
+	return 0
+}
+
+# A name the .eng reader would cut (';' starts a comment) is never exported.
+test_export_refuses_what_the_reader_would_read_differently() {
+	rm -f "$TMP/t.db"* "$TMP/semi.eng"
+	echo keep >"$TMP/semi.eng"
+	cat >"$TMP/semi.json" <<'JSON'
+[ { "manufacturer": "Club", "manufacturerAbbrev": "CLUB", "designation": "G40;W", "diameter": 29,
+    "length": 124, "delays": "7", "propWeightG": 50, "totalWeightG": 100,
+    "samples": [[0.5, 40], [2.0, 40], [2.5, 0]] } ]
+JSON
+	db import "$TMP/semi.json"
+	status_is 0
+	db export "G40;W" --eng -o "$TMP/semi.eng"
+	status_is 2
+	error_contains "read"
+	[ "$(cat "$TMP/semi.eng")" = keep ] || fail "the existing file was replaced"
 }
 
 test_add_edit_remove_vehicle_and_flight() {
@@ -287,7 +321,10 @@ test_full_thrustcurve_db() {
 	run_prog "$AERODAQ" db --db "$TMP/full.db" import "$TCDB"
 	status_is 0
 	output_contains "1125 motors added"
-	output_contains "1070 curves added"
+	# 20 of ThrustCurve's 1070 curves repeat a time, which the .eng reader refuses
+	# (counted independently with python3 over the same JSON)
+	output_contains "1050 curves added"
+	output_contains "20 curves refused"
 	run_prog "$AERODAQ" db --db "$TMP/full.db" import "$SEED"
 	status_is 0
 	output_contains "2 motors added"

@@ -89,10 +89,38 @@ test_only_the_spectrum_code_includes_fftw() {
 	only '#include <fftw3.h>' analysis/spectrum.c
 }
 
-test_only_the_store_includes_sqlite() {
-	local got
-	got=$(srcs | xargs grep -lE '#include <sqlite3.h>' | grep -v '^analysis/db/')
-	[ -z "$got" ] || fail "sqlite3.h outside analysis/db/: $got"
+# Inside analysis/db/ the database is three layers of its own (store.h):
+# the core (the file, schema, transactions: store_core*, store_sql.h,
+# store_schema.c), the records above it, the importers above those, and
+# store.h, the header the commands include, on top.
+db_rank() {
+	case ${1#analysis/db/} in
+	store_core* | store_sql.h | store_schema.c) echo 0 ;;
+	store_import* | store_export*) echo 2 ;;
+	store.h) echo 3 ;;
+	*) echo 1 ;;
+	esac
+}
+
+test_only_the_database_core_includes_sqlite() {
+	only '#include <sqlite3.h>' analysis/db/store_core_int.h
+	local f
+	for f in $(grep -l '"analysis/db/store_core_int.h"' $(srcs)); do
+		case $f in analysis/db/store_core*) ;; *) fail "$f includes the core's SQLite header" ;; esac
+	done
+	return 0
+}
+
+test_database_layers_point_down() {
+	local f inc
+	while read -r f inc; do
+		case $f/$inc in analysis/db/*/analysis/db/*) ;; *) continue ;; esac
+		[ "$(db_rank "$inc")" -le "$(db_rank "$f")" ] ||
+			fail "$f (database layer $(db_rank "$f")) includes $inc (layer $(db_rank "$inc")): up"
+	done < <(edges)
+	[ "$(db_rank analysis/db/store_core.c)" -lt "$(db_rank analysis/db/store_motor.c)" ] &&
+		[ "$(db_rank analysis/db/store_motor.c)" -lt "$(db_rank analysis/db/store_import.c)" ] ||
+		fail "the ranks do not order core < records < importers"
 }
 
 test_only_the_plot_code_runs_programs() {

@@ -38,7 +38,7 @@ static inline int fuzz_db_import(const uint8_t *data, size_t size, const char *s
 
 	if (store_count(st, &c0, &err) < 0)
 		abort();
-	if (store_import(st, path, &r, &err) < 0) {
+	if (store_import(st, path, NULL, &r, &err) < 0) {
 		/* refused: nothing added, and the message is there */
 		if (store_count(st, &c1, &err) < 0 || memcmp(&c0, &c1, sizeof c0) != 0 || !err.msg[0])
 			abort();

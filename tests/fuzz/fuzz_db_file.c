@@ -30,7 +30,7 @@ static void make_good(void)
 	snprintf(excerpt, sizeof(excerpt), "%s/fixtures/db/thrustcurve-excerpt.json",
 		 src ? src : ".");
 	unlink(path);
-	if (store_open(path, &st, &err) < 0 || store_import(st, excerpt, NULL, &err) < 0)
+	if (store_open(path, &st, &err) < 0 || store_import(st, excerpt, NULL, NULL, &err) < 0)
 		abort();
 	store_close(st);
 	f = fopen(path, "rb");

@@ -17,8 +17,11 @@
 #include "common/format/motor.h"
 #include "analysis/db/store.h"
 #include "analysis/thrust.h"
+#include "common/log.h"
 #include "common/util.h"
 #include "tests/test.h"
+
+#include <sqlite3.h>
 
 static char *fixture(const char *rel)
 {
@@ -197,20 +200,25 @@ TEST(refuses_newer_schema_untouched)
 }
 
 /* Damage a page in the middle of a database with data: refused, untouched. */
-TEST(refuses_corrupt_database_untouched)
+/*
+ * A damaged page is found where it matters (docs/schema.md): not by
+ * opening (read-only commands pay nothing for the file's size), but by
+ * quick_check, which an import runs before writing, and by db check.
+ */
+TEST(corrupt_database_found_by_import_and_check)
 {
 	const char *path = db_path("corrupt.db");
 	char *tc = fixture("db/thrustcurve-excerpt.json");
-	struct store_import_result r;
+	char *ini = fixture("db/seed000.ini");
 	struct ad_error err = TEST_ERROR;
 	struct store *st = open_ok(path);
-	size_t n;
-	char *b;
+	size_t n, n2;
+	char *b, *after;
 	int fd;
 
 	if (!st)
 		return;
-	CHECK(store_import(st, tc, &r, &err) == 0);
+	CHECK(store_import(st, tc, NULL, NULL, &err) == 0);
 	store_close(st);	/* checkpoints the WAL into the file */
 	b = test_read_file(path, &n);
 	CHECK_MSG(n >= 8 * 4096, "database only %zu bytes", n);
@@ -220,15 +228,79 @@ TEST(refuses_corrupt_database_untouched)
 		b[2 * 4096 + i] = (char)(0xA5 ^ (i * 7));
 	CHECK(pwrite(fd, b + 2 * 4096, 4096, 2 * 4096) == 4096);
 	close(fd);
-	check_refused(path, "corrupt");
-	/* a truncated file is refused too */
+	st = open_ok(path);
+	if (st) {
+		CHECK_INT(store_recovered(st), 0);
+		CHECK_INT(store_quick_check(st, &err), AD_ERR_FORMAT);
+		CHECK_MSG(strstr(err.msg, "corrupt") != NULL, "%s", err.msg);
+		CHECK_INT(store_import(st, ini, NULL, NULL, &err), AD_ERR_FORMAT);
+		CHECK_MSG(strstr(err.msg, "not imported") && strstr(err.msg, "corrupt"), "%s", err.msg);
+		CHECK(store_integrity_check(st, &err) < 0);
+		store_close(st);
+	}
+	after = test_read_file(path, &n2);
+	CHECK_MSG(after && n2 == n && memcmp(after, b, n) == 0, "the damaged file was written");
+	free(after);
+	/* a truncated file: refused at open, or opened and then found by the check */
 	path = db_path("truncated.db");
 	fd = open(path, O_WRONLY | O_CREAT, 0644);
 	CHECK(write(fd, b, 4096 + 100) == 4096 + 100);
 	close(fd);
-	check_refused(path, "aerodaq database");
+	st = NULL;
+	if (store_open(path, &st, &err) == 0) {
+		CHECK(store_quick_check(st, &err) < 0);
+		store_close(st);
+	} else {
+		CHECK_MSG(strstr(err.msg, "untouched") != NULL, "%s", err.msg);
+	}
 	free(b);
+	free(ini);
 	free(tc);
+}
+
+/* A writer that died without closing: found on the next open, and checked. */
+TEST(crash_is_detected_and_checked)
+{
+	const char *path = db_path("crash.db");
+	char wal[600];
+	struct store_vehicle v;
+	struct ad_error err = TEST_ERROR;
+	struct store *st = open_ok(path);
+	struct stat sb;
+	pid_t pid;
+	int status;
+
+	if (!st)
+		return;
+	store_close(st);
+	st = open_ok(path);
+	CHECK_INT(store_recovered(st), 0);	/* a clean close leaves nothing to recover */
+	store_close(st);
+	pid = fork();
+	if (pid == 0) {
+		struct store *s2;
+		struct store_vehicle w;
+		struct ad_error e2 = AD_ERROR_INIT(NULL);
+		store_vehicle_init(&w);
+		ad_strlcpy(w.name, "Written before the crash", sizeof w.name);
+		if (store_open(path, &s2, &e2) < 0 || store_add_vehicle(s2, &w, NULL, &e2) < 0)
+			_exit(10);
+		_exit(0);	/* no store_close: the log stays as a crash leaves it */
+	}
+	CHECK(waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0);
+	snprintf(wal, sizeof wal, "%s-wal", path);
+	CHECK_MSG(stat(wal, &sb) == 0 && sb.st_size > 0, "no write-ahead log left behind");
+	st = open_ok(path);
+	if (!st)
+		return;
+	CHECK_INT(store_recovered(st), 1);
+	/* the committed write survived the crash */
+	CHECK_MSG(store_find_vehicle(st, "Written before the crash", &v, &err) == 0, "%s", err.msg);
+	store_close(st);
+	st = open_ok(path);
+	if (st)
+		CHECK_INT(store_recovered(st), 0);
+	store_close(st);
 }
 
 /* ---- migrations ------------------------------------------------------ */
@@ -321,7 +393,7 @@ static struct store *store_with_excerpt(const char *name)
 	struct store *st = open_ok(db_path(name));
 
 	if (st) {
-		int rc = store_import(st, tc, &r, &err);
+		int rc = store_import(st, tc, NULL, &r, &err);
 		CHECK_MSG(rc == 0, "import: %s", err.msg);
 		CHECK_INT(r.motors_added, 8);
 		CHECK_INT(r.curves_added, 7);	/* K1000S has no samples */
@@ -465,7 +537,7 @@ TEST(reimport_adds_nothing)
 	if (!st)
 		return;
 	c0 = counts(st);
-	CHECK(store_import(st, tc, &r, &err) == 0);
+	CHECK(store_import(st, tc, NULL, &r, &err) == 0);
 	CHECK(r.already_imported);
 	c1 = counts(st);
 	CHECK(counts_equal(&c0, &c1));
@@ -476,7 +548,7 @@ TEST(reimport_adds_nothing)
 	fputs("\n\n", f);
 	fwrite(b, 1, n, f);
 	fclose(f);
-	CHECK(store_import(st, copy, &r, &err) == 0);
+	CHECK(store_import(st, copy, NULL, &r, &err) == 0);
 	CHECK(!r.already_imported);
 	CHECK_INT(r.motors_added, 0);
 	CHECK_INT(r.motors_skipped, 8);
@@ -529,7 +601,7 @@ TEST(corrupt_imports_add_nothing)
 		snprintf(rel, sizeof rel, "corrupt/db/%s", cases[i].file);
 		path = fixture(rel);
 		c0 = counts(st);
-		rc = store_import(st, path, &r, &err);
+		rc = store_import(st, path, NULL, &r, &err);
 		CHECK_MSG(rc == AD_ERR_FORMAT, "%s: rc %d (%s)", cases[i].file, rc, err.msg);
 		CHECK_MSG(strstr(err.msg, cases[i].where) != NULL, "%s: message '%s' lacks '%s'",
 			  cases[i].file, err.msg, cases[i].where);
@@ -547,6 +619,7 @@ TEST(import_eng_and_export_roundtrip)
 {
 	struct store *st = open_ok(db_path("eng.db"));
 	char *eng = fixture("motors/AeroTech_J125W.eng");
+	struct store_import_options cert = { "cert" };
 	char out[512], out2[512];
 	struct store_import_result r;
 	struct store_motor m;
@@ -555,8 +628,7 @@ TEST(import_eng_and_export_roundtrip)
 
 	if (!st)
 		return;
-	CHECK(store_set_import_source(st, "cert", &err) == 0);
-	CHECK(store_import(st, eng, &r, &err) == 0);
+	CHECK(store_import(st, eng, &cert, &r, &err) == 0);
 	CHECK_INT(r.motors_added, 1);
 	CHECK_STR(r.kind, "RASP");
 	CHECK(store_find_motor(st, "AeroTech J125W", &m, &err) == 0);
@@ -587,7 +659,7 @@ TEST(import_eng_and_export_roundtrip)
 	snprintf(out2, sizeof out2, "%s/J125W-out.rse", test_tmpdir());
 	CHECK_MSG(curve_write_rse(out2, &b, &err) == 0, "write rse: %s", err.msg);
 	motor_curve_free(&b);
-	CHECK_MSG(store_import(st, out2, &r, &err) == 0, "import rse: %s", err.msg);
+	CHECK_MSG(store_import(st, out2, NULL, &r, &err) == 0, "import rse: %s", err.msg);
 	CHECK_INT(r.motors_added, 0);
 	CHECK_STR(r.kind, "RockSim");
 	motor_curve_free(&a);
@@ -611,7 +683,7 @@ TEST(seed000_fixture)
 
 	if (!st)
 		return;
-	CHECK_MSG(store_import(st, ini, &r, &err) == 0, "%s", err.msg);
+	CHECK_MSG(store_import(st, ini, NULL, &r, &err) == 0, "%s", err.msg);
 	CHECK_INT(r.vehicles_added, 8);
 	CHECK_INT(r.flights_added, 9);
 	CHECK_INT(r.motors_added, 2);
@@ -663,7 +735,7 @@ TEST(seed000_fixture)
 	CHECK_INT(n, 2);
 	free(fl);
 	/* importing ThrustCurve data afterwards links K550 and K250 */
-	CHECK(store_import(st, tc, &r, &err) == 0);
+	CHECK(store_import(st, tc, NULL, &r, &err) == 0);
 	CHECK_INT(r.flights_linked, 2);
 	CHECK(store_find_vehicle(st, "Swift", &v, &err) == 0);
 	CHECK(store_list_flights(st, v.id, &fl, &n, &err) == 0);
@@ -676,7 +748,7 @@ TEST(seed000_fixture)
 	CHECK(store_find_motor(st, "I65", &m, &err) == 0);
 	CHECK_STR(m.source, "mfr");
 	/* re-importing the fixture adds nothing */
-	CHECK(store_import(st, ini, &r, &err) == 0);
+	CHECK(store_import(st, ini, NULL, &r, &err) == 0);
 	CHECK(r.already_imported);
 	free(ini);
 	free(tc);
@@ -696,7 +768,7 @@ TEST(static_test_with_provenance)
 	struct store_static_test *tests = NULL;
 	struct store_motor m;
 	struct ad_error err = TEST_ERROR;
-	char run[512];
+	char run[512], opts[1024];
 	int64_t id = 0;
 	size_t n = 0;
 
@@ -729,10 +801,13 @@ TEST(static_test_with_provenance)
 	ad_strlcpy(r.impulse_class, "F", sizeof r.impulse_class);
 	ad_strlcpy(r.designation, "F40-7", sizeof r.designation);
 	thrust_options_default(&o);
+	o.delay_s = 7;
+	CHECK(thrust_options_json(&o, opts, sizeof opts, &err) == 0);
+	p.options = opts;
 	p.run_path = run;
 	p.command = "aerodaq thrust run.csv --store --motor 'Test F40'";
 	p.rig = "50 kgf stand";
-	CHECK_MSG(store_add_static_test(st, "Test F40", &c, &r, &o, &p, &id, &err) == 0, "%s",
+	CHECK_MSG(store_add_static_test(st, "Test F40", &c, &r, &p, &id, &err) == 0, "%s",
 		  err.msg);
 	CHECK(id > 0);
 	CHECK(store_list_static_tests(st, &tests, &n, &err) == 0);
@@ -743,7 +818,9 @@ TEST(static_test_with_provenance)
 		CHECK_STR(tests[0].run_path, run);
 		CHECK_STR(tests[0].rig, "50 kgf stand");
 		CHECK(strstr(tests[0].command, "--store") != NULL);
-		CHECK(strstr(tests[0].options, "\"tare_window_s\"") != NULL);
+		/* the options as the thrust module wrote them, stored as they are */
+		CHECK_STR(tests[0].options, opts);
+		CHECK(strstr(tests[0].options, "\"delay_s\":7") != NULL);
 		CHECK_NEAR(tests[0].samples, 25000, 0);
 		CHECK_NEAR(tests[0].average_thrust_n, 39.75, 0);
 		CHECK(isnan(tests[0].isp_s));
@@ -762,13 +839,13 @@ TEST(static_test_with_provenance)
 	CHECK_NEAR(m.curve_total_impulse_ns, 80, 1e-12);
 	/* a second test of the same motor adds a curve, not a motor */
 	f[1] = 50;
-	CHECK(store_add_static_test(st, "Test F40", &c, &r, &o, &p, NULL, &err) == 0);
+	CHECK(store_add_static_test(st, "Test F40", &c, &r, &p, NULL, &err) == 0);
 	CHECK(store_find_motor(st, "Test F40", &m, &err) == 0);
 	CHECK_INT(m.n_curves, 2);
 	CHECK_INT(counts(st).motors, 1);
 	/* a missing run file stores nothing */
 	p.run_path = "/nonexistent/run.csv";
-	CHECK_INT(store_add_static_test(st, "Test F40", &c, &r, &o, &p, NULL, &err), AD_ERR_IO);
+	CHECK_INT(store_add_static_test(st, "Test F40", &c, &r, &p, NULL, &err), AD_ERR_IO);
 	CHECK_INT(counts(st).static_tests, 2);
 	store_close(st);
 }
@@ -790,14 +867,14 @@ TEST(static_test_ambiguous_name_stores_nothing)
 	c.f_n = f;
 	memset(&r, 0, sizeof r);
 	c0 = counts(st);
-	CHECK_INT(store_add_static_test(st, "I65", &c, &r, NULL, NULL, NULL, &err), AD_ERR_AMBIGUOUS);
+	CHECK_INT(store_add_static_test(st, "I65", &c, &r, NULL, NULL, &err), AD_ERR_AMBIGUOUS);
 	CHECK(strstr(err.msg, "HP-I65W") != NULL);
 	{
 		struct store_counts c1 = counts(st);
 		CHECK(counts_equal(&c0, &c1));
 	}
 	/* the exact name stores a curve on the certified motor */
-	CHECK(store_add_static_test(st, "AeroTech I65W", &c, &r, NULL, NULL, NULL, &err) == 0);
+	CHECK(store_add_static_test(st, "AeroTech I65W", &c, &r, NULL, NULL, &err) == 0);
 	CHECK_INT(counts(st).curves, c0.curves + 1);
 	CHECK_INT(counts(st).motors, c0.motors);
 	store_close(st);
@@ -874,30 +951,30 @@ TEST(remove_refuses_to_orphan)
 
 	if (!st)
 		return;
-	CHECK(store_import(st, ini, &r, &err) == 0);
+	CHECK(store_import(st, ini, NULL, &r, &err) == 0);
 	/* K550W is linked to the Swift's flight */
 	CHECK(store_find_motor(st, "AeroTech K550W", &m, &err) == 0);
 	c0 = counts(st);
-	CHECK_INT(store_remove_motor(st, m.id, &err), AD_ERR_ARG);
+	CHECK_INT(store_remove(st, STORE_REC_MOTOR, m.id, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "1 flight(s)") != NULL);
 	c1 = counts(st);
 	CHECK(counts_equal(&c0, &c1));
 	CHECK(store_find_vehicle(st, "Swift", &v, &err) == 0);
-	CHECK_INT(store_remove_vehicle(st, v.id, &err), AD_ERR_ARG);
+	CHECK_INT(store_remove(st, STORE_REC_VEHICLE, v.id, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "1 flight(s)") != NULL);
 	/* remove the flight, then both go */
 	CHECK(store_list_flights(st, v.id, &fl, &n, &err) == 0);
 	CHECK_INT(n, 1);
 	if (n == 1)
-		CHECK(store_remove_flight(st, fl[0].id, &err) == 0);
+		CHECK(store_remove(st, STORE_REC_FLIGHT, fl[0].id, &err) == 0);
 	free(fl);
-	CHECK(store_remove_vehicle(st, v.id, &err) == 0);
-	CHECK(store_remove_motor(st, m.id, &err) == 0);
+	CHECK(store_remove(st, STORE_REC_VEHICLE, v.id, &err) == 0);
+	CHECK(store_remove(st, STORE_REC_MOTOR, m.id, &err) == 0);
 	c1 = counts(st);
 	CHECK_INT(c1.motors, c0.motors - 1);
 	CHECK_INT(c1.curves, c0.curves - 1);	/* its curve went with it */
 	CHECK_INT(c1.points, c0.points - 26);	/* K550W: 27 samples, the (0,0) one implied */
-	CHECK_INT(store_remove_motor(st, m.id, &err), AD_ERR_NOTFOUND);
+	CHECK_INT(store_remove(st, STORE_REC_MOTOR, m.id, &err), AD_ERR_NOTFOUND);
 	CHECK(store_integrity_check(st, &err) == 0);
 	free(ini);
 	store_close(st);
@@ -956,9 +1033,9 @@ TEST(field_table_conversions_and_bounds)
 
 	store_vehicle_init(&v);
 	store_flight_init(&f);
-	CHECK(store_vehicle_set(&v, "diameter_in", "2.44", &err) == 0);
+	CHECK(store_record_set(STORE_REC_VEHICLE, &v, "diameter_in", "2.44", NULL, &err) == 0);
 	CHECK_NEAR(v.diameter_m, 2.44 * 0.0254, 1e-15);
-	CHECK(store_vehicle_set(&v, "empty_mass_oz", "24.0", &err) == 0);
+	CHECK(store_record_set(STORE_REC_VEHICLE, &v, "empty_mass_oz", "24.0", NULL, &err) == 0);
 	CHECK_NEAR(v.empty_mass_kg, 24.0 * 0.028349523125, 1e-15);
 	CHECK(store_record_set(STORE_REC_FLIGHT, &f, "site_temperature_f", "50", &conv, &err) == 0);
 	CHECK(conv);
@@ -967,30 +1044,46 @@ TEST(field_table_conversions_and_bounds)
 		  AD_ERR_RANGE);	/* 100 C: no launch site */
 	CHECK(store_record_set(STORE_REC_FLIGHT, &f, "apogee_m", "3006", &conv, &err) == 0);
 	CHECK(!conv);
-	CHECK_INT(store_vehicle_set(&v, "cd", "0", &err), AD_ERR_RANGE);
-	CHECK_INT(store_vehicle_set(&v, "cd", "abc", &err), AD_ERR_FORMAT);
-	CHECK_INT(store_vehicle_set(&v, "colour", "red", &err), AD_ERR_NOTFOUND);
-	CHECK(store_vehicle_set(&v, "cd", "", &err) == 0);	/* clears */
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "cd", "0", NULL, &err), AD_ERR_RANGE);
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "cd", "abc", NULL, &err), AD_ERR_FORMAT);
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "colour", "red", NULL, &err), AD_ERR_NOTFOUND);
+	CHECK(store_record_set(STORE_REC_VEHICLE, &v, "cd", "", NULL, &err) == 0);	/* clears */
 	CHECK(isnan(v.cd));
 	CHECK(store_record_key(STORE_REC_VEHICLE, 0, NULL) != NULL);
 	CHECK(store_record_key(STORE_REC_VEHICLE, 1000, NULL) == NULL);
 }
 
-TEST(curve_stats_closed_form)
+/* The stored curve numbers of a file whose answer is known in closed form. */
+TEST(curve_numbers_closed_form)
 {
 	/* (0,0) implied, then 100 N from 1 s to 2 s, down to 0 at 3 s */
-	double t[] = { 1, 2, 3 }, f[] = { 100, 100, 0 };
-	struct store_curve c;
+	struct store *st = open_ok(db_path("closed.db"));
+	const char *eng = test_tmp_path("closed.eng");
+	struct store_curve *c = NULL;
+	struct store_motor m;
+	struct ad_error err = TEST_ERROR;
+	size_t n = 0;
 
-	store_curve_stats(t, f, 3, &c);
-	CHECK_NEAR(c.total_impulse_ns, 200, 1e-12);
-	CHECK_NEAR(c.peak_thrust_n, 100, 0);
-	/* 5 % of peak = 5 N: crossed at 0.05 s and at 2.95 s */
-	CHECK_NEAR(c.burn_time_s, 2.9, 1e-12);
-	/* minus the two corner triangles 0.5 * 0.05 * 5 */
-	CHECK_NEAR(c.window_impulse_ns, 200 - 0.25, 1e-12);
-	CHECK_NEAR(c.average_thrust_n, 199.75 / 2.9, 1e-12);
-	CHECK_STR(c.impulse_class, "H");	/* 160 < 200 <= 320 */
+	if (!st)
+		return;
+	test_write_file(eng, "T100 29 100 P 0.1 0.2 XX\n1 100\n2 100\n3 0\n");
+	CHECK_MSG(store_import(st, eng, NULL, NULL, &err) == 0, "%s", err.msg);
+	CHECK(store_find_motor(st, "T100", &m, &err) == 0);
+	CHECK(store_motor_curves(st, m.id, &c, &n, &err) == 0);
+	CHECK_INT(n, 1);
+	if (n == 1) {
+		CHECK_NEAR(c[0].total_impulse_ns, 200, 1e-12);
+		CHECK_NEAR(c[0].peak_thrust_n, 100, 0);
+		/* 5 % of peak = 5 N: crossed at 0.05 s and at 2.95 s */
+		CHECK_NEAR(c[0].burn_time_s, 2.9, 1e-12);
+		/* minus the two corner triangles 0.5 * 0.05 * 5 */
+		CHECK_NEAR(c[0].window_impulse_ns, 200 - 0.25, 1e-12);
+		CHECK_NEAR(c[0].average_thrust_n, 199.75 / 2.9, 1e-12);
+		CHECK_STR(c[0].impulse_class, "H");	/* 160 < 200 <= 320 */
+		CHECK_STR(m.impulse_class, "H");
+	}
+	free(c);
+	store_close(st);
 }
 
 TEST(sha256_known_vector)
@@ -1006,7 +1099,7 @@ TEST(sha256_known_vector)
 }
 
 /* The store's curve numbers agree with aerodaq thrust's 5 % window. */
-TEST(curve_stats_agree_with_thrust_burn_window)
+TEST(curve_numbers_agree_with_thrust_burn_window)
 {
 	struct store *st = store_with_excerpt("agree.db");
 	struct store_motor *list = NULL;
@@ -1018,25 +1111,30 @@ TEST(curve_stats_agree_with_thrust_burn_window)
 	CHECK(store_list_motors(st, NULL, &list, &n, &err) == 0);
 	for (size_t i = 0; i < n; i++) {
 		struct motor_curve c;
-		struct store_curve s;
+		struct store_curve *s = NULL;
+		size_t ns = 0;
 		double *t, *f, ign, bo, win, pk;
 		if (list[i].n_curves == 0)
 			continue;
 		CHECK(store_load_curve(st, list[i].id, 0, &c, &err) == 0);
+		CHECK(store_motor_curves(st, list[i].id, &s, &ns, &err) == 0 && ns == 1);
 		/* thrust_burn_window wants the (0,0) point written out */
 		t = malloc((c.n + 1) * sizeof *t);
 		f = malloc((c.n + 1) * sizeof *f);
 		t[0] = f[0] = 0;
 		memcpy(t + 1, c.t_s, c.n * sizeof *t);
 		memcpy(f + 1, c.f_n, c.n * sizeof *f);
-		store_curve_stats(c.t_s, c.f_n, c.n, &s);
 		CHECK(thrust_burn_window(t, f, c.n + 1, THRUST_BURN_FRACTION, &ign, &bo, &win, &pk,
 					 NULL) == 0);
-		CHECK_REL(s.burn_time_s, bo - ign, 1e-12);
-		CHECK_REL(s.window_impulse_ns, win, 1e-12);
-		CHECK_REL(s.peak_thrust_n, pk, 0);
-		CHECK_REL(s.total_impulse_ns, thrust_integrate(t, f, c.n + 1, 0, t[c.n]), 1e-12);
+		if (ns == 1) {
+			CHECK_REL(s[0].burn_time_s, bo - ign, 1e-12);
+			CHECK_REL(s[0].window_impulse_ns, win, 1e-12);
+			CHECK_REL(s[0].peak_thrust_n, pk, 0);
+			CHECK_REL(s[0].total_impulse_ns, thrust_integrate(t, f, c.n + 1, 0, t[c.n]),
+				  1e-12);
+		}
 		compared++;
+		free(s);
 		free(t);
 		free(f);
 		motor_curve_free(&c);
@@ -1044,4 +1142,655 @@ TEST(curve_stats_agree_with_thrust_burn_window)
 	CHECK_INT(compared, 7);
 	free(list);
 	store_close(st);
+}
+
+/* ---- hostile input: names, numbers, curves, records ----------------- */
+
+/* A log sink that keeps the text of every message (to check what a warning names). */
+struct capture {
+	struct ad_log log;
+	char text[8192];
+};
+
+static void capture_fn(enum ad_log_level level, const char *msg, void *user)
+{
+	struct capture *c = user;
+	size_t len = strlen(c->text);
+
+	(void)level;
+	snprintf(c->text + len, sizeof c->text - len, "%s\n", msg);
+}
+
+static void capture_init(struct capture *c)
+{
+	memset(c, 0, sizeof *c);
+	c->log.fn = capture_fn;
+	c->log.user = c;
+}
+
+/* Names that look like ids are refused on every way in (exit status 2). */
+TEST(names_that_look_like_ids_are_refused)
+{
+	struct store *st = open_ok(db_path("ids.db"));
+	struct store_vehicle v, got;
+	struct store_motor m;
+	struct ad_error err = TEST_ERROR;
+	const char *ini = test_tmp_path("ids.ini"), *json = test_tmp_path("ids.json");
+	const char *eng = test_tmp_path("ids.eng");
+	double t[] = { 0.5, 1.0 }, f[] = { 10, 0 };
+	struct motor_curve c;
+	struct thrust_result r;
+	int64_t id = 0;
+
+	if (!st)
+		return;
+	store_vehicle_init(&v);
+	ad_strlcpy(v.name, "Alpha", sizeof v.name);
+	CHECK(store_add_vehicle(st, &v, &id, &err) == 0);
+	ad_strlcpy(v.name, "#5", sizeof v.name);
+	CHECK_INT(store_add_vehicle(st, &v, NULL, &err), AD_ERR_ARG);
+	CHECK_MSG(strstr(err.msg, "may not begin with '#'") != NULL, "%s", err.msg);
+	/* leading blanks do not hide it: the field table trims */
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "name", "  #5", NULL, &err), AD_ERR_ARG);
+	/* renaming onto an id */
+	CHECK(store_find_vehicle(st, "Alpha", &got, &err) == 0);
+	ad_strlcpy(got.name, "#1", sizeof got.name);
+	CHECK_INT(store_update_vehicle(st, &got, &err), AD_ERR_ARG);
+	/* motors: designation, manufacturer */
+	store_motor_init(&m);
+	ad_strlcpy(m.manufacturer, "Club", sizeof m.manufacturer);
+	ad_strlcpy(m.designation, "#7", sizeof m.designation);
+	ad_strlcpy(m.source, "user", sizeof m.source);
+	CHECK_INT(store_add_motor(st, &m, NULL, &err), AD_ERR_ARG);
+	ad_strlcpy(m.designation, "G40", sizeof m.designation);
+	ad_strlcpy(m.manufacturer, "#2", sizeof m.manufacturer);
+	CHECK_INT(store_add_motor(st, &m, NULL, &err), AD_ERR_ARG);
+	/* a static test of "#9" (no such id) does not create a motor called "#9" */
+	motor_curve_init(&c);
+	c.n = 2;
+	c.t_s = t;
+	c.f_n = f;
+	memset(&r, 0, sizeof r);
+	CHECK(store_add_static_test(st, "#9", &c, &r, NULL, NULL, &err) < 0);
+	CHECK_INT(counts(st).motors, 0);
+	/* and the importers, with file and line */
+	test_write_file(ini, "[vehicle]\nname = #5\n");
+	CHECK_INT(store_import(st, ini, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "ids.ini:2:") && strstr(err.msg, "'#'"), "%s", err.msg);
+	test_write_file(json, "[{\"manufacturer\": \"Club\", \"designation\": \"#3\"}]");
+	CHECK_INT(store_import(st, json, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "ids.json:1:") && strstr(err.msg, "'#'"), "%s", err.msg);
+	test_write_file(eng, "#4 29 100 P 0.1 0.2 CLUB\n0.5 10\n1.0 0\n");
+	CHECK_INT(store_import(st, eng, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "ids.eng:1:") && strstr(err.msg, "'#'"), "%s", err.msg);
+	CHECK_INT(counts(st).vehicles, 1);
+	CHECK_INT(counts(st).motors, 0);
+	store_close(st);
+}
+
+/* A database written before the rule: "#1" names one vehicle and is another's id. */
+TEST(a_stored_name_that_looks_like_an_id_is_ambiguous)
+{
+	const char *path = db_path("legacy-ids.db");
+	struct store_vehicle v;
+	struct ad_error err = TEST_ERROR;
+	struct store *st;
+
+	CHECK(store_create_at_version(path, 3,
+				      "INSERT INTO vehicles (id, name, created_utc, updated_utc)"
+				      " VALUES (1, 'Alpha', '2020', '2020'), (2, '#1', '2020', '2020');",
+				      &err) == 0);
+	if (!(st = open_ok(path)))
+		return;
+	CHECK_INT(store_find_vehicle(st, "#1", &v, &err), AD_ERR_AMBIGUOUS);
+	CHECK_MSG(strstr(err.msg, "vehicle #1") && strstr(err.msg, "vehicle #2"), "%s", err.msg);
+	CHECK(store_find_vehicle(st, "#2", &v, &err) == 0);
+	CHECK_STR(v.name, "#1");
+	CHECK(store_find_vehicle(st, "Alpha", &v, &err) == 0);
+	CHECK_INT(v.id, 1);
+	store_close(st);
+}
+
+/* Quotes and backquotes are data, kept as they are; control bytes and bad UTF-8 are refused. */
+TEST(hostile_names_are_data_or_refused)
+{
+	static const char *const kept[] = {
+		"Bob's \"Rocket\"", "`touch PWN`", "$(reboot); DROP TABLE vehicles; --",
+		"M\xc3\xb6tor \xe2\x80\x94 \xf0\x9f\x9a\x80",
+	};
+	static const char *const refused[] = {
+		"two\nlines", "tab\there", "bell\a", "bad \xff byte", "overlong \xc0\xaf",
+		"surrogate \xed\xa0\x80", "cut \xe2\x80",
+	};
+	struct store *st = open_ok(db_path("hostile.db"));
+	struct store_vehicle v, got;
+	struct ad_error err = TEST_ERROR;
+
+	if (!st)
+		return;
+	for (size_t i = 0; i < AD_ARRAY_SIZE(kept); i++) {
+		store_vehicle_init(&v);
+		ad_strlcpy(v.name, kept[i], sizeof v.name);
+		CHECK_MSG(store_add_vehicle(st, &v, NULL, &err) == 0, "'%s': %s", kept[i], err.msg);
+		CHECK(store_find_vehicle(st, kept[i], &got, &err) == 0);
+		CHECK_STR(got.name, kept[i]);
+	}
+	for (size_t i = 0; i < AD_ARRAY_SIZE(refused); i++) {
+		store_vehicle_init(&v);
+		ad_strlcpy(v.name, refused[i], sizeof v.name);
+		CHECK_MSG(store_add_vehicle(st, &v, NULL, &err) == AD_ERR_ARG, "'%s' accepted",
+			  refused[i]);
+	}
+	CHECK_INT(counts(st).vehicles, AD_ARRAY_SIZE(kept));
+	CHECK(store_integrity_check(st, &err) == 0);
+	store_close(st);
+}
+
+/* Numbers beyond their field's bounds are refused wherever they come from. */
+TEST(absurd_numbers_are_refused)
+{
+	struct store *st = open_ok(db_path("absurd.db"));
+	struct store_vehicle v;
+	struct ad_error err = TEST_ERROR;
+	const char *ini = test_tmp_path("absurd.ini"), *json = test_tmp_path("absurd.json");
+
+	if (!st)
+		return;
+	store_vehicle_init(&v);
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "diameter_m", "1e308", NULL, &err),
+		  AD_ERR_RANGE);
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "diameter_in", "1e307", NULL, &err),
+		  AD_ERR_RANGE);	/* 2.54e305 m after conversion */
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "cd", "nan", NULL, &err) < 0, 1);
+	CHECK_INT(store_record_set(STORE_REC_VEHICLE, &v, "cd", "inf", NULL, &err) < 0, 1);
+	/* a struct filled by hand is checked too */
+	ad_strlcpy(v.name, "Big", sizeof v.name);
+	v.length_m = 1e300;
+	CHECK_INT(store_add_vehicle(st, &v, NULL, &err), AD_ERR_RANGE);
+	CHECK_MSG(strstr(err.msg, "length_m") != NULL, "%s", err.msg);
+	test_write_file(ini, "[vehicle]\nname = Big\nempty_mass_kg = 1e308\n");
+	CHECK_INT(store_import(st, ini, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "absurd.ini:3:") != NULL, "%s", err.msg);
+	test_write_file(json, "[{\"manufacturer\": \"Club\", \"designation\": \"G1\",\n"
+			      "  \"diameter\": 1e300}]");
+	CHECK_INT(store_import(st, json, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "absurd.json:1:") && strstr(err.msg, "diameter"), "%s", err.msg);
+	test_write_file(json, "[{\"manufacturer\": \"Club\", \"designation\": \"G1\",\n"
+			      "  \"totImpulseNs\": 1e999}]");
+	CHECK_INT(store_import(st, json, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_INT(counts(st).motors + counts(st).vehicles, 0);
+	store_close(st);
+}
+
+/*
+ * thrustcurve-db curves the .eng reader would refuse are left out, each
+ * with a warning naming the motor; the motors are kept. A byte order mark
+ * before the JSON is accepted.
+ */
+TEST(tcdb_curves_the_reader_refuses_are_left_out)
+{
+	static const char json[] =
+		"\xEF\xBB\xBF"	/* a byte order mark */
+		"[\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"NEG1\", \"samples\": [[0.1, 5], [0.2, -1], [0.3, 0]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"UNS2\", \"samples\": [[0.2, 5], [0.1, 6], [0.3, 0]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"REP3\", \"samples\": [[0.1, 5], [0.1, 6], [0.3, 0]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"ONE4\", \"samples\": [[0, 0], [0.5, 10]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"ZERO5\", \"samples\": [[0.1, 0], [0.2, 0]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"NEGT6\", \"samples\": [[-0.1, 5], [0.2, 5], [0.3, 0]]},\n"
+		"{\"manufacturer\": \"Club\", \"designation\": \"GOOD7\", \"samples\": [[0.1, 5], [0.2, 6], [0.3, 0]]}\n"
+		"]\n";
+	static const char *const names[] = { "NEG1", "UNS2", "REP3", "ONE4", "ZERO5", "NEGT6" };
+	struct store *st = open_ok(db_path("tcdb-rules.db"));
+	const char *path = test_tmp_path("rules.json");
+	struct capture cap;
+	struct ad_error err;
+	struct store_import_result r;
+	struct store_motor m;
+
+	if (!st)
+		return;
+	capture_init(&cap);
+	err = (struct ad_error)AD_ERROR_INIT(&cap.log);
+	test_write_file(path, json);
+	CHECK_MSG(store_import(st, path, NULL, &r, &err) == 0, "%s", err.msg);
+	CHECK_INT(r.motors_added, 7);
+	CHECK_INT(r.curves_added, 1);
+	CHECK_INT(r.curves_refused, 6);
+	CHECK_INT(cap.log.warnings, 6);
+	for (size_t i = 0; i < AD_ARRAY_SIZE(names); i++) {
+		char want[64];
+		snprintf(want, sizeof want, ":%zu: motor %zu (Club %s): its curve is not imported",
+			 i + 2, i + 1, names[i]);
+		CHECK_MSG(strstr(cap.text, want) != NULL, "warnings lack '%s':\n%s", want, cap.text);
+		CHECK(store_find_motor(st, names[i], &m, &err) == 0 && m.n_curves == 0);
+	}
+	CHECK(strstr(cap.text, "thrust -1 N < 0") && strstr(cap.text, "must strictly increase") &&
+	      strstr(cap.text, "1 point after t = 0") && strstr(cap.text, "no thrust"));
+	CHECK(store_find_motor(st, "GOOD7", &m, &err) == 0 && m.n_curves == 1);
+	store_close(st);
+}
+
+/* A .eng motor whose curve has no thrust, or one point, is refused with its line. */
+TEST(eng_import_refuses_curves_without_thrust)
+{
+	struct store *st = open_ok(db_path("eng-zero.db"));
+	const char *path = test_tmp_path("zero.eng");
+	struct ad_error err = TEST_ERROR;
+
+	if (!st)
+		return;
+	test_write_file(path, "; fine\nA1 18 70 3 0.01 0.02 CLUB\n0.1 5\n0.5 0\n"
+			      "; no thrust\nZ2 18 70 3 0.01 0.02 CLUB\n0.1 0\n0.5 0\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "zero.eng:6: motor 'Z2'") && strstr(err.msg, "no thrust"), "%s",
+		  err.msg);
+	test_write_file(path, "P1 18 70 3 0.01 0.02 CLUB\n0.5 10\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "zero.eng:1: motor 'P1'") && strstr(err.msg, "1 point"), "%s",
+		  err.msg);
+	CHECK_INT(counts(st).motors, 0);
+	store_close(st);
+}
+
+/* Records files: a key given twice (in any spelling) and a date that is not one, with file:line. */
+TEST(records_refuse_duplicate_keys_and_bad_dates)
+{
+	struct store *st = open_ok(db_path("records.db"));
+	const char *path = test_tmp_path("rec.ini");
+	struct ad_error err = TEST_ERROR;
+	struct store_vehicle v;
+	struct store_flight *fl = NULL;
+	size_t n = 0;
+
+	if (!st)
+		return;
+	test_write_file(path, "[vehicle]\nname = A\nname = B\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "rec.ini:3:") && strstr(err.msg, "line 2"), "%s", err.msg);
+	test_write_file(path, "[vehicle]\nname = A\ndiameter_m = 0.05\n\ndiameter_in = 2\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "rec.ini:5:") && strstr(err.msg, "line 3"), "%s", err.msg);
+	test_write_file(path, "[vehicle]\nname = A\n[flight]\nvehicle = A\nmotor = G40\n"
+			      "date = not-a-date\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "rec.ini:6:") && strstr(err.msg, "ISO 8601"), "%s", err.msg);
+	CHECK_INT(counts(st).vehicles, 0);
+	/* the same keys in two sections are fine; a byte order mark before the first line too */
+	test_write_file(path, "\xEF\xBB\xBF[vehicle]\nname = A\n[vehicle]\nname = B\n[flight]\n"
+			      "vehicle = B\nmotor = G40\ndate = 2000-02-29\n");
+	CHECK_MSG(store_import(st, path, NULL, NULL, &err) == 0, "%s", err.msg);
+	CHECK(store_find_vehicle(st, "B", &v, &err) == 0);
+	CHECK(store_list_flights(st, v.id, &fl, &n, &err) == 0);
+	CHECK_INT(n, 1);
+	if (n == 1)
+		CHECK_STR(fl[0].date, "2000-02-29");
+	free(fl);
+	store_close(st);
+}
+
+/* ISO 8601 dates as precise as known (ISO 8601-1:2019 calendar dates), and what is not one. */
+TEST(date_rules)
+{
+	static const char *const good[] = { "1991", "1991-08", "1991-08-19", "2000-02-29",
+					    "1991-08-19T14:30", "1991-08-19T14:30:05Z",
+					    "1991-08-19T14:30:05.25+02:00", "1991-08-19 14:30" };
+	static const char *const bad[] = { "not-a-date", "91-08-19", "1991-13", "1991-00",
+					   "1900-02-29", "1991-04-31", "1991-08-19T24:00",
+					   "1991-08-19T14:60", "1991-8-19", "1991-08-19x",
+					   "19910819", "" };
+	struct store_flight f;
+	struct ad_error err = TEST_ERROR;
+
+	for (size_t i = 0; i < AD_ARRAY_SIZE(good); i++) {
+		store_flight_init(&f);
+		CHECK_MSG(store_record_set(STORE_REC_FLIGHT, &f, "date", good[i], NULL, &err) == 0,
+			  "'%s': %s", good[i], err.msg);
+	}
+	for (size_t i = 0; i + 1 < AD_ARRAY_SIZE(bad); i++) {
+		store_flight_init(&f);
+		CHECK_MSG(store_record_set(STORE_REC_FLIGHT, &f, "date", bad[i], NULL, &err) ==
+				  AD_ERR_FORMAT,
+			  "'%s' accepted", bad[i]);
+	}
+	/* empty: unknown, as for every text */
+	CHECK(store_record_set(STORE_REC_FLIGHT, &f, "date", "", NULL, &err) == 0);
+}
+
+/* Editing a flight's vehicle by name moves it, or fails naming the vehicle. */
+TEST(update_flight_moves_to_the_named_vehicle)
+{
+	struct store *st = open_ok(db_path("move.db"));
+	struct store_vehicle a, b;
+	struct store_flight f, got;
+	struct ad_error err = TEST_ERROR;
+
+	if (!st)
+		return;
+	store_vehicle_init(&a);
+	ad_strlcpy(a.name, "Alpha", sizeof a.name);
+	CHECK(store_add_vehicle(st, &a, &a.id, &err) == 0);
+	store_vehicle_init(&b);
+	ad_strlcpy(b.name, "Beta", sizeof b.name);
+	CHECK(store_add_vehicle(st, &b, &b.id, &err) == 0);
+	store_flight_init(&f);
+	f.vehicle_id = a.id;
+	ad_strlcpy(f.motor_name, "G40", sizeof f.motor_name);
+	CHECK(store_add_flight(st, &f, &f.id, &err) == 0);
+	CHECK(store_get_flight(st, f.id, &got, &err) == 0);
+	CHECK_STR(got.vehicle_name, "Alpha");
+	ad_strlcpy(got.vehicle_name, "nosuch", sizeof got.vehicle_name);
+	CHECK_INT(store_update_flight(st, &got, &err), AD_ERR_NOTFOUND);
+	CHECK_MSG(strstr(err.msg, "'nosuch'") != NULL, "%s", err.msg);
+	ad_strlcpy(got.vehicle_name, "beta", sizeof got.vehicle_name);
+	CHECK(store_update_flight(st, &got, &err) == 0);
+	CHECK(store_get_flight(st, f.id, &got, &err) == 0);
+	CHECK_INT(got.vehicle_id, b.id);
+	CHECK_STR(got.vehicle_name, "Beta");
+	store_close(st);
+}
+
+/* A propellant mass above the total mass is refused, as the .eng reader refuses it. */
+TEST(motor_prop_mass_above_total_is_refused)
+{
+	struct store *st = store_with_excerpt("masses.db");
+	struct store_motor m;
+	struct ad_error err = TEST_ERROR;
+
+	if (!st)
+		return;
+	CHECK(store_find_motor(st, "AeroTech I65W", &m, &err) == 0);
+	CHECK(store_record_set(STORE_REC_MOTOR, &m, "prop_mass_kg", "5", NULL, &err) == 0);
+	CHECK_INT(store_update_motor(st, &m, &err), AD_ERR_RANGE);
+	CHECK_MSG(strstr(err.msg, "exceeds the total mass") != NULL, "%s", err.msg);
+	CHECK(store_find_motor(st, "AeroTech I65W", &m, &err) == 0);
+	CHECK_NEAR(m.prop_mass_kg, 0.3697, 1e-12);
+	store_close(st);
+}
+
+/* ---- export ---------------------------------------------------------- */
+
+/* store_export writes what its reader reads back, and refuses what it would not. */
+TEST(export_reads_back_or_refuses)
+{
+	const char *path = db_path("export.db");
+	char *k550 = fixture("motors/AeroTech_K550W.eng");
+	const char *out = test_tmp_path("k550.eng"), *keep = test_tmp_path("keep.eng");
+	struct motor_curve a, b;
+	struct store_motor m;
+	struct ad_error err = TEST_ERROR;
+	struct store *st = open_ok(path);
+	const char *old = db_path("export-old.db");
+	char *before;
+
+	if (!st)
+		return;
+	CHECK(store_import(st, k550, NULL, NULL, &err) == 0);
+	CHECK(store_find_motor(st, "AeroTech K550W", &m, &err) == 0);
+	CHECK_MSG(store_export(st, m.id, 0, STORE_EXPORT_ENG, out, &err) == 0, "%s", err.msg);
+	/* independent answer: the reader on the fixture itself */
+	motor_curve_init(&a);
+	motor_curve_init(&b);
+	CHECK(motor_read_eng(k550, 0, &a, NULL, &err) == 0);
+	CHECK(motor_read_eng(out, 0, &b, NULL, &err) == 0);
+	CHECK_INT(b.n, a.n);
+	for (size_t i = 0; i < a.n && i < b.n; i++) {
+		CHECK_NEAR(b.t_s[i], a.t_s[i], 1e-9);
+		CHECK_NEAR(b.f_n[i], a.f_n[i], 1e-9);
+	}
+	motor_curve_free(&a);
+	motor_curve_free(&b);
+	store_close(st);
+	/* stored before the import rules: a repeated time, and a name holding ';' */
+	CHECK(store_create_at_version(
+		      old, 3,
+		      "INSERT INTO motors (id, manufacturer, manufacturer_abbrev, designation,"
+		      " diameter_mm, length_mm, delays, prop_mass_kg, total_mass_kg, source,"
+		      " created_utc) VALUES (1, 'Club', 'CLUB', 'G40', 29, 124, '7', 0.05, 0.1,"
+		      " 'user', '2020'), (2, 'Club', 'CLUB', 'G41;W', 29, 124, '7', 0.05, 0.1,"
+		      " 'user', '2020');"
+		      "INSERT INTO thrust_curves (id, motor_id, source, format, points_sha256,"
+		      " n_points, created_utc) VALUES (1, 1, 'user', 'RASP', 'a', 3, '2020'),"
+		      " (2, 2, 'user', 'RASP', 'b', 3, '2020');"
+		      "INSERT INTO thrust_points (curve_id, idx, time_s, thrust_n) VALUES"
+		      " (1, 0, 0.5, 40), (1, 1, 0.5, 40), (1, 2, 2.5, 0),"
+		      " (2, 0, 0.5, 40), (2, 1, 2.0, 40), (2, 2, 2.5, 0);",
+		      &err) == 0);
+	if (!(st = open_ok(old)))
+		goto done;
+	test_write_file(keep, "keep\n");
+	CHECK(store_export(st, 1, 0, STORE_EXPORT_ENG, keep, &err) < 0);
+	CHECK_MSG(strstr(err.msg, "keep.eng") && !strstr(err.msg, "tmp-"), "%s", err.msg);
+	CHECK_INT(store_export(st, 2, 0, STORE_EXPORT_ENG, keep, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "read") != NULL, "%s", err.msg);
+	before = test_read_file(keep, NULL);
+	CHECK(before && strcmp(before, "keep\n") == 0);
+	free(before);
+	store_close(st);
+done:
+	free(k550);
+}
+
+/* ---- import: one pass, batches, resuming ---------------------------- */
+
+/*
+ * A .eng of several motors read in one pass gives each motor exactly what
+ * the reader gives for it by index (the independent answer), comments
+ * between and inside the motors included.
+ */
+TEST(multi_motor_eng_matches_the_reader_by_index)
+{
+	static const char text[] =
+		"; file comment\n"
+		"; motor one\n"
+		"A1 18 70 3-5 0.0125 0.0250 CLUB\n"
+		"0.1 5\n"
+		"; a comment inside the data goes to the next motor\n"
+		"0.5 2.5 ; a trailing comment\n"
+		"0.9 0\n"
+		"\n"
+		"   ; indented comment for motor two\n"
+		"Bee2-13A 24 95 P 0.02 0.04 CLUB\r\n"
+		"0.2 1.5\r\n"
+		"1.2 0\r\n"
+		"C3 29 120 0 0.03 0.06 CLUB\n"
+		"0.05 8\n0.3 9\n0.6 0\n";
+	struct store *st = open_ok(db_path("multi.db"));
+	const char *path = test_tmp_path("multi.eng");
+	struct store_import_result r;
+	struct ad_error err = TEST_ERROR;
+	size_t count = 0;
+
+	if (!st)
+		return;
+	test_write_file(path, text);
+	CHECK_MSG(store_import(st, path, NULL, &r, &err) == 0, "%s", err.msg);
+	CHECK_INT(r.motors_added, 3);
+	for (size_t i = 0; i < 3; i++) {
+		struct motor_curve want, got;
+		struct store_motor m;
+		char name[96];
+		motor_curve_init(&want);
+		if (motor_read_eng(path, i, &want, &count, &err) != 0) {
+			CHECK_MSG(0, "%s", err.msg);
+			break;
+		}
+		snprintf(name, sizeof name, "CLUB %s", want.name);
+		if (store_find_motor(st, name, &m, &err) != 0) {
+			CHECK_MSG(0, "%s", err.msg);
+			motor_curve_free(&want);
+			break;
+		}
+		CHECK_STR(m.note, want.comment);
+		CHECK_STR(m.delays, want.delays);
+		CHECK_NEAR(m.prop_mass_kg, want.prop_mass_kg, 0);
+		CHECK(store_load_curve(st, m.id, 0, &got, &err) == 0);
+		CHECK_INT(got.n, want.n);
+		for (size_t k = 0; k < want.n && k < got.n; k++) {
+			CHECK_NEAR(got.t_s[k], want.t_s[k], 0);
+			CHECK_NEAR(got.f_n[k], want.f_n[k], 0);
+		}
+		motor_curve_free(&want);
+		motor_curve_free(&got);
+	}
+	CHECK_INT(count, 3);
+	store_close(st);
+}
+
+/* A thrustcurve-db file of n motors with p samples each (times up to 4 s). */
+static void write_tcdb(const char *path, int n, int p)
+{
+	FILE *f = fopen(path, "w");
+
+	CHECK(f != NULL);
+	if (!f)
+		return;
+	fputs("[\n", f);
+	for (int i = 0; i < n; i++) {
+		fprintf(f, "{\"manufacturer\": \"Synthetic\", \"designation\": \"S%05d\", \"samples\": [",
+			i);
+		for (int k = 1; k <= p; k++)
+			fprintf(f, "[%.4f, %.3f]%s", k * 4.0 / p, k == p ? 0.0 : 100.0 + k,
+				k < p ? ", " : "");
+		fprintf(f, "]}%s\n", i + 1 < n ? "," : "");
+	}
+	fputs("]\n", f);
+	fclose(f);
+}
+
+/* Runs SQL on a database file directly (what a crash or an old aerodaq leaves). */
+static void raw_sql(const char *path, const char *sql)
+{
+	sqlite3 *db = NULL;
+	char *msg = NULL;
+
+	CHECK(sqlite3_open(path, &db) == SQLITE_OK);
+	CHECK_MSG(sqlite3_exec(db, sql, NULL, NULL, &msg) == SQLITE_OK, "%s", msg ? msg : "");
+	sqlite3_free(msg);
+	sqlite3_close(db);
+}
+
+/*
+ * A file larger than one batch commits in several; one interrupted after
+ * some of them (what a kill leaves: whole batches, the file incomplete) is
+ * completed by importing it again, to the same counts as one whole import.
+ */
+TEST(import_commits_in_batches_and_resumes)
+{
+	const char *path = db_path("batches.db");
+	const char *json = test_tmp_path("batches.json");
+	/* 3 batches of STORE_IMPORT_BATCH_ROWS rows: each motor is 1 + 40 rows */
+	const int motors = 3 * STORE_IMPORT_BATCH_ROWS / 41 - 10, points = 40;
+	struct store_import_result r;
+	struct store_counts c;
+	struct ad_error err = TEST_ERROR;
+	struct store *st = open_ok(path);
+
+	if (!st)
+		return;
+	write_tcdb(json, motors, points);
+	CHECK_MSG(store_import(st, json, NULL, &r, &err) == 0, "%s", err.msg);
+	CHECK_INT(r.batches, 3);
+	CHECK_INT(r.motors_added, motors);
+	c = counts(st);
+	CHECK_INT(c.points, (size_t)motors * points);
+	CHECK_INT(c.imports_incomplete, 0);
+	store_close(st);
+	/* interrupted: the last third not written, the file not complete */
+	raw_sql(path, "DELETE FROM motors WHERE designation >= 'S01000';"
+		      "UPDATE import_files SET complete = 0;");
+	st = open_ok(path);
+	if (!st)
+		return;
+	CHECK_INT(counts(st).imports_incomplete, 1);
+	CHECK_MSG(store_import(st, json, NULL, &r, &err) == 0, "%s", err.msg);
+	CHECK(r.resumed);
+	CHECK(!r.already_imported);
+	CHECK_INT(r.motors_added, motors - 1000);
+	CHECK_INT(r.motors_skipped, 1000);
+	c = counts(st);
+	CHECK_INT(c.motors, motors);
+	CHECK_INT(c.points, (size_t)motors * points);
+	CHECK_INT(c.import_files, 1);
+	CHECK_INT(c.imports_incomplete, 0);
+	CHECK(store_import(st, json, NULL, &r, &err) == 0 && r.already_imported);
+	store_close(st);
+}
+
+/* ---- waiting for another writer ------------------------------------- */
+
+/* A child holds the write lock for hold_s; returns its pid once it has it. */
+static pid_t hold_lock(const char *path, double hold_s)
+{
+	int p[2];
+	char c;
+	pid_t pid;
+
+	if (pipe(p) != 0)
+		return -1;
+	pid = fork();
+	if (pid == 0) {
+		sqlite3 *db;
+		close(p[0]);
+		if (sqlite3_open(path, &db) != SQLITE_OK ||
+		    sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+			_exit(10);
+		if (write(p[1], "x", 1) != 1)
+			_exit(11);
+		usleep((useconds_t)(hold_s * 1e6));
+		sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
+		sqlite3_close(db);
+		_exit(0);
+	}
+	close(p[1]);
+	if (read(p[0], &c, 1) != 1)
+		pid = -1;
+	close(p[0]);
+	return pid;
+}
+
+/* A writer waits for the lock, says so after a second, and gives up only after the limit. */
+TEST(a_writer_waits_and_says_so)
+{
+	const char *path = db_path("wait.db");
+	struct store *st = open_ok(path);
+	struct store_vehicle v;
+	struct capture cap;
+	struct ad_error err;
+	double t0;
+	pid_t pid;
+	int status;
+
+	if (!st)
+		return;
+	capture_init(&cap);
+	err = (struct ad_error)AD_ERROR_INIT(&cap.log);
+	store_vehicle_init(&v);
+	ad_strlcpy(v.name, "Patient", sizeof v.name);
+	pid = hold_lock(path, 1.5);
+	CHECK(pid > 0);
+	t0 = ad_now_s();
+	CHECK_MSG(store_add_vehicle(st, &v, NULL, &err) == 0, "%s", err.msg);
+	CHECK_MSG(ad_now_s() - t0 >= 1.0, "did not wait (%.3f s)", ad_now_s() - t0);
+	CHECK_INT(cap.log.warnings, 1);
+	CHECK_MSG(strstr(cap.text, "waiting for another process") != NULL, "%s", cap.text);
+	CHECK(waitpid(pid, &status, 0) == pid);
+	store_close(st);
+	/* with a short limit it gives up, saying why, and writes nothing */
+	setenv("AERODAQ_DB_WAIT_S", "0.3", 1);
+	st = open_ok(path);
+	unsetenv("AERODAQ_DB_WAIT_S");
+	if (!st)
+		return;
+	pid = hold_lock(path, 1.5);
+	ad_strlcpy(v.name, "Impatient", sizeof v.name);
+	CHECK_INT(store_add_vehicle(st, &v, NULL, &err), AD_ERR_DB);
+	CHECK_MSG(strstr(err.msg, "gave up after") != NULL, "%s", err.msg);
+	CHECK(waitpid(pid, &status, 0) == pid);
+	CHECK_INT(counts(st).vehicles, 1);
+	store_close(st);
+	/* a limit that is not a number is refused */
+	setenv("AERODAQ_DB_WAIT_S", "soon", 1);
+	CHECK_INT(store_open(path, &st, &err), AD_ERR_ARG);
+	unsetenv("AERODAQ_DB_WAIT_S");
 }

@@ -1,11 +1,12 @@
 /*
- * store_record.c - the record-level helpers of the store that need no
- * SQL: the one table of settable fields per record (STYLE.md §9: type,
- * bounds, unit conversion, help) that drives fixtures, `db add-vehicle`,
- * `db add-flight` and `db edit`; curve statistics; manufacturer names.
+ * store_fields.c - what a record may hold, without SQL: the one table of
+ * settable fields per record kind (STYLE.md §9: type, bounds, unit
+ * conversion, help) that drives the records files, `db add-*` and
+ * `db edit`; the checks every record passes before it is written (names,
+ * dates, numbers within their field's bounds, propellant <= total mass);
+ * manufacturer names and common names.
  */
-#include "analysis/db/store.h"
-#include "analysis/db/store_int.h"
+#include "analysis/db/store_records_int.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -14,7 +15,6 @@
 #include <string.h>
 #include <strings.h>
 
-#include "analysis/thrust.h"
 #include "common/util.h"
 
 /* Exact conversion factors (international yard and pound agreement, 1959). */
@@ -22,7 +22,12 @@
 #define STORE_LB_KG 0.45359237
 #define STORE_OZ_KG (STORE_LB_KG / 16.0)
 
-enum field_type { F_REAL, F_TEXT };
+enum field_type {
+	F_REAL,
+	F_TEXT,		/* free text */
+	F_NAME,		/* a name: store_name_check */
+	F_DATE,		/* an ISO 8601 date: store_date_check */
+};
 
 struct field {
 	const char *key;
@@ -36,10 +41,13 @@ struct field {
 
 #define R(k, st, m, lo, hi, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, 1.0, 0.0, h }
 #define RC(k, st, m, lo, hi, f, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, f, 0.0, h }
-#define T(k, st, m, h) { k, F_TEXT, offsetof(struct st, m), sizeof(((struct st *)0)->m), 0, 0, 1, 0, h }
+#define TX(ty, k, st, m, h) { k, ty, offsetof(struct st, m), sizeof(((struct st *)0)->m), 0, 0, 1, 0, h }
+#define T(k, st, m, h) TX(F_TEXT, k, st, m, h)
+#define N(k, st, m, h) TX(F_NAME, k, st, m, h)
+#define D(k, st, m, h) TX(F_DATE, k, st, m, h)
 
 static const struct field vehicle_fields[] = {
-	T("name", store_vehicle, name, "unique name"),
+	N("name", store_vehicle, name, "unique name (may not begin with #)"),
 	T("owner", store_vehicle, owner, "flier or builder"),
 	R("diameter_m", store_vehicle, diameter_m, 1e-3, 10, "maximum body diameter, m"),
 	RC("diameter_mm", store_vehicle, diameter_m, 1e-3, 10, 1e-3, "the same in mm"),
@@ -70,10 +78,10 @@ static const struct field vehicle_fields[] = {
 };
 
 static const struct field motor_fields[] = {
-	T("manufacturer", store_motor, manufacturer, "full name, AeroTech"),
+	N("manufacturer", store_motor, manufacturer, "full name, AeroTech"),
 	T("manufacturer_abbrev", store_motor, manufacturer_abbrev, "abbreviation in .eng files, AT"),
-	T("designation", store_motor, designation, "I65W"),
-	T("common_name", store_motor, common_name, "I65"),
+	N("designation", store_motor, designation, "I65W (may not begin with #)"),
+	N("common_name", store_motor, common_name, "I65"),
 	T("impulse_class", store_motor, impulse_class, "NAR class letter"),
 	R("diameter_mm", store_motor, diameter_mm, 1, 1000, "motor diameter, mm"),
 	R("length_mm", store_motor, length_mm, 1, 10000, "motor length, mm"),
@@ -98,7 +106,7 @@ static const struct field motor_fields[] = {
 static const struct field flight_fields[] = {
 	T("vehicle", store_flight, vehicle_name, "vehicle name"),
 	T("motor", store_flight, motor_name, "motor as flown, I65-15 (linked if it resolves)"),
-	T("date", store_flight, date, "ISO 8601 date"),
+	D("date", store_flight, date, "ISO 8601 date: 1991, 1991-08 or 1991-08-19 (time allowed)"),
 	T("site", store_flight, site, "launch site"),
 	R("site_altitude_m", store_flight, site_altitude_m, -500, 9000, "site altitude above sea level, m"),
 	RC("site_altitude_ft", store_flight, site_altitude_m, -500, 9000, AD_FT_M, "the same in ft"),
@@ -133,71 +141,87 @@ static const struct field *fields_of(enum store_record_kind kind, size_t *n)
 	case STORE_REC_FLIGHT:
 		*n = AD_ARRAY_SIZE(flight_fields);
 		return flight_fields;
+	case STORE_REC_TEST:
+	case STORE_REC_BALANCE:
+		break;
 	}
 	*n = 0;
 	return NULL;
 }
 
-int store_record_set(enum store_record_kind kind, void *rec, const char *key,
-		     const char *value, int *converted, struct ad_error *err)
+static const struct field *field_of(enum store_record_kind kind, const char *key)
 {
 	size_t n;
 	const struct field *fl = fields_of(kind, &n);
-	char *base = rec;
+
+	for (size_t i = 0; i < n; i++)
+		if (strcmp(fl[i].key, key) == 0)
+			return &fl[i];
+	return NULL;
+}
+
+/* A number for field f from its text (empty: unknown, NAN), converted to SI and bounded. */
+static int set_real(const struct field *f, double *dst, const char *value, int *converted,
+		    struct ad_error *err)
+{
+	double v;
+
+	while (isspace((unsigned char)*value))
+		value++;
+	if (!*value) {
+		*dst = NAN;
+		return 0;
+	}
+	if (ad_parse_double(value, &v) < 0)
+		return ad_error_set(err, AD_ERR_FORMAT, "%s: expected a number, got '%s'", f->key,
+				    value);
+	v = v * f->factor + f->add;
+	if (!(v >= f->min && v <= f->max))
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "%s: %s is out of range (%g .. %g in SI units)", f->key, value,
+				    f->min, f->max);
+	*dst = v;
+	if (converted)
+		*converted = f->factor != 1.0 || f->add != 0.0;
+	return 0;
+}
+
+int store_record_set(enum store_record_kind kind, void *rec, const char *key,
+		     const char *value, int *converted, struct ad_error *err)
+{
+	const struct field *f = field_of(kind, key);
+	char *dst;
+	int rc;
 
 	if (converted)
 		*converted = 0;
-	for (size_t i = 0; i < n; i++) {
-		const struct field *f = &fl[i];
-		double v;
-		if (strcmp(f->key, key) != 0)
-			continue;
-		if (f->type == F_TEXT) {
-			if (ad_strlcpy(base + f->offset, value, f->size) >= f->size)
-				return ad_error_set(err, AD_ERR_RANGE,
-						    "%s: at most %zu characters, got %zu", key,
-						    f->size - 1, strlen(value));
-			ad_strtrim(base + f->offset);
-			return 0;
-		}
-		while (isspace((unsigned char)*value))
-			value++;
-		if (!*value) {	/* empty: unknown */
-			*(double *)(void *)(base + f->offset) = NAN;
-			return 0;
-		}
-		if (ad_parse_double(value, &v) < 0)
-			return ad_error_set(err, AD_ERR_FORMAT, "%s: expected a number, got '%s'",
-					    key, value);
-		v = v * f->factor + f->add;
-		if (v < f->min || v > f->max)
-			return ad_error_set(err, AD_ERR_RANGE,
-					    "%s: %s is out of range (%g .. %g in SI units)", key,
-					    value, f->min, f->max);
-		*(double *)(void *)(base + f->offset) = v;
-		if (converted)
-			*converted = f->factor != 1.0 || f->add != 0.0;
-		return 0;
+	if (!f)
+		return ad_error_set(err, AD_ERR_NOTFOUND, "unknown key '%s' (see aerodaq db keys)",
+				    key);
+	dst = (char *)rec + f->offset;
+	if (f->type == F_REAL)
+		return set_real(f, (double *)(void *)dst, value, converted, err);
+	if (ad_strlcpy(dst, value, f->size) >= f->size)
+		return ad_error_set(err, AD_ERR_RANGE, "%s: at most %zu characters, got %zu", key,
+				    f->size - 1, strlen(value));
+	{
+		char *t = ad_strtrim(dst);	/* leading blanks too: " #5" is "#5" */
+		memmove(dst, t, strlen(t) + 1);
 	}
-	return ad_error_set(err, AD_ERR_NOTFOUND, "unknown key '%s' (see aerodaq db keys)", key);
+	if (f->type == F_NAME && dst[0] && (rc = store_name_check(key, dst, err)) < 0)
+		return rc;
+	if (f->type == F_DATE && dst[0] && (rc = store_date_check(dst, err)) < 0) {
+		ad_error_prefix(err, "%s", key);
+		return rc;
+	}
+	return 0;
 }
 
-int store_vehicle_set(struct store_vehicle *v, const char *key, const char *value,
-		      struct ad_error *err)
+long store_record_member(enum store_record_kind kind, const char *key)
 {
-	return store_record_set(STORE_REC_VEHICLE, v, key, value, NULL, err);
-}
+	const struct field *f = field_of(kind, key);
 
-int store_motor_set(struct store_motor *m, const char *key, const char *value,
-		    struct ad_error *err)
-{
-	return store_record_set(STORE_REC_MOTOR, m, key, value, NULL, err);
-}
-
-int store_flight_set(struct store_flight *f, const char *key, const char *value,
-		     struct ad_error *err)
-{
-	return store_record_set(STORE_REC_FLIGHT, f, key, value, NULL, err);
+	return f ? (long)f->offset : -1;
 }
 
 const char *store_record_key(enum store_record_kind kind, size_t i, const char **help)
@@ -212,88 +236,203 @@ const char *store_record_key(enum store_record_kind kind, size_t i, const char *
 	return fl[i].key;
 }
 
-/* ---- curve statistics (reference/static-test.md) -------------------- */
+/* ---- checks before a record is written ------------------------------ */
 
-/* Value of the piecewise-linear curve with (0,0) prepended at time t. */
-static double curve_at(const double *t, const double *f, size_t n, double x)
+/* Length of the UTF-8 sequence at s (RFC 3629: no overlongs, no surrogates), 0 if invalid. */
+static size_t utf8_len(const unsigned char *s)
 {
-	double t0 = 0, f0 = 0;
+	size_t n = s[0] < 0x80 ? 1 : s[0] >= 0xC2 && s[0] <= 0xDF ? 2
+				    : s[0] >= 0xE0 && s[0] <= 0xEF ? 3
+				    : s[0] >= 0xF0 && s[0] <= 0xF4 ? 4 : 0;
 
-	for (size_t i = 0; i < n; i++) {
-		if (x <= t[i]) {
-			if (t[i] <= t0)
-				return f[i];
-			return f0 + (f[i] - f0) * (x - t0) / (t[i] - t0);
+	for (size_t i = 1; i < n; i++)
+		if ((s[i] & 0xC0) != 0x80)
+			return 0;
+	if ((n == 3 && s[0] == 0xE0 && s[1] < 0xA0) || (n == 3 && s[0] == 0xED && s[1] >= 0xA0) ||
+	    (n == 4 && s[0] == 0xF0 && s[1] < 0x90) || (n == 4 && s[0] == 0xF4 && s[1] >= 0x90))
+		return 0;
+	return n;
+}
+
+int store_utf8_valid(const char *text, size_t n)
+{
+	const unsigned char *s = (const unsigned char *)text, *end = s + n;
+
+	while (s < end) {
+		size_t k = (size_t)(end - s) >= 4 || *s < 0x80 ? utf8_len(s) : 0;
+		if (!k && (size_t)(end - s) < 4) {
+			/* a sequence near the end: check it against a padded copy */
+			unsigned char tail[5] = { 0 };
+			memcpy(tail, s, (size_t)(end - s));
+			k = utf8_len(tail);
+			if (k > (size_t)(end - s))
+				k = 0;
 		}
-		t0 = t[i];
-		f0 = f[i];
+		if (!k)
+			return 0;
+		s += k;
+	}
+	return 1;
+}
+
+int store_name_check(const char *what, const char *name, struct ad_error *err)
+{
+	const unsigned char *s = (const unsigned char *)name;
+
+	if (!name[0])
+		return ad_error_set(err, AD_ERR_ARG, "%s: empty", what);
+	if (name[0] == '#')
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s '%s': a name may not begin with '#' (that is how ids are "
+				    "written: #ID)",
+				    what, name);
+	while (*s) {
+		size_t n = utf8_len(s);
+		if (!n)
+			return ad_error_set(err, AD_ERR_ARG, "%s: byte 0x%02x at %zu is not UTF-8",
+					    what, *s, (size_t)(s - (const unsigned char *)name) + 1);
+		if (*s < 0x20 || *s == 0x7f)
+			return ad_error_set(err, AD_ERR_ARG,
+					    "%s: a control character (0x%02x) at %zu", what, *s,
+					    (size_t)(s - (const unsigned char *)name) + 1);
+		s += n;
 	}
 	return 0;
 }
 
-/* Integral of that curve over [a, b] (trapezoids, exact for the polyline). */
-static double curve_integral(const double *t, const double *f, size_t n, double a, double b)
+/* Reads exactly n digits at *s into *v; advances *s. */
+static int digits(const char **s, int n, int *v)
 {
-	double t0 = 0, f0 = 0, sum = 0;
-
-	for (size_t i = 0; i < n; i++) {
-		double lo = t0 > a ? t0 : a, hi = t[i] < b ? t[i] : b;
-		if (hi > lo)
-			sum += 0.5 * (curve_at(t, f, n, lo) + curve_at(t, f, n, hi)) * (hi - lo);
-		t0 = t[i];
-		f0 = f[i];
+	*v = 0;
+	for (int i = 0; i < n; i++, (*s)++) {
+		if (!isdigit((unsigned char)**s))
+			return -1;
+		*v = 10 * *v + (**s - '0');
 	}
-	(void)f0;
-	return sum;
+	return 0;
 }
 
-void store_curve_stats(const double *t_s, const double *f_n, size_t n,
-		       struct store_curve *c)
+static int days_in_month(int y, int m)
 {
-	double peak = 0, thr, t_ign = NAN, t_out = NAN, prev_t = 0, prev_f = 0;
-	size_t last = 0;
-	int found = 0;
+	static const int d[] = { 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31 };
+	int leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
 
-	c->total_impulse_ns = c->window_impulse_ns = c->burn_time_s = NAN;
-	c->average_thrust_n = c->peak_thrust_n = NAN;
-	c->impulse_class[0] = '\0';
-	if (n == 0)
-		return;
-	for (size_t i = 0; i < n; i++)
-		if (f_n[i] > peak)
-			peak = f_n[i];
-	c->peak_thrust_n = peak;
-	c->total_impulse_ns = curve_integral(t_s, f_n, n, 0, t_s[n - 1]);
-	if (peak <= 0)
-		return;
-	/* Burn window: first rise above and last fall below 5 % of peak,
-	 * interpolated between points (THRUST_BURN_FRACTION, thrust.h). */
-	thr = THRUST_BURN_FRACTION * peak;
-	for (size_t i = 0; i < n; i++) {
-		if (f_n[i] >= thr) {
-			if (!found) {
-				t_ign = f_n[i] == prev_f ? t_s[i]
-					: prev_t + (thr - prev_f) * (t_s[i] - prev_t) / (f_n[i] - prev_f);
-				if (prev_f >= thr)
-					t_ign = prev_t;
-				found = 1;
-			}
-			last = i;
-		}
-		prev_t = t_s[i];
-		prev_f = f_n[i];
+	return m == 2 && leap ? 29 : d[m - 1];
+}
+
+/* "THH:MM[:SS[.fff]][Z|+HH:MM]" after a date (ISO 8601-1:2019, 5.3 and 5.4). */
+static int time_ok(const char *s)
+{
+	int h, mi, sec = 0, oh, om;
+
+	if ((*s != 'T' && *s != ' ') || (s++, digits(&s, 2, &h)) < 0 || *s++ != ':' ||
+	    digits(&s, 2, &mi) < 0 || h > 23 || mi > 59)
+		return 0;
+	if (*s == ':' && ((s++, digits(&s, 2, &sec)) < 0 || sec > 60))
+		return 0;
+	if (*s == '.') {
+		s++;
+		if (!isdigit((unsigned char)*s))
+			return 0;
+		while (isdigit((unsigned char)*s))
+			s++;
 	}
-	if (last + 1 < n && f_n[last] != f_n[last + 1])
-		t_out = t_s[last] + (f_n[last] - thr) * (t_s[last + 1] - t_s[last]) /
-					(f_n[last] - f_n[last + 1]);
-	else
-		t_out = t_s[last];
-	c->burn_time_s = t_out - t_ign;
-	c->window_impulse_ns = curve_integral(t_s, f_n, n, t_ign, t_out);
-	if (c->burn_time_s > 0)
-		c->average_thrust_n = c->window_impulse_ns / c->burn_time_s;
-	thrust_impulse_class(c->total_impulse_ns, c->impulse_class, sizeof c->impulse_class,
-			     NULL, NULL);
+	if (*s == 'Z')
+		return s[1] == '\0';
+	if (*s == '+' || *s == '-')
+		return (s++, digits(&s, 2, &oh)) == 0 && *s++ == ':' && digits(&s, 2, &om) == 0 &&
+		       oh <= 14 && om <= 59 && *s == '\0';
+	return *s == '\0';
+}
+
+int store_date_check(const char *date, struct ad_error *err)
+{
+	const char *s = date;
+	int y, m = 1, d = 1, ok = digits(&s, 4, &y) == 0;
+
+	if (ok && *s == '-') {
+		s++;
+		ok = digits(&s, 2, &m) == 0 && m >= 1 && m <= 12;
+		if (ok && *s == '-') {
+			s++;
+			ok = digits(&s, 2, &d) == 0 && d >= 1 && d <= days_in_month(y, m);
+			if (ok && *s)
+				ok = time_ok(s);
+		} else if (ok) {
+			ok = *s == '\0';
+		}
+	} else if (ok) {
+		ok = *s == '\0';
+	}
+	if (!ok)
+		return ad_error_set(err, AD_ERR_FORMAT,
+				    "expected an ISO 8601 date (1991, 1991-08, 1991-08-19 or "
+				    "1991-08-19T14:30), got '%s'",
+				    date);
+	return 0;
+}
+
+static const char *const source_names[] = { "measured", "cert", "mfr", "user" };
+
+int store_source_check(const char *src, struct ad_error *err)
+{
+	for (size_t i = 0; i < AD_ARRAY_SIZE(source_names); i++)
+		if (strcmp(src, source_names[i]) == 0)
+			return 0;
+	return ad_error_set(err, AD_ERR_ARG,
+			    "motor source '%s': expected measured, cert, mfr or user", src);
+}
+
+/* The rules between a motor's fields. */
+static int motor_rules(const struct store_motor *m, struct ad_error *err)
+{
+	int rc;
+
+	if (!m->manufacturer[0] || !m->designation[0])
+		return ad_error_set(err, AD_ERR_ARG, "a motor needs a manufacturer and a designation");
+	if ((rc = store_source_check(m->source, err)) < 0)
+		return rc;
+	if (m->type[0] && strcmp(m->type, "SU") && strcmp(m->type, "reload") &&
+	    strcmp(m->type, "hybrid"))
+		return ad_error_set(err, AD_ERR_ARG,
+				    "motor %s %s: type '%s': expected SU, reload or hybrid",
+				    m->manufacturer, m->designation, m->type);
+	/* the .eng reader's rule (common/format/motor.h) */
+	if (m->prop_mass_kg > m->total_mass_kg)
+		return ad_error_set(err, AD_ERR_RANGE,
+				    "motor %s %s: propellant mass %g kg exceeds the total mass %g kg",
+				    m->manufacturer, m->designation, m->prop_mass_kg,
+				    m->total_mass_kg);
+	return 0;
+}
+
+int store_record_validate(enum store_record_kind kind, const void *rec, struct ad_error *err)
+{
+	size_t n;
+	const struct field *fl = fields_of(kind, &n);
+	const char *base = rec;
+	int rc;
+
+	for (size_t i = 0; i < n; i++) {
+		const struct field *f = &fl[i];
+		const char *m = base + f->offset;
+		if (f->type == F_REAL) {
+			double v = *(const double *)(const void *)m;
+			if (!isnan(v) && !(v >= f->min && v <= f->max))
+				return ad_error_set(err, AD_ERR_RANGE,
+						    "%s: %g is out of range (%g .. %g)",
+						    f->key, v, f->min, f->max);
+		} else if (f->type == F_NAME && (m[0] || kind == STORE_REC_VEHICLE)) {
+			if ((rc = store_name_check(f->key, m, err)) < 0)
+				return rc;
+		} else if (f->type == F_DATE && m[0] && (rc = store_date_check(m, err)) < 0) {
+			ad_error_prefix(err, "%s", f->key);
+			return rc;
+		}
+	}
+	if (kind == STORE_REC_MOTOR)
+		return motor_rules(rec, err);
+	return 0;
 }
 
 /* ---- names ----------------------------------------------------------- */
@@ -374,4 +513,15 @@ void store_common_name(const char *designation, char *out, size_t size)
 		out[j - start] = '\0';
 		return;
 	}
+}
+
+void store_class_of_common_name(const char *common, char *out, size_t size)
+{
+	size_t k = strcspn(common, "0123456789");
+
+	out[0] = '\0';
+	if (strncmp(common, "1/", 2) == 0 && strlen(common) > 3)
+		k = 3 + strcspn(common + 3, "0123456789");
+	if (k > 0 && k < size && common[k])
+		memcpy(out, common, k), out[k] = '\0';
 }
