@@ -95,6 +95,9 @@ int store_db_fail(struct store *st, struct ad_error *err, const char *what)
 				    "%s: %s: corrupt aerodaq database (%s); run aerodaq db check",
 				    st->path, what, sqlite3_errmsg(st->db));
 	case SQLITE_READONLY:
+		explain_access(st->path, why, sizeof why);
+		return ad_error_set(err, AD_ERR_IO, "%s: nothing written: %s", st->path,
+				    why[0] ? why : sqlite3_errmsg(st->db));
 	case SQLITE_CANTOPEN:
 	case SQLITE_PERM:
 		explain_access(st->path, why, sizeof why);

@@ -281,6 +281,9 @@ int store_name_check(const char *what, const char *name, struct ad_error *err)
 
 	if (!name[0])
 		return ad_error_set(err, AD_ERR_ARG, "%s: empty", what);
+	if (isspace((unsigned char)name[0]) || isspace((unsigned char)name[strlen(name) - 1]))
+		return ad_error_set(err, AD_ERR_ARG, "%s '%s': a name may not begin or end with a blank",
+				    what, name);
 	if (name[0] == '#')
 		return ad_error_set(err, AD_ERR_ARG,
 				    "%s '%s': a name may not begin with '#' (that is how ids are "

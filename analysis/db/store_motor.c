@@ -215,7 +215,7 @@ static int motor_by_id(struct store *st, const char *name, struct store_motor *o
 		return rc;
 	if (rc == 1 && named.id != id)
 		return ad_error_set(err, AD_ERR_AMBIGUOUS,
-				    "'%s' is the id of motor #%ld and the designation of motor #%lld "
+				    "motor '%s' is ambiguous: the id of motor #%ld and the designation of motor #%lld "
 				    "(%s %s, stored before names could not begin with '#'); rename "
 				    "that one with aerodaq db edit motor '#%lld' designation=...",
 				    name, id, (long long)named.id, named.manufacturer,

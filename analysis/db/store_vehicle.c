@@ -116,7 +116,7 @@ static int vehicle_by_id(struct store *st, const char *name, struct store_vehicl
 		return rc;
 	if (rc == 1 && named.id != id)
 		return ad_error_set(err, AD_ERR_AMBIGUOUS,
-				    "'%s' is the id of vehicle #%ld and the name of vehicle #%lld "
+				    "vehicle '%s' is ambiguous: the id of vehicle #%ld and the name of vehicle #%lld "
 				    "(stored before names could not begin with '#'); rename that one "
 				    "with aerodaq db edit vehicle '#%lld' name=...",
 				    name, id, (long long)named.id, (long long)named.id);
