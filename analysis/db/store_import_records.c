@@ -61,10 +61,13 @@ static void motor_defaults(struct store_motor *m)
 /* Checks the record of the section that just ended. */
 static int rec_flush(struct rec_state *s, struct ad_error *err)
 {
-	struct import_item *it = &s->p->items[s->item];
 	struct ad_error e2 = AD_ERROR_INIT(NULL);
+	struct import_item *it;
 	const void *rec = NULL;
 
+	if (s->sec == SEC_NONE)
+		return 0;
+	it = &s->p->items[s->item];
 	switch (s->sec) {
 	case SEC_NONE:
 		return 0;

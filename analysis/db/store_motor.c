@@ -5,6 +5,7 @@
  */
 #include "analysis/db/store_records_int.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -673,4 +674,78 @@ int store_load_curve(struct store *st, int64_t motor_id, int64_t curve_id,
 		motor_curve_init(out);
 	}
 	return rc;
+}
+
+/* ---- "did you mean" ------------------------------------------------- */
+
+/* Case-insensitive Levenshtein distance of a and b (each < 256 bytes). */
+static size_t edit_distance(const char *a, const char *b)
+{
+	size_t la = strlen(a), lb = strlen(b), row[256], prev, cur;
+
+	if (la > 255 || lb > 255)
+		return (size_t)-1;
+	for (size_t j = 0; j <= lb; j++)
+		row[j] = j;
+	for (size_t i = 1; i <= la; i++) {
+		prev = row[0];
+		row[0] = i;
+		for (size_t j = 1; j <= lb; j++) {
+			size_t sub = prev + (tolower((unsigned char)a[i - 1]) !=
+					     tolower((unsigned char)b[j - 1]));
+			cur = row[j];
+			row[j] = sub;
+			if (row[j - 1] + 1 < row[j])
+				row[j] = row[j - 1] + 1;
+			if (cur + 1 < row[j])
+				row[j] = cur + 1;
+			prev = cur;
+		}
+	}
+	return row[lb];
+}
+
+int store_suggest_motor(struct store *st, const char *name, char *buf, size_t size,
+			struct ad_error *err)
+{
+	struct store_stmt *s;
+	size_t best = (size_t)-1, len = strlen(name);
+	size_t limit = len / STORE_SUGGEST_CHARS_PER_EDIT > STORE_SUGGEST_EDITS
+			       ? len / STORE_SUGGEST_CHARS_PER_EDIT
+			       : STORE_SUGGEST_EDITS;
+	int rc = store_prepare(st, "SELECT manufacturer, manufacturer_abbrev, designation, common_name"
+				   " FROM motors", &s, err);
+
+	if (rc < 0)
+		return rc;
+	buf[0] = '\0';
+	while ((rc = store_step(st, s, "motors", err)) == 1) {
+		char mfr[64], abbrev[32], des[64], common[32], names[5][160];
+		const char *known;
+		store_col_text(s, 0, mfr, sizeof mfr);
+		store_col_text(s, 1, abbrev, sizeof abbrev);
+		store_col_text(s, 2, des, sizeof des);
+		store_col_text(s, 3, common, sizeof common);
+		known = store_manufacturer_abbrev(mfr);
+		snprintf(names[0], sizeof names[0], "%s %s", mfr, des);
+		snprintf(names[1], sizeof names[1], "%s %s", abbrev[0] ? abbrev : mfr, des);
+		snprintf(names[2], sizeof names[2], "%s %s", known ? known : mfr, des);
+		snprintf(names[3], sizeof names[3], "%s", des);
+		snprintf(names[4], sizeof names[4], "%s", common);
+		for (int k = 0; k < 5; k++) {
+			size_t d = edit_distance(name, names[k]);
+			if (d < best && names[k][0]) {
+				best = d;
+				snprintf(buf, size, "%s", names[0]);
+			}
+		}
+	}
+	store_release(st, s);
+	if (rc < 0)
+		return rc;
+	if (best > limit) {
+		buf[0] = '\0';
+		return 0;
+	}
+	return 1;
 }

@@ -123,6 +123,19 @@ struct store_motor_filter {
 int store_list_motors(struct store *st, const struct store_motor_filter *f,
 		      struct store_motor **out, size_t *n, struct ad_error *err);
 
+/*
+ * The stored motor whose name is closest to name, for a "did you mean"
+ * when a lookup finds nothing: the case-insensitive edit distance to its
+ * "MANUFACTURER DESIGNATION", "ABBREVIATION DESIGNATION" (its own or the
+ * .eng one, "AT"), designation or common name, at most STORE_SUGGEST_EDITS edits or one per
+ * STORE_SUGGEST_CHARS_PER_EDIT characters of name, whichever is more.
+ * 1 and "MANUFACTURER DESIGNATION" in buf, 0 none near, < 0 an error.
+ */
+#define STORE_SUGGEST_EDITS 2
+#define STORE_SUGGEST_CHARS_PER_EDIT 5
+int store_suggest_motor(struct store *st, const char *name, char *buf, size_t size,
+			struct ad_error *err);
+
 /* Curves of a motor, oldest first. */
 int store_motor_curves(struct store *st, int64_t motor_id, struct store_curve **out,
 		       size_t *n, struct ad_error *err);
@@ -191,6 +204,17 @@ int store_add_static_test(struct store *st, const char *motor_name,
 
 int store_list_static_tests(struct store *st, struct store_static_test **out,
 			    size_t *n, struct ad_error *err);
+/* The static test with that id. */
+int store_get_static_test(struct store *st, int64_t id, struct store_static_test *out,
+			  struct ad_error *err);
+/*
+ * The first static test of a curve (curve_id > 0), or else of a run file
+ * (run_sha256, as store_sha256_file gives it): 1 found (into out), 0
+ * none, < 0 an error. For a command that refuses to store the same run
+ * twice, and one that names the test whose curve it flies.
+ */
+int store_find_static_test(struct store *st, int64_t curve_id, const char *run_sha256,
+			   struct store_static_test *out, struct ad_error *err);
 
 /* ---- vehicles -------------------------------------------------------- */
 

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 
 #include "analysis/thrust.h"
 #include "common/format/motor.h"
@@ -106,6 +107,17 @@ static int measured_motor(const char *name, const struct motor_curve *curve,
 		ad_strlcpy(m->manufacturer, full, sizeof m->manufacturer);
 	}
 	ad_strlcpy(m->designation, name, sizeof m->designation);
+	/* "Club F50" given with --mfr Club --name F50: the motor Club, designation F50,
+	 * which the lookup finds by the same name and the .eng export can write */
+	if (curve->name[0] && strcmp(name, curve->name) != 0) {
+		char whole[200];
+		snprintf(whole, sizeof whole, "%s %s", m->manufacturer, curve->name);
+		if (strcasecmp(whole, name) == 0 ||
+		    (m->manufacturer_abbrev[0] &&
+		     snprintf(whole, sizeof whole, "%s %s", m->manufacturer_abbrev, curve->name) > 0 &&
+		     strcasecmp(whole, name) == 0))
+			ad_strlcpy(m->designation, curve->name, sizeof m->designation);
+	}
 	store_common_name(r->designation[0] ? r->designation : name, m->common_name,
 			  sizeof m->common_name);
 	ad_strlcpy(m->impulse_class, r->impulse_class, sizeof m->impulse_class);
@@ -118,6 +130,32 @@ static int measured_motor(const char *name, const struct motor_curve *curve,
 	snprintf(m->note, sizeof m->note, "created by a static test%s%s", run_path ? " of " : "",
 		 run_path ? run_path : "");
 	return 0;
+}
+
+/*
+ * What a later test of a measured motor gives for its header (the export's
+ * options) fills what the motor does not know yet; what it knows is kept.
+ */
+static int complete_header(struct store *st, struct store_motor *m,
+			   const struct motor_curve *curve, struct ad_error *err)
+{
+	int changed = 0;
+
+#define FILL(member, value)                          \
+	if (isnan(m->member) && (value) > 0) {       \
+		m->member = (value);                 \
+		changed = 1;                         \
+	}
+	FILL(diameter_mm, curve->diameter_mm)
+	FILL(length_mm, curve->length_mm)
+	FILL(prop_mass_kg, curve->prop_mass_kg)
+	FILL(total_mass_kg, curve->total_mass_kg)
+#undef FILL
+	if (!m->delays[0] && curve->delays[0]) {
+		ad_strlcpy(m->delays, curve->delays, sizeof m->delays);
+		changed = 1;
+	}
+	return changed ? store_update_motor(st, m, err) : 0;
 }
 
 /* The row of a static test: every number of r, the provenance as given. */
@@ -176,6 +214,8 @@ int store_add_static_test(struct store *st, const char *motor_name,
 	rc = store_find_motor(st, motor_name, &m, err);
 	if (rc == AD_ERR_NOTFOUND)
 		rc = measured_motor(motor_name, curve, r, run, &m, err);
+	else if (rc == 0 && strcmp(m.source, "measured") == 0)
+		rc = complete_header(st, &m, curve, err);
 	test_row(r, p, sha, &t);
 	/* the curve is measured whatever the motor's own source */
 	ad_strlcpy(m.source, "measured", sizeof m.source);
@@ -191,6 +231,26 @@ int store_list_static_tests(struct store *st, struct store_static_test **out,
 			    size_t *n, struct ad_error *err)
 {
 	return store_row_list(st, &store_test_table, NULL, NULL, NULL, 0, (void **)out, n, err);
+}
+
+int store_get_static_test(struct store *st, int64_t id, struct store_static_test *out,
+			  struct ad_error *err)
+{
+	return store_row_get(st, &store_test_table, id, out, err);
+}
+
+int store_find_static_test(struct store *st, int64_t curve_id, const char *run_sha256,
+			   struct store_static_test *out, struct ad_error *err)
+{
+	struct store_arg by_curve = STORE_ARG_I(curve_id), by_run = STORE_ARG_T(run_sha256);
+
+	if (curve_id > 0)
+		return store_row_find(st, &store_test_table, "t.curve_id = ?1", &by_curve, 1, out,
+				      err);
+	if (run_sha256 && run_sha256[0])
+		return store_row_find(st, &store_test_table, "t.run_sha256 = ?1", &by_run, 1, out,
+				      err);
+	return 0;
 }
 
 /* ---- balance runs ---------------------------------------------------- */

@@ -1,5 +1,5 @@
 /*
- * bench_store.c - the store's budgets (issue 5): import of the whole
+ * bench_store.c - the store's budgets (docs/database.md): import of the whole
  * thrustcurve-db JSON <= 2 s, a lookup by name <= 1 ms, listing 10 000
  * motors <= 0.2 s. Each figure is printed with a baseline measured in
  * the same run: parsing the same JSON with cJSON alone, a lookup by

@@ -94,15 +94,17 @@ test_absurd_numbers_are_refused() {
 test_show_does_not_cut_numbers() {
 	rm -f "$TMP/h.db"*
 	db add-vehicle Wide
-	# written by another program: 1e300 is no vehicle's inertia, but it is in the file
-	sqlite3 "$TMP/h.db" "UPDATE vehicles SET inertia_kgm2 = 1e300" || { fail sqlite3; return; }
-	# python3 formats the same double independently
-	local want
-	want=$(python3 -c 'print("%.6f" % 1e300)')
-	[ ${#want} -gt 300 ] || { fail "python3: $want"; return; }
+	# written by another program: 2^1000 is no vehicle's inertia, but it is in
+	# the file; 2^50 multiplied 20 times is exact in binary floating point
+	local e want
+	e=$(printf '1125899906842624.0%.0s*' $(seq 20))
+	sqlite3 "$TMP/h.db" "UPDATE vehicles SET inertia_kgm2 = ${e%\*}" || { fail sqlite3; return; }
+	# bc computes the same number independently, every digit
+	want=$(echo '2^1000' | BC_LINE_LENGTH=0 bc)
+	[ ${#want} -eq 302 ] || { fail "bc: $want"; return; }
 	db show vehicle Wide
 	status_is 0
-	output_contains "I_L $want kg m^2"
+	output_contains "I_L $want.000000 kg m^2"
 }
 
 test_edits_that_would_break_a_record_are_refused() {

@@ -1405,6 +1405,12 @@ TEST(records_refuse_duplicate_keys_and_bad_dates)
 
 	if (!st)
 		return;
+	/* nothing in it: empty, or only comments */
+	test_write_file(path, "");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "rec.ini:1:") != NULL, "%s", err.msg);
+	test_write_file(path, "# a comment\n; another\n\n");
+	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
 	test_write_file(path, "[vehicle]\nname = A\nname = B\n");
 	CHECK_INT(store_import(st, path, NULL, NULL, &err), AD_ERR_FORMAT);
 	CHECK_MSG(strstr(err.msg, "rec.ini:3:") && strstr(err.msg, "line 2"), "%s", err.msg);
@@ -1793,4 +1799,86 @@ TEST(a_writer_waits_and_says_so)
 	setenv("AERODAQ_DB_WAIT_S", "soon", 1);
 	CHECK_INT(store_open(path, &st, &err), AD_ERR_ARG);
 	unsetenv("AERODAQ_DB_WAIT_S");
+}
+
+/* ---- what `thrust --store` and `predict --test` need ---------------- */
+
+/* "AeroTek G80T" is close to the stored "AeroTech G80T"; "Z9" is close to nothing. */
+TEST(suggest_the_closest_motor)
+{
+	struct store *st = store_with_excerpt("suggest.db");
+	struct ad_error err = TEST_ERROR;
+	char buf[160];
+
+	if (!st)
+		return;
+	CHECK_INT(store_suggest_motor(st, "AeroTek K550W", buf, sizeof buf, &err), 1);
+	CHECK_STR(buf, "AeroTech K550W");
+	CHECK_INT(store_suggest_motor(st, "AT K55OW", buf, sizeof buf, &err), 1);	/* O for 0 */
+	CHECK_STR(buf, "AeroTech K550W");
+	CHECK_INT(store_suggest_motor(st, "k1000", buf, sizeof buf, &err), 1);	/* common name */
+	CHECK_STR(buf, "Kosdon by AeroTech K1000S");
+	CHECK_INT(store_suggest_motor(st, "Z9", buf, sizeof buf, &err), 0);
+	CHECK_STR(buf, "");
+	CHECK_INT(store_suggest_motor(st, "Estes Industries C6-5", buf, sizeof buf, &err), 0);
+	store_close(st);
+}
+
+/*
+ * A test is found by its curve and by its run file; a measured motor given
+ * as "MFR NAME" with the export's manufacturer and name is that motor, and
+ * a later test fills the header fields it did not know.
+ */
+TEST(static_tests_found_by_curve_and_run)
+{
+	struct store *st = open_ok(db_path("find-test.db"));
+	double t[] = { 0.5, 1.0, 2.0, 2.5 }, f[] = { 40, 40, 40, 0 };
+	struct store_provenance p = { 0 };
+	struct store_static_test got;
+	struct motor_curve c;
+	struct thrust_result r;
+	struct store_motor m;
+	struct ad_error err = TEST_ERROR;
+	char run[512], sha[65];
+	int64_t id = 0;
+
+	if (!st)
+		return;
+	snprintf(run, sizeof run, "%s/run-f40.csv", test_tmpdir());
+	test_write_file(run, "abc");
+	motor_curve_init(&c);
+	ad_strlcpy(c.name, "F40", sizeof c.name);
+	ad_strlcpy(c.manufacturer, "Club", sizeof c.manufacturer);
+	c.n = 4;
+	c.t_s = t;
+	c.f_n = f;
+	memset(&r, 0, sizeof r);
+	r.total_impulse_ns = 80;
+	p.run_path = run;
+	CHECK_MSG(store_add_static_test(st, "Club F40", &c, &r, &p, &id, &err) == 0, "%s", err.msg);
+	CHECK(store_find_motor(st, "Club F40", &m, &err) == 0);
+	CHECK_STR(m.manufacturer, "Club");
+	CHECK_STR(m.designation, "F40");
+	CHECK(isnan(m.diameter_mm));
+	CHECK(store_get_static_test(st, id, &got, &err) == 0);
+	CHECK_INT(store_find_static_test(st, got.curve_id, NULL, &got, &err), 1);
+	CHECK_INT(got.id, id);
+	CHECK(store_sha256_file(run, sha, &err) == 0);
+	CHECK_INT(store_find_static_test(st, 0, sha, &got, &err), 1);
+	CHECK_INT(got.id, id);
+	CHECK_INT(store_find_static_test(st, 0, "0000", &got, &err), 0);
+	CHECK_INT(store_get_static_test(st, id + 1, &got, &err), AD_ERR_NOTFOUND);
+	/* a second test with the export's header: the unknown fields are filled */
+	c.diameter_mm = 29;
+	c.length_mm = 124;
+	ad_strlcpy(c.delays, "6", sizeof c.delays);
+	f[1] = 41;
+	CHECK(store_add_static_test(st, "Club F40", &c, &r, &p, NULL, &err) == 0);
+	CHECK(store_find_motor(st, "Club F40", &m, &err) == 0);
+	CHECK_NEAR(m.diameter_mm, 29, 0);
+	CHECK_NEAR(m.length_mm, 124, 0);
+	CHECK_STR(m.delays, "6");
+	CHECK_INT(m.n_curves, 2);
+	CHECK_INT(counts(st).motors, 1);
+	store_close(st);
 }
