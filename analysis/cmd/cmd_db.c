@@ -974,7 +974,7 @@ static int do_summary(struct db_opts *o)
 		       c.static_tests, c.vehicles, c.balance_runs, c.flights, c.import_files);
 		if (c.imports_incomplete)
 			printf("  %zu interrupted import(s): import the same file again to complete "
-			       "it (aerodaq db check lists them)\n", c.imports_incomplete);
+			       "it\n", c.imports_incomplete);
 	}
 	store_close(st);
 	return 0;

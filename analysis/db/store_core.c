@@ -202,11 +202,6 @@ int store_tx_end(struct store *st, int rc, struct ad_error *err)
 	return 0;
 }
 
-int store_tx_depth(const struct store *st)
-{
-	return st->tx_depth;
-}
-
 /* ---- paths ----------------------------------------------------------- */
 
 int store_default_path(char *buf, size_t size, struct ad_error *err)

@@ -248,7 +248,10 @@ int store_find_motor(struct store *st, const char *name, struct store_motor *out
 
 	if (!name || ad_strlcpy(trimmed, name, sizeof trimmed) >= sizeof trimmed)
 		return ad_error_set(err, AD_ERR_ARG, "motor name missing or too long");
-	memmove(trimmed, ad_strtrim(trimmed), strlen(ad_strtrim(trimmed)) + 1);
+	{
+		char *t = ad_strtrim(trimmed);
+		memmove(trimmed, t, strlen(t) + 1);
+	}
 	if (!*trimmed)
 		return ad_error_set(err, AD_ERR_ARG, "empty motor name");
 	if (trimmed[0] == '#')

@@ -165,10 +165,3 @@ int store_import_file_done(struct store *st, int64_t id, struct ad_error *err)
 	store_release(st, s);
 	return rc;
 }
-
-int store_import_files_incomplete(struct store *st, struct store_import_file **out, size_t *n,
-				  struct ad_error *err)
-{
-	return store_row_list(st, &store_import_file_table, "i.complete = 0", NULL, NULL, 0,
-			      (void **)out, n, err);
-}

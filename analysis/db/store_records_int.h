@@ -101,8 +101,5 @@ int store_import_file_begin(struct store *st, const char *path, const char *sha2
 			    const char *kind, int64_t *id, struct ad_error *err);
 /* Marks it complete. */
 int store_import_file_done(struct store *st, int64_t id, struct ad_error *err);
-/* Imports that began and did not end (malloc'd array, caller frees). */
-int store_import_files_incomplete(struct store *st, struct store_import_file **out, size_t *n,
-				  struct ad_error *err);
 
 #endif

@@ -27,8 +27,6 @@ extern const char *const store_migrations[STORE_SCHEMA_VERSION];
  */
 int store_tx_begin(struct store *st, struct ad_error *err);
 int store_tx_end(struct store *st, int rc, struct ad_error *err);
-/* Depth of the open transaction (0: none). */
-int store_tx_depth(const struct store *st);
 
 /* ---- statements ------------------------------------------------------ */
 
