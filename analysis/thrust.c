@@ -122,7 +122,16 @@ static const struct {
 	{ "filter_kind", offsetof(struct thrust_options, filter_kind), 1 },
 	{ "filter_hz", offsetof(struct thrust_options, filter_hz), 0 },
 	{ "notch_width_hz", offsetof(struct thrust_options, notch_width_hz), 0 },
+	{ "compensation", offsetof(struct thrust_options, compensation), 1 },
+	{ "stand_fn_hz", offsetof(struct thrust_options, stand_fn_hz), 0 },
+	{ "stand_zeta", offsetof(struct thrust_options, stand_zeta), 0 },
+	{ "comp_lowpass_hz", offsetof(struct thrust_options, comp_lowpass_hz), 0 },
+	{ "motor_file", offsetof(struct thrust_options, motor_file), 1 },
 };
+/* A member added at the end of struct thrust_options needs its row above. */
+_Static_assert(sizeof(struct thrust_options) - offsetof(struct thrust_options, motor_file) -
+			       sizeof(int) < sizeof(double),
+	       "struct thrust_options has a member that thrust_option_keys does not list");
 
 int thrust_options_json(const struct thrust_options *o, char *buf, size_t size,
 			struct ad_error *err)

@@ -14,7 +14,6 @@
 #include <nettle/sha2.h>
 
 #include "analysis/curve.h"
-#include "analysis/thrust.h"
 #include "common/format/motor.h"
 #include "common/util.h"
 
@@ -409,22 +408,20 @@ int store_curve_check(const struct motor_curve *c, struct ad_error *err)
 int store_curve_numbers(const struct motor_curve *c, struct store_curve *out,
 			struct ad_error *err)
 {
-	struct motor_stats ms;
-	int rc = curve_motor_stats(c, &ms, err);
+	struct curve_stats cs;
+	int rc = curve_stats_motor(c, &cs, err);
 
 	out->total_impulse_ns = out->window_impulse_ns = out->burn_time_s = NAN;
 	out->average_thrust_n = out->peak_thrust_n = NAN;
 	out->impulse_class[0] = '\0';
 	if (rc < 0)
 		return rc;
-	out->total_impulse_ns = ms.total_impulse_ns;
-	out->burn_time_s = ms.burn_time_s;
-	out->average_thrust_n = ms.average_thrust_n;
-	/* curve_motor_stats' average is the window impulse over the burn time */
-	out->window_impulse_ns = ms.average_thrust_n * ms.burn_time_s;
-	out->peak_thrust_n = ms.peak_thrust_n;
-	thrust_impulse_class(ms.total_impulse_ns, out->impulse_class, sizeof out->impulse_class,
-			     NULL, NULL);
+	out->total_impulse_ns = cs.total_impulse_ns;
+	out->window_impulse_ns = cs.w.window_impulse_ns;
+	out->burn_time_s = cs.burn_time_s;
+	out->average_thrust_n = cs.average_thrust_n;
+	out->peak_thrust_n = cs.peak_thrust_n;
+	ad_strlcpy(out->impulse_class, cs.impulse_class, sizeof out->impulse_class);
 	return 0;
 }
 

@@ -185,6 +185,12 @@ struct store_static_test {
 	       average_thrust_n, peak_thrust_n, peak_time_s, percent_of_class,
 	       isp_s, impulse_uncertainty_ns, stand_frequency_hz, noise_rms_n;
 	char impulse_class[8], designation[32];
+	/* (v4) the stand compensation (peak_thrust_n is then the motor's) */
+	double peak_raw_n;		/* the recorded peak */
+	char comp_source[12];		/* "rig", "detected", "none"; "" before v4 */
+	double comp_frequency_hz, comp_damping_ratio, comp_lowpass_hz;
+	double complete;		/* 1 the record held the whole burn, 0 not, NAN unknown */
+	char end_reason[320];		/* why not */
 };
 
 /*

@@ -125,11 +125,20 @@ const char *const store_migrations[STORE_SCHEMA_VERSION] = {
 	/* 4: an import commits in batches and is complete only after its
 	 * last one (an interrupted import is resumed by importing the file
 	 * again); indexes that make filtered listings cost the rows they
-	 * return, not the table */
+	 * return, not the table; a static test's stand compensation and
+	 * whether its record held the whole burn */
 	"ALTER TABLE import_files ADD COLUMN complete INTEGER NOT NULL DEFAULT 1"
 	" CHECK (complete IN (0, 1));"
 	"CREATE INDEX motors_class ON motors(impulse_class COLLATE NOCASE);"
 	"CREATE INDEX motors_source ON motors(source);"
 	"CREATE INDEX motors_abbrev ON motors(manufacturer_abbrev);"
-	"CREATE INDEX import_files_incomplete ON import_files(complete) WHERE complete = 0;",
+	"CREATE INDEX import_files_incomplete ON import_files(complete) WHERE complete = 0;"
+	"CREATE INDEX static_tests_run ON static_tests(run_sha256);"
+	"ALTER TABLE static_tests ADD COLUMN peak_raw_n REAL;"
+	"ALTER TABLE static_tests ADD COLUMN comp_source TEXT NOT NULL DEFAULT '';"
+	"ALTER TABLE static_tests ADD COLUMN comp_frequency_hz REAL;"
+	"ALTER TABLE static_tests ADD COLUMN comp_damping_ratio REAL;"
+	"ALTER TABLE static_tests ADD COLUMN comp_lowpass_hz REAL;"
+	"ALTER TABLE static_tests ADD COLUMN complete INTEGER;"
+	"ALTER TABLE static_tests ADD COLUMN end_reason TEXT NOT NULL DEFAULT '';",
 };

@@ -47,6 +47,13 @@ static const struct store_col test_cols[] = {
 	TC(STORE_REAL, 0, "impulse_uncertainty_ns", NULL, impulse_uncertainty_ns),
 	TC(STORE_REAL, 0, "stand_frequency_hz", NULL, stand_frequency_hz),
 	TC(STORE_REAL, 0, "noise_rms_n", NULL, noise_rms_n),
+	TC(STORE_REAL, 0, "peak_raw_n", NULL, peak_raw_n),
+	TC(STORE_TEXT, 0, "comp_source", NULL, comp_source),
+	TC(STORE_REAL, 0, "comp_frequency_hz", NULL, comp_frequency_hz),
+	TC(STORE_REAL, 0, "comp_damping_ratio", NULL, comp_damping_ratio),
+	TC(STORE_REAL, 0, "comp_lowpass_hz", NULL, comp_lowpass_hz),
+	TC(STORE_REAL, 0, "complete", NULL, complete),
+	TC(STORE_TEXT, 0, "end_reason", NULL, end_reason),
 };
 
 const struct store_table store_test_table = {
@@ -187,6 +194,13 @@ static void test_row(const struct thrust_result *r, const struct store_provenanc
 	t->impulse_uncertainty_ns = r->impulse_uncertainty_ns;
 	t->stand_frequency_hz = r->stand_frequency_hz;
 	t->noise_rms_n = r->noise_rms_n;
+	t->peak_raw_n = r->peak_raw_n;
+	ad_strlcpy(t->comp_source, r->comp_source, sizeof t->comp_source);
+	t->comp_frequency_hz = r->comp_frequency_hz;
+	t->comp_damping_ratio = r->comp_damping_ratio;
+	t->comp_lowpass_hz = r->comp_lowpass_hz;
+	t->complete = r->complete ? 1 : 0;
+	ad_strlcpy(t->end_reason, r->end_reason, sizeof t->end_reason);
 }
 
 int store_add_static_test(struct store *st, const char *motor_name,

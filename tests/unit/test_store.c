@@ -21,6 +21,7 @@
 #include "common/util.h"
 #include "tests/test.h"
 
+#include <cjson/cJSON.h>
 #include <sqlite3.h>
 
 static char *fixture(const char *rel)
@@ -800,6 +801,12 @@ TEST(static_test_with_provenance)
 	r.stand_frequency_hz = NAN;
 	ad_strlcpy(r.impulse_class, "F", sizeof r.impulse_class);
 	ad_strlcpy(r.designation, "F40-7", sizeof r.designation);
+	r.peak_raw_n = 43.25;
+	ad_strlcpy(r.comp_source, "rig", sizeof r.comp_source);
+	r.comp_frequency_hz = 90;
+	r.comp_damping_ratio = 0.02;
+	r.comp_lowpass_hz = 450;
+	r.complete = 1;
 	thrust_options_default(&o);
 	o.delay_s = 7;
 	CHECK(thrust_options_json(&o, opts, sizeof opts, &err) == 0);
@@ -820,7 +827,22 @@ TEST(static_test_with_provenance)
 		CHECK(strstr(tests[0].command, "--store") != NULL);
 		/* the options as the thrust module wrote them, stored as they are */
 		CHECK_STR(tests[0].options, opts);
-		CHECK(strstr(tests[0].options, "\"delay_s\":7") != NULL);
+		{
+			/* JSON an independent parser reads, every option under its name */
+			cJSON *j = cJSON_Parse(tests[0].options);
+			const cJSON *d = cJSON_GetObjectItemCaseSensitive(j, "delay_s");
+			CHECK(cJSON_IsObject(j));
+			CHECK(cJSON_IsNumber(d) && d->valuedouble == 7);
+			CHECK(cJSON_GetObjectItemCaseSensitive(j, "compensation") != NULL);
+			CHECK(cJSON_GetObjectItemCaseSensitive(j, "notch_width_hz") != NULL);
+			cJSON_Delete(j);
+		}
+		CHECK_NEAR(tests[0].peak_raw_n, 43.25, 0);
+		CHECK_STR(tests[0].comp_source, "rig");
+		CHECK_NEAR(tests[0].comp_frequency_hz, 90, 0);
+		CHECK_NEAR(tests[0].comp_damping_ratio, 0.02, 0);
+		CHECK_NEAR(tests[0].comp_lowpass_hz, 450, 0);
+		CHECK_NEAR(tests[0].complete, 1, 0);
 		CHECK_NEAR(tests[0].samples, 25000, 0);
 		CHECK_NEAR(tests[0].average_thrust_n, 39.75, 0);
 		CHECK(isnan(tests[0].isp_s));
