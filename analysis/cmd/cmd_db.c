@@ -3,6 +3,7 @@
  * command line (docs/man/aerodaq-db.1, docs/database.md). A thin layer
  * over analysis/db/store.h: parse, call, print.
  */
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <stddef.h>
@@ -329,7 +330,7 @@ static cJSON *balance_json(const struct store_balance_run *b)
  * (a struct numtext lives as long as the line it is printed on).
  */
 struct numtext {
-	char s[12][32];
+	char s[12][DBL_MAX_10_EXP + 32];	/* any double in full */
 	int n;
 };
 
@@ -481,15 +482,13 @@ static int print_vehicle(struct store *st, const struct store_vehicle *v, int js
 static int do_import(struct store *st, const struct db_opts *o, int argc, char **argv)
 {
 	struct ad_error err = CLI_ERROR;
+	struct store_import_options opt = { o->source };
 	cJSON *arr = o->json ? cJSON_CreateArray() : NULL;
 
-	if (o->source && store_set_import_source(st, o->source, &err) < 0) {
-		cJSON_Delete(arr);
-		return cli_fail_err(&err);
-	}
 	for (int i = 0; i < argc; i++) {
 		struct store_import_result r;
-		if (store_import(st, argv[i], &r, &err) < 0) {
+		ad_error_clear(&err);
+		if (store_import(st, argv[i], &opt, &r, &err) < 0) {
 			cJSON_Delete(arr);
 			return cli_fail_err(&err);
 		}
@@ -505,15 +504,20 @@ static int do_import(struct store *st, const struct db_opts *o, int argc, char *
 			cJSON_AddNumberToObject(j, "vehicles_added", (double)r.vehicles_added);
 			cJSON_AddNumberToObject(j, "flights_added", (double)r.flights_added);
 			cJSON_AddNumberToObject(j, "flights_linked", (double)r.flights_linked);
+			cJSON_AddNumberToObject(j, "curves_refused", (double)r.curves_refused);
+			cJSON_AddBoolToObject(j, "resumed", r.resumed);
 			cJSON_AddItemToArray(arr, j);
 		} else if (r.already_imported) {
 			printf("%s: already imported (same SHA-256), nothing added\n", argv[i]);
 		} else {
 			printf("%s (%s): %zu motors added, %zu already stored; %zu curves added, "
 			       "%zu already stored; %zu vehicles, %zu flights added; %zu flights linked "
-			       "to motors\n",
+			       "to motors",
 			       argv[i], r.kind, r.motors_added, r.motors_skipped, r.curves_added,
 			       r.curves_skipped, r.vehicles_added, r.flights_added, r.flights_linked);
+			if (r.curves_refused)
+				printf("; %zu curves refused (see the warnings)", r.curves_refused);
+			printf("%s\n", r.resumed ? "; an interrupted import completed" : "");
 		}
 	}
 	return arr ? cli_json_print(arr, 1) : 0;
@@ -856,24 +860,15 @@ static int parse_id(const char *what, const char *s, long *id)
 static int edit_flight(struct store *st, const char *which, int argc, char **argv,
 		       struct ad_error *err)
 {
-	struct store_flight *fl, f;
+	struct store_flight f;
 	char before[64];
-	size_t n;
 	long id;
-	int found = 0, rc;
+	int rc;
 
 	if ((rc = parse_id("db edit flight", which, &id)))
 		return rc;
-	if (store_list_flights(st, 0, &fl, &n, err) < 0)
+	if (store_get_flight(st, id, &f, err) < 0)
 		return cli_fail_err(err);
-	for (size_t i = 0; i < n; i++)
-		if (fl[i].id == id) {
-			f = fl[i];
-			found = 1;
-		}
-	free(fl);
-	if (!found)
-		return cli_fail(2, "no flight #%ld", id);
 	ad_strlcpy(before, f.motor_name, sizeof before);
 	if ((rc = apply_settings(STORE_REC_FLIGHT, &f, argc, argv)))
 		return rc;
@@ -924,21 +919,20 @@ static int do_remove(struct store *st, const struct db_opts *o, int argc, char *
 		struct store_motor m;
 		if (store_find_motor(st, argv[1], &m, &err) < 0)
 			return cli_fail_err(&err);
-		rc = store_remove_motor(st, m.id, &err);
+		rc = store_remove(st, STORE_REC_MOTOR, m.id, &err);
 	} else if (strcmp(argv[0], "vehicle") == 0) {
 		struct store_vehicle v;
 		if (store_find_vehicle(st, argv[1], &v, &err) < 0)
 			return cli_fail_err(&err);
-		rc = store_remove_vehicle(st, v.id, &err);
+		rc = store_remove(st, STORE_REC_VEHICLE, v.id, &err);
 	} else if (strcmp(argv[0], "flight") == 0 || strcmp(argv[0], "test") == 0 ||
 		   strcmp(argv[0], "balance") == 0) {
 		char what[32];
 		snprintf(what, sizeof(what), "db remove %s", argv[0]);
 		if ((rc = parse_id(what, argv[1], &id)))
 			return rc;
-		rc = argv[0][0] == 'f' ? store_remove_flight(st, id, &err)
-		   : argv[0][0] == 't' ? store_remove_static_test(st, id, &err)
-				       : store_remove_balance_run(st, id, &err);
+		rc = store_remove(st, argv[0][0] == 'f' ? STORE_REC_FLIGHT
+				  : argv[0][0] == 't' ? STORE_REC_TEST : STORE_REC_BALANCE, id, &err);
 	} else {
 		return cli_usage("db remove: expected motor, vehicle, flight, test or balance, got '%s'",
 				 argv[0]);
@@ -981,7 +975,6 @@ static int export_failed(struct ad_error *err, const char *tmp, const struct sto
 static int do_export(struct store *st, const struct db_opts *o, int argc, char **argv)
 {
 	struct store_motor m;
-	struct motor_curve c;
 	struct ad_error err = CLI_ERROR;
 	char tmp[] = "/tmp/aerodaq-export-XXXXXX";
 	const char *path = o->output;
@@ -990,20 +983,17 @@ static int do_export(struct store *st, const struct db_opts *o, int argc, char *
 	(void)argc;
 	if (o->eng + o->rse != 1)
 		return cli_usage("db export: give exactly one of --eng or --rse");
-	if (store_find_motor(st, argv[0], &m, &err) < 0 ||
-	    store_load_curve(st, m.id, o->curve_id, &c, &err) < 0)
+	if (store_find_motor(st, argv[0], &m, &err) < 0)
 		return cli_fail_err(&err);
 	if (!path || strcmp(path, "-") == 0) {
 		fd = mkstemp(tmp);
-		if (fd < 0) {
-			motor_curve_free(&c);
+		if (fd < 0)
 			return cli_fail(1, "cannot create a temporary file");
-		}
 		close(fd);
 		path = tmp;
 	}
-	rc = o->eng ? motor_write_eng(path, &c, &err) : curve_write_rse(path, &c, &err);
-	motor_curve_free(&c);
+	rc = store_export(st, m.id, o->curve_id, o->eng ? STORE_EXPORT_ENG : STORE_EXPORT_RSE,
+			  path, &err);
 	if (rc == 0 && path == tmp)
 		copy_to_stdout(tmp);
 	if (path == tmp)
@@ -1056,12 +1046,16 @@ static int do_summary(struct store *st, const struct db_opts *o, int argc, char 
 		cJSON_AddNumberToObject(j, "balance_runs", (double)c.balance_runs);
 		cJSON_AddNumberToObject(j, "flights", (double)c.flights);
 		cJSON_AddNumberToObject(j, "import_files", (double)c.import_files);
+		cJSON_AddNumberToObject(j, "imports_incomplete", (double)c.imports_incomplete);
 		return cli_json_print(j, 1);
 	}
 	printf("%s (schema %d): %zu motors, %zu curves (%zu points), %zu static tests, "
 	       "%zu vehicles, %zu balance runs, %zu flights, %zu imported files\n",
 	       store_path(st), STORE_SCHEMA_VERSION, c.motors, c.curves, c.points,
 	       c.static_tests, c.vehicles, c.balance_runs, c.flights, c.import_files);
+	if (c.imports_incomplete)
+		printf("  %zu interrupted import(s): import the same file again to complete it\n",
+		       c.imports_incomplete);
 	return 0;
 }
 
@@ -1075,6 +1069,14 @@ static int do_check(struct store *st, const struct db_opts *o, int argc, char **
 	if (store_integrity_check(st, &err) < 0)
 		return cli_fail_err(&err);
 	printf("%s: ok\n", store_path(st));
+	{
+		struct store_counts c;
+		if (store_count(st, &c, &err) < 0)
+			return cli_fail_err(&err);
+		if (c.imports_incomplete)
+			printf("%s: %zu interrupted import(s); import the same file again to complete "
+			       "it\n", store_path(st), c.imports_incomplete);
+	}
 	return 0;
 }
 

@@ -438,10 +438,16 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 	struct store_provenance p = { 0 };
 	struct motor_curve m;
 	struct store *st;
+	char options[1024];
 	int rc = export_curve(c, in, corr, r, &m, err);
 
 	if (rc)
 		return rc;
+	if ((rc = thrust_options_json(&c->an, options, sizeof(options), err)) < 0) {
+		motor_curve_free(&m);
+		return rc;
+	}
+	p.options = options;
 	ad_strlcpy(m.name, c->hdr.name[0] ? c->hdr.name : c->motor, sizeof(m.name));
 	memcpy(m.manufacturer, c->hdr.manufacturer, sizeof(m.manufacturer));
 	memcpy(m.delays, c->hdr.delays, sizeof(m.delays));
@@ -454,7 +460,7 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 	p.rig = !in->is_motor && in->s.table ? table_meta(in->s.table, "rig_name") : NULL;
 	rc = store_open(c->db, &st, err);
 	if (!rc) {
-		rc = store_add_static_test(st, c->motor, &m, r, &c->an, &p, test_id, err);
+		rc = store_add_static_test(st, c->motor, &m, r, &p, test_id, err);
 		ad_strlcpy(db_path, store_path(st), db_size);
 		store_close(st);
 	}
@@ -634,8 +640,14 @@ static int outputs(const struct thrust_cli *c, const struct input *in, const dou
 	if ((c->eng_out || c->rse_out) && write_exports(c, in, corr, r, &err))
 		return cli_fail_err(&err);
 	*plot_rc = c->plot_out ? make_plot(c, in, corr, r, plot_err) : 0;
-	if (c->store && store_test(c, in, corr, r, cmdline, test_id, db_path, db_size, &err))
-		return cli_fail_err(&err);
+	if (c->store && store_test(c, in, corr, r, cmdline, test_id, db_path, db_size, &err)) {
+		/* the measurement is not lost: say how to store it once the cause is gone */
+		if (ad_exit_status(err.code) == 2)
+			return cli_fail(2, "%s; the test is NOT stored (the run file %s is unchanged)",
+					err.msg, c->input);
+		return cli_fail(1, "%s; the test is NOT stored. The run file %s is unchanged: "
+				"store it later with: %s", err.msg, c->input, cmdline);
+	}
 	return 0;
 }
 
