@@ -57,31 +57,21 @@ int ad_parse_long(const char *s, long *out)
 
 int ad_force_unit_factor(const char *unit, double *n_per_unit)
 {
-	static const struct {
-		const char *name;
-		double factor;
-	} units[] = {
-		{ "N", 1.0 }, { "kN", 1000.0 }, { "lbf", AD_LBF_N },
-		{ "kgf", AD_KGF_N }, { "gf", AD_GF_N },
-	};
-	for (size_t i = 0; i < AD_ARRAY_SIZE(units); i++)
-		if (strcasecmp(unit, units[i].name) == 0) {
-			*n_per_unit = units[i].factor;
-			return 0;
-		}
-	return AD_ERR_ARG;
+	const struct ad_unit *u = ad_unit_find(unit, AD_Q_FORCE);
+
+	if (!u)
+		return AD_ERR_ARG;
+	*n_per_unit = u->factor;
+	return 0;
 }
 
 int ad_time_unit_factor(const char *unit, double *s_per_unit)
 {
-	if (strcmp(unit, "s") == 0)
-		*s_per_unit = 1.0;
-	else if (strcmp(unit, "ms") == 0)
-		*s_per_unit = 1e-3;
-	else if (strcmp(unit, "us") == 0)
-		*s_per_unit = 1e-6;
-	else
+	const struct ad_unit *u = ad_unit_find(unit, AD_Q_TIME);
+
+	if (!u)
 		return AD_ERR_ARG;
+	*s_per_unit = u->factor;
 	return 0;
 }
 

@@ -1,6 +1,7 @@
 /*
  * util.h - small helpers every module uses: strict number parsing, unit
- * conversion factors, string copies, monotonic time.
+ * factors by name (from the table of common/units.h), string copies,
+ * monotonic time.
  */
 #ifndef AD_UTIL_H
 #define AD_UTIL_H
@@ -10,13 +11,8 @@
 
 #include "common/err.h"
 
-/* Standard gravity (CGPM 1901; also the value of seed 000, eq 1). */
-#define AD_G0 9.80665
-#define AD_LBF_N 4.4482216152605	/* 1 lbf = 0.45359237 kg * g0 (exact) */
-#define AD_KGF_N AD_G0
-#define AD_GF_N (AD_G0 / 1000.0)
-#define AD_FT_M 0.3048			/* international foot (exact) */
-#define AD_PI 3.14159265358979323846
+/* g0, AD_PI and the exact unit factors (AD_LBF_N, AD_FT_M ...) live with the unit table. */
+#include "common/units.h"
 
 #define AD_ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
 
@@ -28,9 +24,9 @@ int ad_parse_double(const char *s, double *out);
 /* Same for a base-10 integer that fits in long. */
 int ad_parse_long(const char *s, long *out);
 
-/* Case-insensitive lookup of a force unit: N, kN, lbf, kgf, gf -> newtons per unit. */
+/* Newtons per unit of a force unit of common/units.h (N, kN, lbf, kgf, gf ...); AD_ERR_ARG if none. */
 int ad_force_unit_factor(const char *unit, double *n_per_unit);
-/* Time units s, ms, us -> seconds per unit. */
+/* Seconds per unit of a time unit (s, ms, us, "millis" ...); AD_ERR_ARG if none. */
 int ad_time_unit_factor(const char *unit, double *s_per_unit);
 
 /* strlcpy semantics: always terminates, returns strlen(src). */

@@ -15,12 +15,8 @@
 #include <strings.h>
 
 #include "analysis/thrust.h"
+#include "common/units.h"
 #include "common/util.h"
-
-/* Exact conversion factors (international yard and pound agreement, 1959). */
-#define STORE_IN_M 0.0254
-#define STORE_LB_KG 0.45359237
-#define STORE_OZ_KG (STORE_LB_KG / 16.0)
 
 enum field_type { F_REAL, F_TEXT };
 
@@ -29,28 +25,29 @@ struct field {
 	enum field_type type;
 	size_t offset;
 	size_t size;		/* text capacity */
-	double min, max;	/* bounds of the SI value */
-	double factor, add;	/* SI = value * factor + add */
+	double min, max;	/* bounds of the stored value */
+	const char *unit;	/* the key's unit (common/units.h), NULL: the member's own */
+	const char *stored;	/* the member's unit when not SI (degC), else NULL */
 	const char *help;
 };
 
-#define R(k, st, m, lo, hi, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, 1.0, 0.0, h }
-#define RC(k, st, m, lo, hi, f, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, f, 0.0, h }
-#define T(k, st, m, h) { k, F_TEXT, offsetof(struct st, m), sizeof(((struct st *)0)->m), 0, 0, 1, 0, h }
+#define R(k, st, m, lo, hi, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, NULL, NULL, h }
+#define RC(k, st, m, lo, hi, u, h) { k, F_REAL, offsetof(struct st, m), 0, lo, hi, u, NULL, h }
+#define T(k, st, m, h) { k, F_TEXT, offsetof(struct st, m), sizeof(((struct st *)0)->m), 0, 0, NULL, NULL, h }
 
 static const struct field vehicle_fields[] = {
 	T("name", store_vehicle, name, "unique name"),
 	T("owner", store_vehicle, owner, "flier or builder"),
 	R("diameter_m", store_vehicle, diameter_m, 1e-3, 10, "maximum body diameter, m"),
-	RC("diameter_mm", store_vehicle, diameter_m, 1e-3, 10, 1e-3, "the same in mm"),
-	RC("diameter_in", store_vehicle, diameter_m, 1e-3, 10, STORE_IN_M, "the same in inches"),
+	RC("diameter_mm", store_vehicle, diameter_m, 1e-3, 10, "mm", "the same in mm"),
+	RC("diameter_in", store_vehicle, diameter_m, 1e-3, 10, "in", "the same in inches"),
 	R("length_m", store_vehicle, length_m, 1e-3, 100, "overall length, m"),
-	RC("length_mm", store_vehicle, length_m, 1e-3, 100, 1e-3, "the same in mm"),
-	RC("length_in", store_vehicle, length_m, 1e-3, 100, STORE_IN_M, "the same in inches"),
+	RC("length_mm", store_vehicle, length_m, 1e-3, 100, "mm", "the same in mm"),
+	RC("length_in", store_vehicle, length_m, 1e-3, 100, "in", "the same in inches"),
 	R("empty_mass_kg", store_vehicle, empty_mass_kg, 1e-4, 1e4, "launch mass without motor, kg"),
-	RC("empty_mass_g", store_vehicle, empty_mass_kg, 1e-4, 1e4, 1e-3, "the same in g"),
-	RC("empty_mass_lb", store_vehicle, empty_mass_kg, 1e-4, 1e4, STORE_LB_KG, "the same in lb"),
-	RC("empty_mass_oz", store_vehicle, empty_mass_kg, 1e-4, 1e4, STORE_OZ_KG, "the same in oz"),
+	RC("empty_mass_g", store_vehicle, empty_mass_kg, 1e-4, 1e4, "g", "the same in g"),
+	RC("empty_mass_lb", store_vehicle, empty_mass_kg, 1e-4, 1e4, "lb", "the same in lb"),
+	RC("empty_mass_oz", store_vehicle, empty_mass_kg, 1e-4, 1e4, "oz", "the same in oz"),
 	R("cg_m", store_vehicle, cg_m, 0, 100, "centre of gravity from the nose tip, m"),
 	R("cp_m", store_vehicle, cp_m, 0, 100, "centre of pressure from the nose tip, m"),
 	R("cd", store_vehicle, cd, 1e-3, 10, "drag coefficient (on the reference area)"),
@@ -63,7 +60,7 @@ static const struct field vehicle_fields[] = {
 	R("ref_area_m2", store_vehicle, ref_area_m2, 1e-8, 100, "reference area, m^2 (default: from diameter)"),
 	R("ref_length_m", store_vehicle, ref_length_m, 1e-4, 100, "reference length, m (default: diameter)"),
 	R("mount_diameter_m", store_vehicle, mount_diameter_m, 1e-3, 10, "motor-mount diameter, m"),
-	RC("mount_diameter_mm", store_vehicle, mount_diameter_m, 1e-3, 10, 1e-3, "the same in mm"),
+	RC("mount_diameter_mm", store_vehicle, mount_diameter_m, 1e-3, 10, "mm", "the same in mm"),
 	R("mount_length_m", store_vehicle, mount_length_m, 1e-3, 100, "motor-mount length, m"),
 	R("guide_length_m", store_vehicle, guide_length_m, 1e-2, 100, "launch rod or rail length, m"),
 	T("note", store_vehicle, note, "free text"),
@@ -79,9 +76,9 @@ static const struct field motor_fields[] = {
 	R("length_mm", store_motor, length_mm, 1, 10000, "motor length, mm"),
 	T("delays", store_motor, delays, "available delays, 5-10-15 or P"),
 	R("prop_mass_kg", store_motor, prop_mass_kg, 1e-5, 1e4, "propellant mass, kg"),
-	RC("prop_mass_g", store_motor, prop_mass_kg, 1e-5, 1e4, 1e-3, "the same in g"),
+	RC("prop_mass_g", store_motor, prop_mass_kg, 1e-5, 1e4, "g", "the same in g"),
 	R("total_mass_kg", store_motor, total_mass_kg, 1e-5, 1e4, "loaded motor mass, kg"),
-	RC("total_mass_g", store_motor, total_mass_kg, 1e-5, 1e4, 1e-3, "the same in g"),
+	RC("total_mass_g", store_motor, total_mass_kg, 1e-5, 1e4, "g", "the same in g"),
 	T("type", store_motor, type, "SU, reload or hybrid"),
 	T("source", store_motor, source, "measured, cert, mfr or user"),
 	T("cert_org", store_motor, cert_org, "certifying body"),
@@ -101,20 +98,19 @@ static const struct field flight_fields[] = {
 	T("date", store_flight, date, "ISO 8601 date"),
 	T("site", store_flight, site, "launch site"),
 	R("site_altitude_m", store_flight, site_altitude_m, -500, 9000, "site altitude above sea level, m"),
-	RC("site_altitude_ft", store_flight, site_altitude_m, -500, 9000, AD_FT_M, "the same in ft"),
+	RC("site_altitude_ft", store_flight, site_altitude_m, -500, 9000, "ft", "the same in ft"),
 	R("site_temperature_c", store_flight, site_temperature_c, -90, 60, "air temperature, deg C"),
-	/* deg F to deg C: (F - 32) * 5/9 */
 	{ "site_temperature_f", F_REAL, offsetof(struct store_flight, site_temperature_c), 0, -90,
-	  60, 5.0 / 9.0, -32.0 * 5.0 / 9.0, "the same in deg F" },
+	  60, "degF", "degC", "the same in deg F" },
 	R("delay_s", store_flight, delay_s, 0, 100, "ejection delay used, s"),
 	R("liftoff_mass_kg", store_flight, liftoff_mass_kg, 1e-4, 1e5, "liftoff mass with motor, kg"),
-	RC("liftoff_mass_lb", store_flight, liftoff_mass_kg, 1e-4, 1e5, STORE_LB_KG, "the same in lb"),
+	RC("liftoff_mass_lb", store_flight, liftoff_mass_kg, 1e-4, 1e5, "lb", "the same in lb"),
 	R("diameter_m", store_flight, diameter_m, 1e-3, 10, "diameter as flown, m"),
-	RC("diameter_in", store_flight, diameter_m, 1e-3, 10, STORE_IN_M, "the same in inches"),
+	RC("diameter_in", store_flight, diameter_m, 1e-3, 10, "in", "the same in inches"),
 	R("length_m", store_flight, length_m, 1e-3, 100, "length as flown, m"),
-	RC("length_in", store_flight, length_m, 1e-3, 100, STORE_IN_M, "the same in inches"),
+	RC("length_in", store_flight, length_m, 1e-3, 100, "in", "the same in inches"),
 	R("apogee_m", store_flight, apogee_m, 0, 2e5, "apogee above the site, m"),
-	RC("apogee_ft", store_flight, apogee_m, 0, 2e5, AD_FT_M, "the same in ft"),
+	RC("apogee_ft", store_flight, apogee_m, 0, 2e5, "ft", "the same in ft"),
 	R("apogee_error_pct", store_flight, apogee_error_pct, 0, 100, "tracking error, percent"),
 	T("apogee_method", store_flight, apogee_method, "tracked or altimeter"),
 	T("source", store_flight, source, "where the record comes from"),
@@ -169,14 +165,20 @@ int store_record_set(enum store_record_kind kind, void *rec, const char *key,
 		if (ad_parse_double(value, &v) < 0)
 			return ad_error_set(err, AD_ERR_FORMAT, "%s: expected a number, got '%s'",
 					    key, value);
-		v = v * f->factor + f->add;
+		if (f->unit) {
+			/* through SI with the one unit table */
+			const struct ad_unit *from = ad_unit_find(f->unit, AD_Q_ANY);
+			const struct ad_unit *to = f->stored ? ad_unit_find(f->stored, AD_Q_ANY)
+							     : ad_unit_si(from->quantity);
+			v = ad_unit_from_si(to, ad_unit_to_si(from, v));
+		}
 		if (v < f->min || v > f->max)
 			return ad_error_set(err, AD_ERR_RANGE,
 					    "%s: %s is out of range (%g .. %g in SI units)", key,
 					    value, f->min, f->max);
 		*(double *)(void *)(base + f->offset) = v;
 		if (converted)
-			*converted = f->factor != 1.0 || f->add != 0.0;
+			*converted = f->unit != NULL;
 		return 0;
 	}
 	return ad_error_set(err, AD_ERR_NOTFOUND, "unknown key '%s' (see aerodaq db keys)", key);

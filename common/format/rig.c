@@ -22,6 +22,7 @@
 
 #include <ini.h>
 
+#include "common/units.h"
 #include "common/util.h"
 
 /*
@@ -566,19 +567,21 @@ static size_t key_index(enum key_section s, const char *name)
 	return 0;	/* not reached: names below are in the table */
 }
 
+/*
+ * A channel of a quantity the unit table knows (force, angle, pressure,
+ * temperature, length, mass, time) has a unit of that quantity; other
+ * quantities (voltage, ...) take any unit.
+ */
 static int check_unit(struct parse_state *ps, struct rig_channel *ch, int unit_line)
 {
-	double f;
-	int line = unit_line ? unit_line : ch->line;
+	enum ad_quantity q = ad_quantity_from_name(ch->quantity);
+	char list[128];
 
-	if (strcmp(ch->quantity, "force") == 0 && ad_force_unit_factor(ch->unit, &f) != 0)
-		return fail(ps, line, "[channel %s] unit '%s' is not a force unit (N, kN, lbf, kgf, gf)",
-			    ch->name, ch->unit);
-	if (strcmp(ch->quantity, "angle") == 0 && strcmp(ch->unit, "deg") != 0 &&
-	    strcmp(ch->unit, "rad") != 0)
-		return fail(ps, line, "[channel %s] unit '%s' is not an angle unit (deg, rad)",
-			    ch->name, ch->unit);
-	return 1;
+	if (q == AD_Q_ANY || ad_unit_find(ch->unit, q))
+		return 1;
+	return fail(ps, unit_line ? unit_line : ch->line,
+		    "[channel %s] unit '%s' is not a%s %s unit (%s)", ch->name, ch->unit,
+		    q == AD_Q_ANGLE ? "n" : "", ch->quantity, ad_unit_list(q, ", ", list, sizeof(list)));
 }
 
 /* Rules that span keys, run after the whole file was read. */
