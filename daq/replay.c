@@ -4,7 +4,7 @@
  * virtual-session habit), so that acquisition code and tests can run on
  * recorded data. Raw counts come from the channels' raw columns, the rate
  * from rate_hz, and each channel's maxdata, range and conversion from the
- * metadata runfile_meta_channel() wrote. Scan order: the stream config's
+ * channel metadata (struct runfile_channel, as the reader typed it). Scan order: the stream config's
  * channels select by `channel` = position of the channel in the file
  * (0-based); subdevice, range and aref are not used.
  */
@@ -49,40 +49,26 @@ struct replay {
 
 static const char *const replay_options[] = { "speed", NULL };
 
-/* Channel names, in file order, from the "channel.NAME.raw_column" keys. */
-static int list_channels(const struct ad_table *t, char names[][64], size_t max,
-			 size_t *n)
+/*
+ * The file's replayable channels: those with a raw-count column, in the
+ * order their metadata appears (the reader has typed and range-checked
+ * every channel key: common/format/runfile_meta.c).
+ */
+static size_t replay_channels(const struct ad_table *t, const struct runfile_channel **out,
+			      size_t max)
 {
-	*n = 0;
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i], *dot;
-		size_t len;
-		if (strncmp(k, "channel.", 8) != 0)
-			continue;
-		dot = strrchr(k, '.');
-		if (!dot || strcmp(dot, ".raw_column") != 0)
-			continue;
-		len = (size_t)(dot - (k + 8));
-		if (len == 0 || len >= 64 || *n == max)
-			continue;
-		memcpy(names[*n], k + 8, len);
-		names[*n][len] = '\0';
-		(*n)++;
-	}
-	return 0;
-}
+	size_t n = 0;
 
-static const char *chan_meta(const struct ad_table *t, const char *name, const char *key)
-{
-	char k[160];
-	snprintf(k, sizeof(k), "channel.%s.%s", name, key);
-	return table_meta(t, k);
+	for (size_t i = 0; i < t->n_channels && n < max; i++)
+		if (t->channels[i].have & RUNFILE_HAVE_RAW_COLUMN)
+			out[n++] = &t->channels[i];
+	return n;
 }
 
 static int select_raw(const struct ad_table *t, unsigned char *want, void *user,
 		      struct ad_error *err)
 {
-	char names[REPLAY_MAX_CHANNELS][64];
+	const struct runfile_channel *chs[REPLAY_MAX_CHANNELS];
 	size_t n;
 	(void)user;
 
@@ -90,105 +76,67 @@ static int select_raw(const struct ad_table *t, unsigned char *want, void *user,
 		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: not an aerodaq run file (replay needs one; its first line is '# aerodaq-run: 1')",
 				    t->path);
-	list_channels(t, names, REPLAY_MAX_CHANNELS, &n);
+	n = replay_channels(t, chs, REPLAY_MAX_CHANNELS);
 	if (n == 0)
 		return ad_error_set(err, AD_ERR_FORMAT,
 				    "%s: the run file has no raw-count columns (no channel.NAME.raw_column metadata); it cannot be replayed",
 				    t->path);
 	for (size_t i = 0; i < n; i++) {
-		const char *col = chan_meta(t, names[i], "raw_column");
-		int c = table_column(t, col);
+		int c = table_column(t, chs[i]->raw_column);
 		if (c < 0)
 			return ad_error_set(err, AD_ERR_FORMAT,
 					    "%s: channel.%s.raw_column names '%s', which is not a column of the file",
-					    t->path, names[i], col);
+					    t->path, chs[i]->name, chs[i]->raw_column);
 		want[c] = 1;
 	}
 	return 0;
 }
 
-static int meta_double(const struct ad_table *t, const char *name, const char *key,
-		       double *out, int required, struct ad_error *err)
-{
-	const char *v = chan_meta(t, name, key);
-	if (!v) {
-		if (!required)
-			return 1;
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: channel.%s.%s is missing (replay needs it)", t->path,
-				    name, key);
-	}
-	if (ad_parse_double(v, out) != 0)
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: channel.%s.%s: expected a number, got '%s'", t->path,
-				    name, key, v);
-	return 0;
-}
-
-static int load_channel(const struct ad_table *t, const char *name,
+/* The device facts of a channel, from its run-file description. */
+static int load_channel(const struct ad_table *t, const struct runfile_channel *d,
 			struct replay_channel *ch, struct ad_error *err)
 {
+	static const struct {
+		unsigned bit;
+		const char *key;
+	} required[] = { { RUNFILE_HAVE_MAXDATA, "maxdata" },
+			 { RUNFILE_HAVE_RANGE_MIN, "range_min" },
+			 { RUNFILE_HAVE_RANGE_MAX, "range_max" } };
 	struct daq_channel_info *in = &ch->info;
-	double maxdata, order = 1, v;
-	const char *s;
-	int rc;
 
-	ad_strlcpy(ch->name, name, sizeof(ch->name));
-	ch->column = table_column(t, chan_meta(t, name, "raw_column"));
-	if ((rc = meta_double(t, name, "maxdata", &maxdata, 1, err)))
-		return rc;
-	if (maxdata < 1 || maxdata > 4294967295.0 || maxdata != floor(maxdata))
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: channel.%s.maxdata: expected an integer 1..4294967295, got %g",
-				    t->path, name, maxdata);
-	in->maxdata = (uint32_t)maxdata;
-	if ((rc = meta_double(t, name, "range_min", &in->range_min, 1, err)) ||
-	    (rc = meta_double(t, name, "range_max", &in->range_max, 1, err)))
-		return rc;
-	s = chan_meta(t, name, "range_unit");
-	ad_strlcpy(in->range_unit, s ? s : "V", sizeof(in->range_unit));
-	s = chan_meta(t, name, "conv_source");
-	ad_strlcpy(in->conv_source, s ? s : "linear", sizeof(in->conv_source));
-
-	rc = meta_double(t, name, "conversion_order", &order, 0, err);
-	if (rc < 0)
-		return rc;
-	if (rc == 1) {
+	for (size_t i = 0; i < AD_ARRAY_SIZE(required); i++)
+		if (!(d->have & required[i].bit))
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "%s: channel.%s.%s is missing (replay needs it)", t->path,
+					    d->name, required[i].key);
+	ad_strlcpy(ch->name, d->name, sizeof(ch->name));
+	ch->column = table_column(t, d->raw_column);
+	in->maxdata = d->maxdata;
+	in->range_min = d->range_min;
+	in->range_max = d->range_max;
+	ad_strlcpy(in->range_unit, d->have & RUNFILE_HAVE_RANGE_UNIT ? d->range_unit : "V",
+		   sizeof(in->range_unit));
+	ad_strlcpy(in->conv_source, d->have & RUNFILE_HAVE_CONV_SOURCE ? d->conv_source : "linear",
+		   sizeof(in->conv_source));
+	if (!(d->have & RUNFILE_HAVE_CONVERSION_ORDER)) {
 		/* no stored conversion: the range's linear one */
 		in->conv.order = 1;
 		in->conv.origin = 0;
 		in->conv.coef[0] = in->range_min;
-		in->conv.coef[1] = (in->range_max - in->range_min) / maxdata;
+		in->conv.coef[1] = (in->range_max - in->range_min) / in->maxdata;
 		return 0;
 	}
-	if (order < 0 || order > 3 || order != floor(order))
+	if (!(d->have & RUNFILE_HAVE_CONVERSION_ORIGIN) ||
+	    !(d->have & RUNFILE_HAVE_CONVERSION_COEF))
 		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: channel.%s.conversion_order: expected 0..3, got %g",
-				    t->path, name, order);
-	in->conv.order = (unsigned)order;
-	if ((rc = meta_double(t, name, "conversion_origin", &in->conv.origin, 1, err)))
-		return rc;
-	s = chan_meta(t, name, "conversion_coef");
-	if (!s)
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s: channel.%s.conversion_coef is missing (replay needs it)",
-				    t->path, name);
-	{
-		char buf[512], *save = NULL, *tok;
-		unsigned n = 0;
-		ad_strlcpy(buf, s, sizeof(buf));
-		for (tok = strtok_r(buf, " \t", &save); tok; tok = strtok_r(NULL, " \t", &save)) {
-			if (n > in->conv.order || ad_parse_double(tok, &v) != 0)
-				return ad_error_set(err, AD_ERR_FORMAT,
-						    "%s: channel.%s.conversion_coef: expected %u numbers, got '%s'",
-						    t->path, name, in->conv.order + 1, s);
-			in->conv.coef[n++] = v;
-		}
-		if (n != in->conv.order + 1)
-			return ad_error_set(err, AD_ERR_FORMAT,
-					    "%s: channel.%s.conversion_coef: expected %u numbers, got '%s'",
-					    t->path, name, in->conv.order + 1, s);
-	}
+				    "%s: channel.%s.%s is missing (replay needs it)", t->path,
+				    d->name,
+				    d->have & RUNFILE_HAVE_CONVERSION_ORIGIN ? "conversion_coef"
+									    : "conversion_origin");
+	/* the reader checked that there are conversion_order + 1 coefficients */
+	in->conv.order = d->conversion_order;
+	in->conv.origin = d->conversion_origin;
+	memcpy(in->conv.coef, d->conversion_coef, d->n_conversion_coef * sizeof(double));
 	return 0;
 }
 
@@ -210,8 +158,8 @@ static int replay_open(const char *rest, void **priv, struct ad_error *err)
 	struct daq_uri_opts o;
 	struct ad_table *t = NULL;
 	struct replay *r;
-	const char *query, *speed, *rate;
-	char names[REPLAY_MAX_CHANNELS][64];
+	const char *query, *speed;
+	const struct runfile_channel *chs[REPLAY_MAX_CHANNELS];
 	size_t n;
 	int rc;
 
@@ -238,14 +186,15 @@ static int replay_open(const char *rest, void **priv, struct ad_error *err)
 	topts.select = select_raw;
 	if ((rc = table_read(r->path, &topts, &t, err)))
 		goto fail;
-	rate = table_meta(t, "rate_hz");
-	if (!rate || ad_parse_double(rate, &r->rate_hz) != 0 || !(r->rate_hz > 0)) {
+	/* the reader refused a rate_hz out of its bounds (docs/runfile.md) */
+	r->rate_hz = t->rate_hz;
+	if (!(r->rate_hz > 0)) {
 		rc = ad_error_set(err, AD_ERR_FORMAT,
-				  "%s: rate_hz metadata %s (replay needs the scan rate)",
-				  r->path, rate ? "is not a positive number" : "is missing");
+				  "%s: rate_hz metadata is missing (replay needs the scan rate)",
+				  r->path);
 		goto fail;
 	}
-	list_channels(t, names, REPLAY_MAX_CHANNELS, &n);
+	n = replay_channels(t, chs, REPLAY_MAX_CHANNELS);
 	r->ch = calloc(n, sizeof(*r->ch));
 	if (!r->ch) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -256,7 +205,7 @@ static int replay_open(const char *rest, void **priv, struct ad_error *err)
 	for (size_t i = 0; i < n; i++) {
 		struct replay_channel *ch = &r->ch[i];
 		const double *col;
-		if ((rc = load_channel(t, names[i], ch, err)))
+		if ((rc = load_channel(t, chs[i], ch, err)))
 			goto fail;
 		col = t->cols[ch->column];
 		if (!(ch->raw = malloc(t->n_rows * sizeof(uint32_t)))) {

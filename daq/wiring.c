@@ -9,7 +9,9 @@
 #include <string.h>
 
 #include "common/format/runfile.h"
+#include "common/util.h"
 
+_Static_assert(RIG_MAX_POLY == RUNFILE_CAL_MAX, "a rig's calibration fits the run file's");
 _Static_assert((int)RIG_AREF_GROUND == (int)DAQ_AREF_GROUND &&
 		       (int)RIG_AREF_COMMON == (int)DAQ_AREF_COMMON &&
 		       (int)RIG_AREF_DIFF == (int)DAQ_AREF_DIFF &&
@@ -34,73 +36,62 @@ struct daq_output_req daq_req_of_output(const struct rig_output *o)
 					o->range };
 }
 
-/* The shortest %g text that reads back as exactly x (15, 16 or 17 digits). */
-static const char *exact_text(double x, char *buf, size_t size)
+/*
+ * The run file's description of a recorded channel (common/format/runfile.h)
+ * from what the rig says about it and what the device reported.
+ */
+static void channel_description(struct runfile_channel *d, const struct rig_channel *rc,
+				const struct daq_channel_info *info, const char *column,
+				const char *raw_column)
 {
-	for (int digits = 15; digits <= 17; digits++) {
-		snprintf(buf, size, "%.*g", digits, x);
-		if (strtod(buf, NULL) == x)
-			break;
+	memset(d, 0, sizeof(*d));
+	ad_strlcpy(d->name, rc->name, sizeof(d->name));
+	ad_strlcpy(d->quantity, rc->quantity, sizeof(d->quantity));
+	ad_strlcpy(d->unit, rc->unit, sizeof(d->unit));
+	d->have = RUNFILE_HAVE_QUANTITY | RUNFILE_HAVE_UNIT | RUNFILE_HAVE_WIRING |
+		  RUNFILE_HAVE_CALIBRATION | RUNFILE_HAVE_CAL_UNCERTAINTY;
+	if (column) {
+		ad_strlcpy(d->column, column, sizeof(d->column));
+		d->have |= RUNFILE_HAVE_COLUMN;
 	}
-	return buf;
-}
-
-/* "c0 c1 ..." with round-trip precision. */
-static void poly_text(const double *c, unsigned order, char *buf, size_t size)
-{
-	size_t len = 0;
-	char num[32];
-	buf[0] = '\0';
-	for (unsigned i = 0; i <= order && len < size; i++)
-		len += (size_t)snprintf(buf + len, size - len, "%s%s", i ? " " : "",
-					exact_text(c[i], num, sizeof(num)));
+	if (raw_column) {
+		ad_strlcpy(d->raw_column, raw_column, sizeof(d->raw_column));
+		d->have |= RUNFILE_HAVE_RAW_COLUMN;
+	}
+	d->subdevice = rc->subdevice;
+	d->channel = rc->channel;
+	d->range = rc->range;
+	ad_strlcpy(d->aref, rig_aref_name(rc->aref), sizeof(d->aref));
+	if (info) {
+		unsigned order = info->conv.order < RUNFILE_CONV_MAX ? info->conv.order
+								     : RUNFILE_CONV_MAX - 1;
+		d->have |= RUNFILE_HAVE_DEVICE;
+		d->maxdata = info->maxdata;
+		d->range_min = info->range_min;
+		d->range_max = info->range_max;
+		ad_strlcpy(d->range_unit, info->range_unit, sizeof(d->range_unit));
+		d->conversion_order = order;
+		d->conversion_origin = info->conv.origin;
+		d->n_conversion_coef = order + 1;
+		memcpy(d->conversion_coef, info->conv.coef, (order + 1) * sizeof(double));
+		ad_strlcpy(d->conv_source, info->conv_source[0] ? info->conv_source : "linear",
+			   sizeof(d->conv_source));
+	}
+	d->n_calibration = (rc->cal_order < RIG_MAX_POLY ? rc->cal_order : RIG_MAX_POLY - 1) + 1;
+	memcpy(d->calibration, rc->cal_poly, d->n_calibration * sizeof(double));
+	if (rc->cal_date[0]) {
+		ad_strlcpy(d->cal_date, rc->cal_date, sizeof(d->cal_date));
+		d->have |= RUNFILE_HAVE_CAL_DATE;
+	}
+	d->cal_uncertainty = rc->cal_uncertainty;
 }
 
 int daq_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
-			 const struct daq_channel_info *info, const char *column,
-			 const char *raw_column)
+		     const struct daq_channel_info *info, const char *column,
+		     const char *raw_column)
 {
-	char key[128], poly[512], num[32];
-	const char *n = rc->name;
-	int rc2 = 0;
+	struct runfile_channel d;
 
-#define META(k, ...)                                                        \
-	do {                                                                \
-		snprintf(key, sizeof(key), "channel.%s.%s", n, k);           \
-		if (!rc2)                                                   \
-			rc2 = runfile_meta(w, key, __VA_ARGS__);            \
-	} while (0)
-
-	if (!n[0] || strpbrk(n, ": \t.#"))
-		return AD_ERR_ARG;
-	META("quantity", "%s", rc->quantity);
-	META("unit", "%s", rc->unit);
-	if (column)
-		META("column", "%s", column);
-	if (raw_column)
-		META("raw_column", "%s", raw_column);
-	META("subdevice", "%d", rc->subdevice);
-	META("channel", "%d", rc->channel);
-	META("range", "%d", rc->range);
-	META("aref", "%s", rig_aref_name(rc->aref));
-	if (info) {
-		META("maxdata", "%u", (unsigned)info->maxdata);
-		META("range_min", "%s", exact_text(info->range_min, num, sizeof(num)));
-		META("range_max", "%s", exact_text(info->range_max, num, sizeof(num)));
-		META("range_unit", "%s", info->range_unit);
-		META("conversion_order", "%u", info->conv.order);
-		META("conversion_origin", "%s", exact_text(info->conv.origin, num, sizeof(num)));
-		poly_text(info->conv.coef, info->conv.order < 4 ? info->conv.order : 3,
-			  poly, sizeof(poly));
-		META("conversion_coef", "%s", poly);
-		META("conv_source", "%s", info->conv_source[0] ? info->conv_source : "linear");
-	}
-	poly_text(rc->cal_poly, rc->cal_order < RIG_MAX_POLY ? rc->cal_order : RIG_MAX_POLY - 1,
-		  poly, sizeof(poly));
-	META("calibration", "%s", poly);
-	if (rc->cal_date[0])
-		META("cal_date", "%s", rc->cal_date);
-	META("cal_uncertainty", "%s", exact_text(rc->cal_uncertainty, num, sizeof(num)));
-#undef META
-	return rc2;
+	channel_description(&d, rc, info, column, raw_column);
+	return runfile_write_channel(w, &d, NULL);
 }

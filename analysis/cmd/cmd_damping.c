@@ -173,25 +173,14 @@ static void load_rig_for(const char *path, const struct ad_table *t, struct rig 
 static int find_column(const struct ad_table *t, const char *chan_name, const char *quantity,
 		       const char *const *suffixes)
 {
-	char key[160];
+	const struct runfile_channel *ch = NULL;
 
-	if (chan_name && chan_name[0]) {
-		snprintf(key, sizeof(key), "channel.%s.column", chan_name);
-		const char *c = table_meta(t, key);
-		if (c)
-			return table_column(t, c);
-	}
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i];
-		size_t l = strlen(k);
-		if (strncmp(k, "channel.", 8) == 0 && l > 9 && strcmp(k + l - 9, ".quantity") == 0 &&
-		    strcmp(t->meta_values[i], quantity) == 0) {
-			snprintf(key, sizeof(key), "%.*s.column", (int)(l - 9), k);
-			const char *c = table_meta(t, key);
-			if (c)
-				return table_column(t, c);
-		}
-	}
+	if (chan_name && chan_name[0])
+		ch = runfile_channel_named(t, chan_name);
+	if (!ch || !(ch->have & RUNFILE_HAVE_COLUMN))
+		ch = runfile_channel_of_quantity(t, quantity);
+	if (ch && (ch->have & RUNFILE_HAVE_COLUMN))
+		return table_column(t, ch->column);
 	for (size_t c = 0; c < t->n_cols; c++)
 		for (const char *const *s = suffixes; *s; s++) {
 			size_t ln = strlen(t->col_names[c]), ls = strlen(*s);
@@ -269,22 +258,13 @@ struct record {
 static const char *raw_column_name(const struct record *r, double *maxdata)
 {
 	const struct ad_table *t = r->s.table;
-	char key[192];
+	const struct runfile_channel *ch = runfile_channel_of_column(t, r->s.value_column);
 
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i], *rawc, *md;
-		size_t l = strlen(k);
-		if (strncmp(k, "channel.", 8) != 0 || l <= 7 || strcmp(k + l - 7, ".column") != 0 ||
-		    strcmp(t->meta_values[i], r->s.value_column) != 0)
-			continue;
-		snprintf(key, sizeof(key), "%.*s.raw_column", (int)(l - 7), k);
-		rawc = table_meta(t, key);
-		snprintf(key, sizeof(key), "%.*s.maxdata", (int)(l - 7), k);
-		md = table_meta(t, key);
-		if (rawc && md && ad_parse_double(md, maxdata) == 0 && table_column(t, rawc) >= 0)
-			return rawc;
-	}
-	return NULL;
+	if (!ch || !(ch->have & RUNFILE_HAVE_RAW_COLUMN) || !(ch->have & RUNFILE_HAVE_MAXDATA) ||
+	    table_column(t, ch->raw_column) < 0)
+		return NULL;
+	*maxdata = ch->maxdata;
+	return ch->raw_column;
 }
 
 /*

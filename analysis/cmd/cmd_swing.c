@@ -210,6 +210,10 @@ static int convert(const char *from, const char *out, int overwrite, const char 
 	struct runfile_writer *w = NULL;
 	struct ad_error err = CLI_ERROR;
 	struct runfile_column cols[2] = { { "time_s", 6 }, { "angle_deg", 5 } };
+	static const struct runfile_channel angle_channel = {
+		.name = "angle", .quantity = "angle", .unit = "deg", .column = "angle_deg",
+		.have = RUNFILE_HAVE_QUANTITY | RUNFILE_HAVE_UNIT | RUNFILE_HAVE_COLUMN,
+	};
 	double *rows;
 	double lsb = INFINITY;
 
@@ -243,12 +247,10 @@ static int convert(const char *from, const char *out, int overwrite, const char 
 	runfile_meta(w, "source", "%s", from);
 	runfile_meta(w, "source_column", "%s", s.value_column);
 	runfile_meta(w, "rate_hz", "%.17g", s.rate_hz);
-	runfile_meta(w, "channel.angle.quantity", "angle");
-	runfile_meta(w, "channel.angle.unit", "deg");
-	runfile_meta(w, "channel.angle.column", "angle_deg");
 	if (note)
-		runfile_meta(w, "note", "%s", note);
-	if (runfile_begin_data(w, 2, cols, &err) < 0 || runfile_write_rows(w, rows, s.n, &err) < 0) {
+		runfile_meta(w, "notes", "%s", note);
+	if (runfile_write_channel(w, &angle_channel, &err) < 0 ||
+	    runfile_begin_data(w, 2, cols, &err) < 0 || runfile_write_rows(w, rows, s.n, &err) < 0) {
 		runfile_abort(w);
 		cli_die_err(&err);
 	}

@@ -366,36 +366,15 @@ static void free_input(struct input *in)
 static double runfile_cal_rel(const struct input *in)
 {
 	const struct ad_table *t = in->s.table;
+	const struct runfile_channel *ch;
 
-	if (in->is_motor || !t || !t->is_runfile)
+	if (in->is_motor || !t || !t->is_runfile ||
+	    !(ch = runfile_channel_of_column(t, in->column)))
 		return -1;
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i];
-		size_t kl = strlen(k);
-		if (strncmp(k, "channel.", 8) != 0 || kl < 8 + 7 ||
-		    strcmp(k + kl - 7, ".column") != 0 || strcmp(t->meta_values[i], in->column) != 0)
-			continue;
-		char name[128], key[200];
-		const char *unc, *cal;
-		double u, slope;
-		snprintf(name, sizeof(name), "%.*s", (int)(kl - 8 - 7), k + 8);
-		snprintf(key, sizeof(key), "channel.%s.cal_uncertainty", name);
-		unc = table_meta(t, key);
-		snprintf(key, sizeof(key), "channel.%s.calibration", name);
-		cal = table_meta(t, key);
-		if (!unc || !cal || ad_parse_double(unc, &u) != 0)
-			return -1;
-		{
-			char buf[512], *save = NULL, *c0, *c1;
-			ad_strlcpy(buf, cal, sizeof(buf));
-			c0 = strtok_r(buf, " ", &save);
-			c1 = c0 ? strtok_r(NULL, " ", &save) : NULL;
-			if (!c1 || ad_parse_double(c1, &slope) != 0 || slope == 0)
-				return -1;
-		}
-		return fabs(u / slope);
-	}
-	return -1;
+	if (!(ch->have & RUNFILE_HAVE_CAL_UNCERTAINTY) || !(ch->have & RUNFILE_HAVE_CALIBRATION) ||
+	    ch->n_calibration < 2 || ch->calibration[1] == 0)
+		return -1;
+	return fabs(ch->cal_uncertainty / ch->calibration[1]);
 }
 
 static const char *filter_desc(const struct thrust_cli *c, char *buf, size_t size)

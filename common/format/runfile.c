@@ -262,7 +262,7 @@ int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
 
 int runfile_meta(struct runfile_writer *w, const char *key, const char *fmt, ...)
 {
-	char value[4096], line[4200];
+	char value[4096], line[4200], why[256], *tv;
 	va_list ap;
 	int n;
 
@@ -275,7 +275,11 @@ int runfile_meta(struct runfile_writer *w, const char *key, const char *fmt, ...
 	va_end(ap);
 	if (n < 0 || (size_t)n >= sizeof(value) || strpbrk(value, "\r\n"))
 		return AD_ERR_ARG;
-	n = snprintf(line, sizeof(line), "# %s: %s\n", key, value);
+	/* what the reader would refuse is not written (runfile_meta.c's key table) */
+	tv = ad_strtrim(value);	/* the reader trims too */
+	if (runfile_meta_check(key, tv, why, sizeof(why)))
+		return AD_ERR_ARG;
+	n = snprintf(line, sizeof(line), "# %s: %s\n", key, tv);
 	return buf_append(w, line, (size_t)n, NULL);
 }
 

@@ -74,6 +74,92 @@ void runfile_abort(struct runfile_writer *w);
 /* Decimal digits so that one step of size lsb is resolved (at least 1). */
 int runfile_decimals_for(double lsb);
 
+/* ---- channel metadata -------------------------------------------------- */
+
+/*
+ * One recorded channel as the run file describes it: every
+ * "# channel.NAME.KEY: value" line, typed. One key table
+ * (common/format/runfile_meta.c) gives each key its type, bounds and
+ * place in this struct; the writer (runfile_write_channel) writes from
+ * it, the reader (table_read) fills it and refuses a value out of bounds
+ * where it reads it, so a key written is a key read (docs/runfile.md,
+ * "Channel metadata").
+ */
+#define RUNFILE_MAX_CHANNELS 64
+#define RUNFILE_CAL_MAX 6	/* calibration c0 .. c5 (the rig's RIG_MAX_POLY) */
+#define RUNFILE_CONV_MAX 4	/* the device's raw -> range-unit polynomial, order <= 3 */
+
+/* Bits of runfile_channel.have: which keys the file has (or the writer writes). */
+enum runfile_channel_have {
+	RUNFILE_HAVE_QUANTITY = 1u << 0,
+	RUNFILE_HAVE_UNIT = 1u << 1,
+	RUNFILE_HAVE_COLUMN = 1u << 2,
+	RUNFILE_HAVE_RAW_COLUMN = 1u << 3,
+	RUNFILE_HAVE_SUBDEVICE = 1u << 4,
+	RUNFILE_HAVE_CHANNEL = 1u << 5,
+	RUNFILE_HAVE_RANGE = 1u << 6,
+	RUNFILE_HAVE_AREF = 1u << 7,
+	RUNFILE_HAVE_MAXDATA = 1u << 8,
+	RUNFILE_HAVE_RANGE_MIN = 1u << 9,
+	RUNFILE_HAVE_RANGE_MAX = 1u << 10,
+	RUNFILE_HAVE_RANGE_UNIT = 1u << 11,
+	RUNFILE_HAVE_CONVERSION_ORDER = 1u << 12,
+	RUNFILE_HAVE_CONVERSION_ORIGIN = 1u << 13,
+	RUNFILE_HAVE_CONVERSION_COEF = 1u << 14,
+	RUNFILE_HAVE_CONV_SOURCE = 1u << 15,
+	RUNFILE_HAVE_CALIBRATION = 1u << 16,
+	RUNFILE_HAVE_CAL_DATE = 1u << 17,
+	RUNFILE_HAVE_CAL_UNCERTAINTY = 1u << 18,
+	/* groups, as the acquisition writes them */
+	RUNFILE_HAVE_WIRING = RUNFILE_HAVE_SUBDEVICE | RUNFILE_HAVE_CHANNEL |
+			      RUNFILE_HAVE_RANGE | RUNFILE_HAVE_AREF,
+	RUNFILE_HAVE_DEVICE = RUNFILE_HAVE_MAXDATA | RUNFILE_HAVE_RANGE_MIN |
+			      RUNFILE_HAVE_RANGE_MAX | RUNFILE_HAVE_RANGE_UNIT |
+			      RUNFILE_HAVE_CONVERSION_ORDER | RUNFILE_HAVE_CONVERSION_ORIGIN |
+			      RUNFILE_HAVE_CONVERSION_COEF | RUNFILE_HAVE_CONV_SOURCE,
+};
+
+struct runfile_channel {
+	char name[32];		/* NAME: letters, digits, '_', '-' (no '.', ':', blanks, '#') */
+	unsigned have;		/* enum runfile_channel_have bits */
+	char quantity[32];	/* force, pressure, angle, temperature, voltage, ... */
+	char unit[16];		/* of the value column: N, Pa, deg, ... */
+	char column[64];	/* the value column, "thrust_n" */
+	char raw_column[64];	/* the raw-count column, "thrust_raw" */
+	int subdevice, channel, range;	/* the wiring (the rig file's) */
+	char aref[8];		/* ground, common, diff, other */
+	uint32_t maxdata;	/* raw counts run 0 .. maxdata */
+	double range_min, range_max;	/* the device range, in range_unit */
+	char range_unit[16];
+	unsigned conversion_order;	/* v = sum_i coef_i (raw - origin)^i */
+	double conversion_origin;
+	size_t n_conversion_coef;
+	double conversion_coef[RUNFILE_CONV_MAX];
+	char conv_source[16];	/* linear, softcal, hardcal */
+	size_t n_calibration;	/* value = sum_i c_i v^i, v in range units */
+	double calibration[RUNFILE_CAL_MAX];
+	char cal_date[32];
+	double cal_uncertainty;	/* standard uncertainty of the slope, unit per range unit */
+};
+
+/*
+ * Writes the "# channel.NAME.KEY: value" lines of every key in ch->have
+ * (docs/runfile.md order); numbers with the fewest digits (15 to 17) that
+ * read back as exactly the same double. Only before runfile_begin_data.
+ * A value its reader would refuse is refused here (AD_ERR_ARG naming the
+ * key), before anything of the channel is written.
+ */
+int runfile_write_channel(struct runfile_writer *w, const struct runfile_channel *ch,
+			  struct ad_error *err);
+
+/*
+ * Checks a metadata value against the key table: for the keys the table
+ * knows (rate_hz, scans, trigger_time_s, ..., channel.NAME.KEY) the type
+ * and bounds; other keys pass. Returns 0, or AD_ERR_RANGE with the reason
+ * (without file or line) in why. runfile_meta and the reader both call it.
+ */
+int runfile_meta_check(const char *key, const char *value, char *why, size_t why_size);
+
 /* ---- reader ---------------------------------------------------------- */
 
 /* A table of double columns read from a run file or a foreign file. */
@@ -89,6 +175,10 @@ struct ad_table {
 	char **meta_values;
 	size_t first_data_line;	/* 1-based line number of row 0, for messages */
 	int has_header;		/* the file had a header line (else names are "colN") */
+	/* run files: the metadata the key table types, validated as read */
+	double rate_hz;		/* rate_hz, 0 when absent */
+	size_t n_channels;	/* the channels, in the order their keys first appear */
+	struct runfile_channel *channels;
 	/* private to the reader: rows whose line is not first_data_line + row */
 	size_t n_jumps;
 	size_t *jump_row, *jump_line;
@@ -125,6 +215,16 @@ int table_read(const char *path, const struct table_read_opts *opts,
 void table_free(struct ad_table *t);
 /* Value of metadata key, or NULL. */
 const char *table_meta(const struct ad_table *t, const char *key);
+/* The run's free text: "notes" (or, in files of older versions, "note"), or NULL. */
+const char *runfile_notes(const struct ad_table *t);
+/* The channel named name, or NULL. */
+const struct runfile_channel *runfile_channel_named(const struct ad_table *t, const char *name);
+/* The first channel of quantity q ("force"), or NULL. */
+const struct runfile_channel *runfile_channel_of_quantity(const struct ad_table *t,
+							  const char *quantity);
+/* The channel whose value column is column (exact name), or NULL. */
+const struct runfile_channel *runfile_channel_of_column(const struct ad_table *t,
+							const char *column);
 /* Column index of a name or a 1-based index string; -1 if none. */
 int table_column(const struct ad_table *t, const char *name_or_index);
 /* 1-based line number in the file of data row `row` (0-based), for messages. */

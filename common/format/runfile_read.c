@@ -13,6 +13,7 @@
  * value is the correctly rounded double of its text.
  */
 #include "common/format/runfile.h"
+#include "common/format/runfile_int.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -304,6 +305,18 @@ static int comment_line(struct reader *r, const char *p, const char *e)
 		ve--;
 	if (add_meta(r, k, (size_t)(ke - k), v, (size_t)(ve - v)))
 		return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	if (r->t->is_runfile) {
+		/* a number is range-checked where it is read (runfile_meta.c) */
+		struct ad_table *t = r->t;
+		char why[300];
+		int rc = runfile_meta_take(t, t->meta_keys[t->n_meta - 1],
+					   t->meta_values[t->n_meta - 1], why, sizeof(why));
+		if (rc == AD_ERR_NOMEM)
+			return ad_error_set(r->err, rc, "out of memory");
+		if (rc)
+			return ad_error_set(r->err, rc, "%s:%zu: %s: %s", r->path, r->line,
+					    t->meta_keys[t->n_meta - 1], why);
+	}
 	return 0;
 }
 
@@ -714,6 +727,15 @@ int table_read(const char *path, const struct table_read_opts *opts,
 		r.line++;
 	}
 
+	/* ---- the channels' rules across keys, before anyone chooses by them ---- */
+	if (t->is_runfile) {
+		char why[300];
+		if ((rc = runfile_channels_check(t, why, sizeof(why)))) {
+			rc = ad_error_set(err, rc, "%s: %s", path, why);
+			goto fail;
+		}
+	}
+
 	/* ---- which columns ---- */
 	want = calloc(nf, 1);
 	t->cols = calloc(nf, sizeof(double *));
@@ -863,6 +885,7 @@ void table_free(struct ad_table *t)
 	free(t->meta_values);
 	free(t->jump_row);
 	free(t->jump_line);
+	runfile_channels_free(t);
 	free(t->path);
 	free(t);
 }

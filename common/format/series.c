@@ -1,13 +1,14 @@
 /*
  * series.c - one time series out of a run file or a foreign table, in SI
- * units (daq/series.h has the rules; docs/runfile.md "Foreign files").
- * The columns are chosen from the header and metadata before any row is
- * parsed (table_read's select callback), so only two columns of a large
- * file are converted.
+ * units (common/format/series.h has the rules; docs/runfile.md "Foreign
+ * files"). The columns are chosen from the header and metadata before any
+ * row is parsed (table_read's select callback), so only two columns of a
+ * large file are converted. Units come from the one unit table
+ * (common/units.h), which also knows the header words loggers write
+ * ("millis", "grams", "lbs").
  */
 #include "common/format/series.h"
 
-#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,95 +16,56 @@
 
 #include <gsl/gsl_statistics_double.h>
 
+#include "common/units.h"
 #include "common/util.h"
 
 struct pick {
 	const struct series_opts *o;
 	const char *quantity;
+	enum ad_quantity q;	/* AD_Q_ANY: a quantity the unit table does not know */
 	int tcol, vcol;
+	const char *vunit;	/* the run-file channel's unit of vcol, or NULL */
 	double t_factor, v_factor;	/* to seconds and SI */
-	char unit_seen[16];
+	char list[512];		/* the column names, for messages */
 };
 
-/* Splits a column name into base and unit: "thrust_n", "Force (N)", "t[ms]". */
-static void name_unit(const char *name, char *base, size_t bsize, char *unit,
-		      size_t usize)
+/* A unit that measures a value of the pick's quantity: its factor to SI. */
+static int value_factor(const struct pick *pk, const struct ad_unit *u, double *f)
 {
-	size_t n = strlen(name);
-	const char *open;
-
-	unit[0] = '\0';
-	ad_strlcpy(base, name, bsize);
-	if (n >= 3 && (name[n - 1] == ')' || name[n - 1] == ']')) {
-		char close = name[n - 1], opench = close == ')' ? '(' : '[';
-		open = strrchr(name, opench);
-		if (open) {
-			size_t ul = (size_t)(name + n - 1 - (open + 1));
-			if (ul < usize) {
-				memcpy(unit, open + 1, ul);
-				unit[ul] = '\0';
-				char *tu = ad_strtrim(unit);
-				memmove(unit, tu, strlen(tu) + 1);
-			}
-			size_t bl = (size_t)(open - name);
-			if (bl < bsize) {
-				memcpy(base, name, bl);
-				base[bl] = '\0';
-				char *tb = ad_strtrim(base);
-				memmove(base, tb, strlen(tb) + 1);
-			}
-			return;
-		}
-	}
-	open = strrchr(name, '_');
-	if (open && open[1]) {
-		ad_strlcpy(unit, open + 1, usize);
-		size_t bl = (size_t)(open - name);
-		if (bl < bsize) {
-			memcpy(base, name, bl);
-			base[bl] = '\0';
-		}
-	}
-}
-
-static int is_time_unit(const char *u, double *f)
-{
-	char low[16];
-	size_t i;
-	for (i = 0; u[i] && i + 1 < sizeof(low); i++)
-		low[i] = (char)tolower((unsigned char)u[i]);
-	low[i] = '\0';
-	return u[0] && ad_time_unit_factor(low, f) == 0;
-}
-
-static int value_unit_factor(const char *quantity, const char *u, double *f)
-{
-	if (!u || !u[0])
+	if (!u)
 		return -1;
-	if (strcmp(quantity, "force") == 0)
-		return ad_force_unit_factor(u, f) == 0 ? 0 : -1;
-	if (strcmp(quantity, "angle") == 0) {
-		if (strcasecmp(u, "rad") == 0) {
-			*f = 1.0;
-			return 0;
-		}
-		if (strcasecmp(u, "deg") == 0) {
-			*f = AD_PI / 180.0;
-			return 0;
-		}
-		return -1;
+	if (pk->q == AD_Q_FORCE)
+		return ad_unit_force_factor(u, f) == 0 ? 0 : -1;
+	if (pk->q == AD_Q_ANGLE && u->quantity == AD_Q_ANGLE) {
+		*f = u->factor;
+		return 0;
 	}
-	*f = 1.0;	/* other quantities are taken in their own unit */
-	return 0;
+	return -1;
 }
 
-static const char *unit_option(const char *quantity)
+/* The same for a unit given by name (an option, a run file's channel unit). */
+static int value_unit_factor(const struct pick *pk, const char *name, double *f)
 {
-	if (strcmp(quantity, "force") == 0)
-		return "--force-unit N|kN|lbf|kgf|gf";
-	if (strcmp(quantity, "angle") == 0)
-		return "--angle-unit deg|rad";
-	return "the unit option";
+	if (!name || !name[0])
+		return -1;
+	if (pk->q != AD_Q_FORCE && pk->q != AD_Q_ANGLE) {
+		*f = 1.0;
+		return 0;
+	}
+	return value_factor(pk, ad_unit_find(name, pk->q == AD_Q_FORCE ? AD_Q_ANY : pk->q), f);
+}
+
+/* "--force-unit N|kN|lbf|kgf|gf" for messages. */
+static const char *unit_option(const struct pick *pk, char *buf, size_t size)
+{
+	char list[128];
+
+	if (pk->q == AD_Q_FORCE || pk->q == AD_Q_ANGLE)
+		snprintf(buf, size, "--%s-unit %s", pk->quantity,
+			 ad_unit_list(pk->q, "|", list, sizeof(list)));
+	else
+		snprintf(buf, size, "the unit option");
+	return buf;
 }
 
 static int is_named(const char *base, const char *const *names)
@@ -123,173 +85,239 @@ static void column_list(const struct ad_table *t, char *buf, size_t size)
 					t->col_names[c]);
 }
 
-static const char *chan_meta(const struct ad_table *t, const char *name, const char *key)
+/* The unit a column header names, and its base name. */
+static const struct ad_unit *header_unit(const struct ad_table *t, int c, char *base,
+					 size_t bsize)
 {
-	char k[160];
-	snprintf(k, sizeof(k), "channel.%s.%s", name, key);
-	return table_meta(t, k);
+	const struct ad_unit *u;
+	return ad_unit_split_column(t->col_names[c], base, bsize, &u);
 }
 
-static int choose(const struct ad_table *t, unsigned char *want, void *user,
-		  struct ad_error *err)
+/* Time column: the option; else a time name ("time", "t") or a time unit ("millis", "t_us"). */
+static int pick_time_column(const struct ad_table *t, struct pick *pk, struct ad_error *err)
 {
 	static const char *const time_names[] = { "time", "t", "timestamp", "elapsed", NULL };
-	static const char *const force_names[] = { "thrust", "force", "load", NULL };
-	static const char *const angle_names[] = { "angle", "yaw", "theta", NULL };
-	struct pick *pk = user;
-	const struct series_opts *o = pk->o;
-	const char *q = pk->quantity, *vunit = NULL;
-	char base[128], unit[32], list[512];
-	double f;
+	char base[128];
 
-	column_list(t, list, sizeof(list));
-	/* ---- time column ---- */
 	pk->tcol = -1;
-	if (o->time_col) {
-		pk->tcol = table_column(t, o->time_col);
+	if (pk->o->time_col) {
+		pk->tcol = table_column(t, pk->o->time_col);
 		if (pk->tcol < 0)
 			return ad_error_set(err, AD_ERR_NOTFOUND,
 					    "%s: no time column '%s' (columns: %s)", t->path,
-					    o->time_col, list);
-	} else if (t->has_header) {
-		for (size_t c = 0; c < t->n_cols && pk->tcol < 0; c++) {
-			name_unit(t->col_names[c], base, sizeof(base), unit, sizeof(unit));
-			if (is_named(base, time_names) || is_named(t->col_names[c], time_names))
-				pk->tcol = (int)c;
-		}
+					    pk->o->time_col, pk->list);
+		return 0;
+	}
+	for (size_t c = 0; t->has_header && c < t->n_cols && pk->tcol < 0; c++) {
+		const struct ad_unit *u = header_unit(t, (int)c, base, sizeof(base));
+		if (is_named(base, time_names) || is_named(t->col_names[c], time_names) ||
+		    (u && u->quantity == AD_Q_TIME && !base[0]))
+			pk->tcol = (int)c;
 	}
 	if (pk->tcol < 0)
 		pk->tcol = 0;
+	return 0;
+}
 
-	/* ---- value column ---- */
+/*
+ * In a run file: the explicit column's channel (for its unit), else the
+ * first channel of the quantity. 0, or an error.
+ */
+static int pick_runfile_channel(const struct ad_table *t, struct pick *pk, struct ad_error *err)
+{
+	const struct runfile_channel *ch;
+
+	if (pk->vcol >= 0) {
+		for (size_t i = 0; i < t->n_channels; i++) {
+			ch = &t->channels[i];
+			if ((ch->have & RUNFILE_HAVE_COLUMN) && (ch->have & RUNFILE_HAVE_UNIT) &&
+			    table_column(t, ch->column) == pk->vcol) {
+				pk->vunit = ch->unit;
+				break;
+			}
+		}
+		return 0;
+	}
+	if (!(ch = runfile_channel_of_quantity(t, pk->quantity)))
+		return 0;
+	if (!(ch->have & RUNFILE_HAVE_COLUMN) || table_column(t, ch->column) < 0)
+		return ad_error_set(err, AD_ERR_FORMAT,
+				    "%s: channel '%s' has no value column (channel.%s.column)",
+				    t->path, ch->name, ch->name);
+	pk->vcol = table_column(t, ch->column);
+	if (ch->have & RUNFILE_HAVE_UNIT)
+		pk->vunit = ch->unit;
+	return 0;
+}
+
+/* In a foreign file: a column whose unit measures the quantity, or a known name. */
+static int pick_header_column(const struct ad_table *t, struct pick *pk, struct ad_error *err)
+{
+	static const char *const force_names[] = { "thrust", "force", "load", "weight", NULL };
+	static const char *const angle_names[] = { "angle", "yaw", "theta", NULL };
+	const char *const *names = pk->q == AD_Q_ANGLE ? angle_names : force_names;
+	char base[128];
+	double f;
+
+	for (size_t c = 0; c < t->n_cols && pk->vcol < 0; c++) {
+		if ((int)c == pk->tcol)
+			continue;
+		const struct ad_unit *u = header_unit(t, (int)c, base, sizeof(base));
+		if ((pk->q == AD_Q_FORCE || pk->q == AD_Q_ANGLE) && u &&
+		    u->quantity != AD_Q_TIME && value_factor(pk, u, &f) == 0)
+			pk->vcol = (int)c;
+		if (is_named(base, names) || is_named(t->col_names[c], names))
+			pk->vcol = (int)c;
+	}
+	if (pk->vcol < 0 && t->n_cols == 2)
+		pk->vcol = pk->tcol == 0 ? 1 : 0;
+	if (pk->vcol < 0)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s: cannot tell which column holds the %s (columns: %s); choose one by name or 1-based index",
+				    t->path, pk->quantity, pk->list);
+	return 0;
+}
+
+static int pick_value_column(const struct ad_table *t, struct pick *pk, struct ad_error *err)
+{
+	int rc;
+
 	pk->vcol = -1;
-	if (o->value_col) {
-		pk->vcol = table_column(t, o->value_col);
+	pk->vunit = NULL;
+	if (pk->o->value_col) {
+		pk->vcol = table_column(t, pk->o->value_col);
 		if (pk->vcol < 0)
 			return ad_error_set(err, AD_ERR_NOTFOUND,
-					    "%s: no %s column '%s' (columns: %s)", t->path, q,
-					    o->value_col, list);
+					    "%s: no %s column '%s' (columns: %s)", t->path,
+					    pk->quantity, pk->o->value_col, pk->list);
 	}
-	if (t->is_runfile) {
-		/* the channel metadata: the first channel of this quantity */
-		for (size_t i = 0; i < t->n_meta; i++) {
-			const char *k = t->meta_keys[i], *dot;
-			char name[64];
-			size_t len;
-			if (strncmp(k, "channel.", 8) != 0 || !(dot = strrchr(k, '.')) ||
-			    strcmp(dot, ".quantity") != 0)
-				continue;
-			len = (size_t)(dot - (k + 8));
-			if (len == 0 || len >= sizeof(name))
-				continue;
-			memcpy(name, k + 8, len);
-			name[len] = '\0';
-			const char *col = chan_meta(t, name, "column");
-			if (pk->vcol >= 0) {
-				/* an explicit column: take its unit if it is a channel's */
-				if (col && table_column(t, col) == pk->vcol) {
-					vunit = chan_meta(t, name, "unit");
-					break;
-				}
-				continue;
-			}
-			if (strcmp(t->meta_values[i], q) != 0)
-				continue;
-			if (!col || table_column(t, col) < 0)
-				return ad_error_set(err, AD_ERR_FORMAT,
-						    "%s: channel '%s' has no value column (channel.%s.column)",
-						    t->path, name, name);
-			pk->vcol = table_column(t, col);
-			vunit = chan_meta(t, name, "unit");
-			break;
-		}
-	}
-	if (pk->vcol < 0 && t->has_header) {
-		const char *const *names = strcmp(q, "angle") == 0 ? angle_names : force_names;
-		for (size_t c = 0; c < t->n_cols && pk->vcol < 0; c++) {
-			if ((int)c == pk->tcol)
-				continue;
-			name_unit(t->col_names[c], base, sizeof(base), unit, sizeof(unit));
-			if (strcmp(q, "force") == 0 || strcmp(q, "angle") == 0) {
-				if (unit[0] && value_unit_factor(q, unit, &f) == 0 &&
-				    !is_time_unit(unit, &f))
-					pk->vcol = (int)c;
-			}
-			if (is_named(base, names) || is_named(t->col_names[c], names))
-				pk->vcol = (int)c;
-		}
-		if (pk->vcol < 0 && t->n_cols == 2)
-			pk->vcol = pk->tcol == 0 ? 1 : 0;
-		if (pk->vcol < 0)
-			return ad_error_set(err, AD_ERR_ARG,
-					    "%s: cannot tell which column holds the %s (columns: %s); choose one by name or 1-based index",
-					    t->path, q, list);
-	}
+	if (t->is_runfile && (rc = pick_runfile_channel(t, pk, err)))
+		return rc;
+	if (pk->vcol < 0 && t->has_header && (rc = pick_header_column(t, pk, err)))
+		return rc;
 	if (pk->vcol < 0) {
 		if (t->n_cols < 2)
 			return ad_error_set(err, AD_ERR_FORMAT,
 					    "%s: only one column; need a time and a %s column",
-					    t->path, q);
+					    t->path, pk->quantity);
 		pk->vcol = pk->tcol == 0 ? 1 : 0;
 	}
 	if (pk->vcol == pk->tcol)
 		return ad_error_set(err, AD_ERR_ARG,
 				    "%s: the time and the %s column are the same ('%s')", t->path,
-				    q, t->col_names[pk->tcol]);
+				    pk->quantity, t->col_names[pk->tcol]);
+	return 0;
+}
 
-	/* ---- units ---- */
+/* The message when a unit cannot be known: which option to give. */
+static int need_units(const struct ad_table *t, const struct pick *pk, int need_t, int need_v,
+		      struct ad_error *err)
+{
+	const char *why = t->has_header ? "cannot tell the unit of" : "no header line, so no unit for";
+	char list[128], opt[160];
+
+	ad_unit_list(AD_Q_TIME, "|", list, sizeof(list));
+	unit_option(pk, opt, sizeof(opt));
+	if (need_t && need_v)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s: %s the time column '%s' and the %s column '%s': give --time-unit %s and %s",
+				    t->path, why, t->col_names[pk->tcol], pk->quantity,
+				    t->col_names[pk->vcol], list, opt);
+	if (need_t)
+		return ad_error_set(err, AD_ERR_ARG,
+				    "%s: %s the time column '%s': give --time-unit %s", t->path, why,
+				    t->col_names[pk->tcol], list);
+	return ad_error_set(err, AD_ERR_ARG, "%s: %s the %s column '%s': give %s", t->path, why,
+			    pk->quantity, t->col_names[pk->vcol], opt);
+}
+
+/* Units: the options, else the run file's channel unit, else the header's. */
+static int pick_units(const struct ad_table *t, struct pick *pk, struct ad_error *err)
+{
+	const struct series_opts *o = pk->o;
+	const struct ad_unit *u;
+	char base[128], list[128], opt[160];
 	int need_t = 0, need_v = 0;
+
 	if (o->time_unit) {
-		if (ad_time_unit_factor(o->time_unit, &pk->t_factor) != 0)
-			return ad_error_set(err, AD_ERR_ARG,
-					    "--time-unit: expected s, ms or us, got '%s'",
+		if (!(u = ad_unit_find(o->time_unit, AD_Q_TIME)))
+			return ad_error_set(err, AD_ERR_ARG, "--time-unit: expected %s, got '%s'",
+					    ad_unit_list(AD_Q_TIME, ", ", list, sizeof(list)),
 					    o->time_unit);
+		pk->t_factor = u->factor;
 	} else {
-		name_unit(t->col_names[pk->tcol], base, sizeof(base), unit, sizeof(unit));
-		if (!t->has_header || !is_time_unit(unit, &pk->t_factor))
+		u = header_unit(t, pk->tcol, base, sizeof(base));
+		if (!t->has_header || !u || u->quantity != AD_Q_TIME)
 			need_t = 1;
+		else
+			pk->t_factor = u->factor;
 	}
 	if (o->value_unit) {
-		if (value_unit_factor(q, o->value_unit, &pk->v_factor) != 0)
+		if (value_unit_factor(pk, o->value_unit, &pk->v_factor) != 0)
 			return ad_error_set(err, AD_ERR_ARG, "%s: unknown %s unit '%s' (%s)",
-					    strcmp(q, "angle") == 0 ? "--angle-unit" : "--force-unit",
-					    q, o->value_unit, unit_option(q));
-		ad_strlcpy(pk->unit_seen, o->value_unit, sizeof(pk->unit_seen));
-	} else if (vunit) {
-		if (value_unit_factor(q, vunit, &pk->v_factor) != 0)
+					    pk->q == AD_Q_ANGLE ? "--angle-unit" : "--force-unit",
+					    pk->quantity, o->value_unit,
+					    unit_option(pk, opt, sizeof(opt)));
+	} else if (pk->vunit) {
+		if (value_unit_factor(pk, pk->vunit, &pk->v_factor) != 0)
 			return ad_error_set(err, AD_ERR_FORMAT,
-					    "%s: column '%s' has unit '%s', not a %s unit",
-					    t->path, t->col_names[pk->vcol], vunit, q);
-		ad_strlcpy(pk->unit_seen, vunit, sizeof(pk->unit_seen));
+					    "%s: column '%s' has unit '%s', not a %s unit", t->path,
+					    t->col_names[pk->vcol], pk->vunit, pk->quantity);
 	} else {
-		name_unit(t->col_names[pk->vcol], base, sizeof(base), unit, sizeof(unit));
-		if (!t->has_header || value_unit_factor(q, unit, &pk->v_factor) != 0 ||
-		    (strcmp(q, "force") != 0 && strcmp(q, "angle") != 0 && !unit[0]))
+		u = header_unit(t, pk->vcol, base, sizeof(base));
+		if (!t->has_header)
 			need_v = 1;
+		else if (pk->q == AD_Q_FORCE || pk->q == AD_Q_ANGLE)
+			need_v = value_factor(pk, u, &pk->v_factor) != 0;
 		else
-			ad_strlcpy(pk->unit_seen, unit, sizeof(pk->unit_seen));
+			pk->v_factor = 1.0;	/* taken in its own unit */
 	}
-	if (need_t || need_v) {
-		const char *why = t->has_header ? "cannot tell the unit of" : "no header line, so no unit for";
-		if (need_t && need_v)
-			return ad_error_set(err, AD_ERR_ARG,
-					    "%s: %s the time column '%s' and the %s column '%s': give --time-unit s|ms|us and %s",
-					    t->path, why, t->col_names[pk->tcol], q,
-					    t->col_names[pk->vcol], unit_option(q));
-		if (need_t)
-			return ad_error_set(err, AD_ERR_ARG,
-					    "%s: %s the time column '%s': give --time-unit s|ms|us",
-					    t->path, why, t->col_names[pk->tcol]);
-		return ad_error_set(err, AD_ERR_ARG, "%s: %s the %s column '%s': give %s",
-				    t->path, why, q, t->col_names[pk->vcol], unit_option(q));
-	}
+	if (need_t || need_v)
+		return need_units(t, pk, need_t, need_v, err);
+	return 0;
+}
+
+static int choose(const struct ad_table *t, unsigned char *want, void *user,
+		  struct ad_error *err)
+{
+	struct pick *pk = user;
+	int rc;
+
+	column_list(t, pk->list, sizeof(pk->list));
+	if ((rc = pick_time_column(t, pk, err)) || (rc = pick_value_column(t, pk, err)) ||
+	    (rc = pick_units(t, pk, err)))
+		return rc;
 	want[pk->tcol] = 1;
 	want[pk->vcol] = 1;
-	for (size_t i = 0; i < o->n_extra_columns; i++) {
-		int c = table_column(t, o->extra_columns[i]);
-		if (c >= 0)
-			want[c] = 1;
-	}
+	return 0;
+}
+
+/* Times strictly increase (checked on the file's numbers, so the message quotes them). */
+static int check_times(const char *path, const struct ad_table *t, const double *tc, int tcol,
+		       struct ad_error *err)
+{
+	for (size_t i = 1; i < t->n_rows; i++)
+		if (!(tc[i] > tc[i - 1]))
+			return ad_error_set(err, AD_ERR_FORMAT,
+					    "%s:%zu: %s time %.9g in column '%s' (previous row: %.9g); times must strictly increase",
+					    path, table_row_line(t, i),
+					    tc[i] == tc[i - 1] ? "duplicate" : "decreasing", tc[i],
+					    t->col_names[tcol], tc[i - 1]);
+	return 0;
+}
+
+/* 1 / median sample interval: robust to a few gaps. */
+static int median_rate(const struct series *s, double *rate_hz, struct ad_error *err)
+{
+	size_t n = s->n - 1;
+	double *dt = malloc(n * sizeof(double));
+
+	if (!dt)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	for (size_t i = 0; i < n; i++)
+		dt[i] = s->t_s[i + 1] - s->t_s[i];
+	*rate_hz = 1.0 / gsl_stats_median(dt, 1, n);
+	free(dt);
 	return 0;
 }
 
@@ -300,12 +328,12 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 	struct pick pk = { 0 };
 	struct table_read_opts topts = { 0 };
 	struct ad_table *t = NULL;
-	const char *rate;
 	int rc;
 
 	memset(out, 0, sizeof(*out));
 	pk.o = o ? o : &none;
 	pk.quantity = pk.o->quantity ? pk.o->quantity : "force";
+	pk.q = ad_quantity_from_name(pk.quantity);
 	topts.select = choose;
 	topts.select_user = &pk;
 	if ((rc = table_read(path, &topts, &t, err)))
@@ -316,43 +344,22 @@ int series_load(const char *path, const struct series_opts *o, struct series *ou
 				  path, t->n_rows);
 		goto fail;
 	}
-	{
-		double *tc = t->cols[pk.tcol], *vc = t->cols[pk.vcol];
-		const double tf = pk.t_factor, vf = pk.v_factor;
-		/* checked on the file's numbers, so the message quotes them */
-		for (size_t i = 1; i < t->n_rows; i++)
-			if (!(tc[i] > tc[i - 1])) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:%zu: %s time %.9g in column '%s' (previous row: %.9g); times must strictly increase",
-						  path, table_row_line(t, i),
-						  tc[i] == tc[i - 1] ? "duplicate" : "decreasing",
-						  tc[i], t->col_names[pk.tcol], tc[i - 1]);
-				goto fail;
-			}
-		if (tf != 1.0)
-			for (size_t i = 0; i < t->n_rows; i++)
-				tc[i] *= tf;
-		if (vf != 1.0)
-			for (size_t i = 0; i < t->n_rows; i++)
-				vc[i] *= vf;
-		out->n = t->n_rows;
-		out->t_s = tc;
-		out->v = vc;
-	}
-	rate = t->is_runfile ? table_meta(t, "rate_hz") : NULL;
-	if (!rate || ad_parse_double(rate, &out->rate_hz) != 0 || !(out->rate_hz > 0)) {
-		/* 1 / median sample interval: robust to a few gaps */
-		size_t n = t->n_rows - 1;
-		double *dt = malloc(n * sizeof(double));
-		if (!dt) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto fail;
-		}
-		for (size_t i = 0; i < n; i++)
-			dt[i] = out->t_s[i + 1] - out->t_s[i];
-		out->rate_hz = 1.0 / gsl_stats_median(dt, 1, n);
-		free(dt);
-	}
+	double *tc = t->cols[pk.tcol], *vc = t->cols[pk.vcol];
+	if ((rc = check_times(path, t, tc, pk.tcol, err)))
+		goto fail;
+	if (pk.t_factor != 1.0)
+		for (size_t i = 0; i < t->n_rows; i++)
+			tc[i] *= pk.t_factor;
+	if (pk.v_factor != 1.0)
+		for (size_t i = 0; i < t->n_rows; i++)
+			vc[i] *= pk.v_factor;
+	out->n = t->n_rows;
+	out->t_s = tc;
+	out->v = vc;
+	/* a run file's rate_hz was range-checked by the reader */
+	out->rate_hz = t->is_runfile ? t->rate_hz : 0;
+	if (!(out->rate_hz > 0) && (rc = median_rate(out, &out->rate_hz, err)))
+		goto fail;
 	ad_strlcpy(out->value_column, t->col_names[pk.vcol], sizeof(out->value_column));
 	out->table = t;
 	return 0;

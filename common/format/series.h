@@ -6,8 +6,10 @@
  * Column choice, in order: the option (name or 1-based index); in a run
  * file the first channel whose quantity matches; in a foreign file a
  * header name with a unit suffix (time_s, time_ms, thrust_n, force_lbf,
- * thrust_kgf, angle_deg, angle_rad ...). Units come from the option, else
- * from the run-file metadata or the suffix; a headerless file needs both
+ * thrust_kgf, angle_deg, angle_rad ...) or a logger's unit word as the
+ * whole header (millis, micros, grams, kg, lbs, lbf, N). Units come from
+ * the option, else from the run-file channel metadata or the header,
+ * through the unit table (common/units.h); a headerless file needs both
  * units given (the error says which option). Times must strictly
  * increase (the error names the line).
  */
@@ -24,22 +26,18 @@ struct series_opts {
 	const char *value_col;	/* NULL: auto */
 	const char *quantity;	/* "force" or "angle": which channel to pick */
 	const char *time_unit;	/* NULL: auto; "s", "ms", "us" */
-	const char *value_unit;	/* NULL: auto; force N kN lbf kgf gf; angle deg rad */
 	/*
-	 * Further columns to load into table as they are in the file (names or
-	 * 1-based indexes; one that does not exist is skipped, its cols[] entry
-	 * stays NULL): e.g. the pitot and temperature columns of a balance run,
-	 * without a second read of the file.
+	 * NULL: auto. Any unit of common/units.h for the quantity: force N kN
+	 * lbf kgf gf ... or a mass unit read as a weight (g, kg, lb: a load
+	 * cell logged in "grams"); angle deg rad.
 	 */
-	const char *const *extra_columns;
-	size_t n_extra_columns;
+	const char *value_unit;
 };
 
 /*
  * t_s and v are the table's time and value columns, converted in place to
  * SI (no copy: a 1 M-row file is loaded in one pass); series_free frees
- * them with the table. Every other loaded column of table holds the file's
- * numbers as they were.
+ * them with the table (its metadata and run-file channels stay readable).
  */
 struct series {
 	size_t n;

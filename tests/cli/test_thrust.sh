@@ -315,10 +315,11 @@ test_hx711_foreign_file() {
 	near "$(jnum tare_n)" 1.50238 0.002 || fail "tare $(jnum tare_n)"
 	near "$(jnum rate_hz)" 80 0.1 || fail "rate $(jnum rate_hz)"
 	output_contains '"impulse_class":"F"'
-	run_prog "$AERODAQ" thrust --time-col millis --force-col grams \
-		"$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
-	status_is 2
-	error_contains "unit"
+	# the logger's own header words are units (common/units.h): no option needed
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 56.725 0.567 || fail "impulse without options $(jnum total_impulse_ns)"
+	near "$(jnum tare_n)" 1.50238 0.002 || fail "tare without options $(jnum tare_n)"
 }
 
 # Stiff stands (the defect: a 400 or 1000 Hz stand read 17.7 / 17.8 Hz,

@@ -102,8 +102,7 @@ TEST(no_units_in_header)
 
 	CHECK_INT(load("foreign/no-units.csv", NULL, &s, &err), AD_ERR_ARG);
 	CHECK(strstr(err.msg, "'time'") && strstr(err.msg, "'force'"));
-	CHECK_INT(load("foreign/unknown-names.csv", NULL, &s, &err), AD_ERR_ARG);
-	CHECK(strstr(err.msg, "--time-unit s|ms|us and --force-unit") != NULL);
+	CHECK(strstr(err.msg, "--time-unit s|ms|us and --force-unit N|kN|lbf|kgf|gf") != NULL);
 	CHECK_INT(load("foreign/no-units.csv", &o, &s, &err), 0);
 	CHECK_NEAR(s.v[2], 3 * AD_LBF_N, 1e-12);
 	series_free(&s);
@@ -169,17 +168,13 @@ TEST(times_must_increase)
 	CHECK_MSG(strstr(err.msg, want) != NULL, "'%s' lacks '%s'", err.msg, want);
 }
 
-TEST(extra_columns_and_shared_arrays)
+TEST(shared_arrays_only_two_columns)
 {
 	struct series s;
 	struct ad_error err = TEST_ERROR;
-	const char *extra[] = { "temp_c", "index", "missing" };
-	struct series_opts o = { .extra_columns = extra, .n_extra_columns = 3 };
 
-	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), 0);
-	CHECK(s.table->cols[3] != NULL);
-	CHECK_NEAR(s.table->cols[3][2], 21, 0);	/* as in the file */
-	CHECK_NEAR(s.table->cols[0][3], 3, 0);
+	CHECK_INT(load("foreign/semicolon-us.csv", NULL, &s, &err), 0);
+	CHECK(s.table->cols[3] == NULL && s.table->cols[0] == NULL);	/* not parsed */
 	CHECK(s.t_s == s.table->cols[1]);	/* converted in place, no copy */
 	CHECK_NEAR(s.table->cols[1][1], 500e-6, 1e-18);
 	series_free(&s);
@@ -229,5 +224,75 @@ TEST(bracket_unit_with_blanks)
 	fclose(f);
 	CHECK_INT(series_load(path, NULL, &s, &err), 0);
 	CHECK_NEAR(s.t_s[1], 0.005, 1e-15);
+	series_free(&s);
+}
+
+/*
+ * The header words loggers write, recognised through the unit table:
+ * "millis,lbs" (a pound of load is a pound-force, 0.45359237 kg x g0 =
+ * 4.4482216152605 N), HX711's "millis,grams" (a gram of load is g0/1000 N).
+ */
+TEST(logger_header_words)
+{
+	struct series s;
+	struct ad_error err = TEST_ERROR;
+
+	CHECK_INT(load("foreign/unknown-names.csv", NULL, &s, &err), 0);
+	CHECK_STR(s.value_column, "lbs");
+	CHECK_NEAR(s.t_s[1], 1e-3, 1e-18);
+	CHECK_NEAR(s.v[1], 2 * 4.4482216152605, 1e-12);
+	series_free(&s);
+	CHECK_INT(load("foreign/hx711_f32t_80hz.csv", NULL, &s, &err), 0);
+	CHECK_STR(s.value_column, "grams");
+	CHECK_NEAR(s.t_s[0], 40.0, 0);
+	CHECK_NEAR(s.v[0], 152.9 * 9.80665e-3, 1e-12);
+	series_free(&s);
+	static const struct {
+		const char *header;
+		double t1_s, v1_n;
+	} cases[] = {
+		{ "micros,N\n0,0\n250,2\n", 250e-6, 2 },
+		{ "ms,kg\n0,0\n5,2\n", 5e-3, 2 * 9.80665 },
+		{ "us,lbf\n0,0\n7,2\n", 7e-6, 2 * 4.4482216152605 },
+		{ "time_s,force_lbf\n0,0\n1,2\n", 1, 2 * 4.4482216152605 },
+		{ "Time (s),Thrust (N)\n0,0\n1,2\n", 1, 2 },
+		{ "seconds,newtons\n0,0\n1,2\n", 1, 2 },
+		{ "millis,g\n0,0\n3,2\n", 3e-3, 2 * 9.80665e-3 },
+		{ "t_s,weight_oz\n0,0\n3,16\n", 3, 16 * 0.028349523125 * 9.80665 },
+	};
+	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
+		const char *p = test_tmp_path("logger.csv");
+		test_write_file(p, cases[i].header);
+		CHECK_MSG(series_load(p, NULL, &s, &err) == 0, "'%s': %s", cases[i].header, err.msg);
+		if (s.n != 2)
+			continue;
+		CHECK_REL(s.t_s[1], cases[i].t1_s, 1e-15);
+		CHECK_REL(s.v[1], cases[i].v1_n, 1e-15);
+		series_free(&s);
+	}
+	/* a bare "F" or "h" is a name, not a unit: no guessing */
+	test_write_file(test_tmp_path("names.csv"), "h,F\n0,0\n1,2\n");
+	CHECK_INT(series_load(test_tmp_path("names.csv"), NULL, &s, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "--time-unit") != NULL);
+}
+
+/* A run file's channel unit must be a unit of its quantity (the reader refuses it). */
+TEST(runfile_channel_unit_checked)
+{
+	struct series s;
+	struct ad_error err = TEST_ERROR;
+	const char *p = test_tmp_path("badunit.csv");
+
+	test_write_file(p, "# aerodaq-run: 1\n# rate_hz: 100\n# channel.thrust.quantity: force\n"
+			   "# channel.thrust.unit: furlong\n# channel.thrust.column: thrust_n\n"
+			   "time_s,thrust_n\n0,1\n0.01,2\n# status: complete\n");
+	CHECK_INT(series_load(p, NULL, &s, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "'furlong' is not a force unit") != NULL, "%s", err.msg);
+	test_write_file(p, "# aerodaq-run: 1\n# rate_hz: 100\n# channel.thrust.quantity: force\n"
+			   "# channel.thrust.unit: lbf\n# channel.thrust.column: thrust_n\n"
+			   "time_s,thrust_n\n0,1\n0.01,2\n# status: complete\n");
+	CHECK_INT(series_load(p, NULL, &s, &err), 0);
+	CHECK_NEAR(s.v[1], 2 * 4.4482216152605, 1e-12);
+	CHECK_NEAR(s.rate_hz, 100, 0);
 	series_free(&s);
 }
