@@ -168,16 +168,6 @@ static int parse_value(const struct meta_key *k, const char *value, void *base, 
 			snprintf(why, wsize, "empty value");
 			return -1;
 		}
-		if (k->size && strlen(value) >= k->size) {
-			snprintf(why, wsize, "'%.40s...' is too long (at most %zu characters)",
-				 value, k->size - 1);
-			return -1;
-		}
-		if (k->type == K_COLUMN && !column_ok(value)) {
-			snprintf(why, wsize, "'%s' is not a column name (no commas, blanks, quotes or '#')",
-				 value);
-			return -1;
-		}
 		if (k->type == K_ENUM) {
 			size_t i;
 			for (i = 0; k->values[i] && strcmp(k->values[i], value) != 0; i++)
@@ -187,6 +177,16 @@ static int parse_value(const struct meta_key *k, const char *value, void *base, 
 					 value);
 				return -1;
 			}
+		}
+		if (k->size && strlen(value) >= k->size) {
+			snprintf(why, wsize, "'%.40s...' is too long (at most %zu characters)",
+				 value, k->size - 1);
+			return -1;
+		}
+		if (k->type == K_COLUMN && !column_ok(value)) {
+			snprintf(why, wsize, "'%s' is not a column name (no commas, blanks, quotes or '#')",
+				 value);
+			return -1;
 		}
 		if (field)
 			ad_strlcpy(field, value, k->size);

@@ -593,6 +593,167 @@ TEST(channel_metadata_written)
 	table_free(t);
 }
 
+/* The typed description: every key written is read back into the same field. */
+TEST(channel_description_round_trip)
+{
+	struct runfile_writer *w;
+	struct ad_error err = TEST_ERROR;
+	struct runfile_channel d = {
+		.name = "pc-1", .quantity = "pressure", .unit = "psi", .column = "pc_psi",
+		.raw_column = "pc_raw", .subdevice = -1, .channel = 7, .range = 3, .aref = "common",
+		.maxdata = 4294967295u, .range_min = -0.1, .range_max = 1.0 / 3, .range_unit = "mA",
+		.conversion_order = 3, .conversion_origin = 2048.5, .n_conversion_coef = 4,
+		.conversion_coef = { 1e-9, -2.5e-4, 3.0000000000000004, 0.1 },
+		.conv_source = "softcal", .n_calibration = 6,
+		.calibration = { 1, 2, 3, 4, 5, 6.000000000000001 }, .cal_date = "2026-12-01",
+		.cal_uncertainty = 0.0123,
+		.have = RUNFILE_HAVE_QUANTITY | RUNFILE_HAVE_UNIT | RUNFILE_HAVE_COLUMN |
+			RUNFILE_HAVE_RAW_COLUMN | RUNFILE_HAVE_WIRING | RUNFILE_HAVE_DEVICE |
+			RUNFILE_HAVE_CALIBRATION | RUNFILE_HAVE_CAL_DATE | RUNFILE_HAVE_CAL_UNCERTAINTY,
+	};
+	struct runfile_column cols[2] = { { "pc_psi", 3 }, { "pc_raw", -1 } };
+	double row[2] = { 1, 2 };
+	struct ad_table *t;
+	const char *p = test_tmp_path("desc.csv");
+
+	CHECK_INT(runfile_create(p, 1, &w, &err), 0);
+	CHECK_INT(runfile_write_channel(w, &d, &err), 0);
+	CHECK_INT(runfile_meta(w, "notes", "%s", "first fire"), 0);
+	CHECK_INT(runfile_begin_data(w, 2, cols, &err), 0);
+	CHECK_INT(runfile_write_rows(w, row, 1, &err), 0);
+	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
+	CHECK_MSG(table_read(p, NULL, &t, &err) == 0, "%s", err.msg);
+	CHECK_INT(t->n_channels, 1);
+	const struct runfile_channel *r = runfile_channel_named(t, "pc-1");
+	CHECK(r != NULL && r == runfile_channel_of_quantity(t, "pressure") &&
+	      r == runfile_channel_of_column(t, "pc_psi"));
+	CHECK_INT(r->have, d.have);
+	CHECK_STR(r->unit, "psi");
+	CHECK_STR(r->raw_column, "pc_raw");
+	CHECK_STR(r->aref, "common");
+	CHECK_INT(r->subdevice, -1);
+	CHECK_INT(r->channel, 7);
+	CHECK(r->maxdata == 4294967295u);
+	CHECK(r->range_min == d.range_min && r->range_max == d.range_max);
+	CHECK_INT(r->conversion_order, 3);
+	CHECK_INT(r->n_conversion_coef, 4);
+	for (size_t i = 0; i < 4; i++)
+		CHECK(r->conversion_coef[i] == d.conversion_coef[i]);	/* exact */
+	CHECK_INT(r->n_calibration, 6);
+	CHECK(r->calibration[5] == d.calibration[5]);
+	CHECK(r->cal_uncertainty == d.cal_uncertainty);
+	CHECK_STR(runfile_notes(t), "first fire");
+	table_free(t);
+	/* a value the reader would refuse is not written, and nothing of it is */
+	struct runfile_channel bad = d;
+	bad.maxdata = 0;
+	CHECK_INT(runfile_create(test_tmp_path("refused.csv"), 1, &w, &err), 0);
+	CHECK_INT(runfile_write_channel(w, &bad, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "channel.pc-1.maxdata") != NULL);
+	bad = d;
+	bad.n_conversion_coef = 2;
+	CHECK_INT(runfile_write_channel(w, &bad, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "conversion_coef") != NULL);
+	bad = d;
+	ad_strlcpy(bad.unit, "furlong", sizeof(bad.unit));
+	CHECK_INT(runfile_write_channel(w, &bad, &err), AD_ERR_ARG);
+	CHECK(strstr(err.msg, "not a pressure unit") != NULL);
+	bad = d;
+	ad_strlcpy(bad.name, "a.b", sizeof(bad.name));
+	CHECK_INT(runfile_write_channel(w, &bad, &err), AD_ERR_ARG);
+	CHECK(runfile_meta(w, "rate_hz", "%g", 1e308) != 0);
+	CHECK(runfile_meta(w, "channel.x.maxdata", "0") != 0);
+	CHECK_INT(runfile_meta(w, "rate_hz", "%g", 5000.0), 0);
+	CHECK_INT(runfile_begin_data(w, 2, cols, &err), 0);
+	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
+	char *text = test_read_file(test_tmp_path("refused.csv"), NULL);
+	CHECK(text && !strstr(text, "channel.") && strstr(text, "# rate_hz: 5000\n"));
+	free(text);
+}
+
+/*
+ * Every number of the metadata is range-checked where it is read
+ * (docs/runfile.md "Metadata keys"): the reader refuses the file, naming
+ * its line and the key. A rate_hz of 1e308 overflowed the acquisition's
+ * ring size on replay.
+ */
+TEST(metadata_numbers_checked_where_read)
+{
+	static const struct {
+		const char *line, *why;
+	} cases[] = {
+		{ "# rate_hz: 1e308", "rate_hz: expected a number 0.001 .. 1e+07" },
+		{ "# rate_hz: 0", "rate_hz" },
+		{ "# rate_hz: -5", "rate_hz" },
+		{ "# rate_hz: fast", "rate_hz" },
+		{ "# scans: -1", "scans: expected an integer" },
+		{ "# trigger_time_s: 1e30", "trigger_time_s" },
+		{ "# pretrigger_s: 1e9", "pretrigger_s" },
+		{ "# channel.thrust.maxdata: 0", "channel.thrust.maxdata" },
+		{ "# channel.thrust.maxdata: 4294967296", "channel.thrust.maxdata" },
+		{ "# channel.thrust.maxdata: 1.5", "channel.thrust.maxdata" },
+		{ "# channel.thrust.conversion_order: 7", "conversion_order: expected an integer 0 .. 3" },
+		{ "# channel.thrust.conversion_coef: 1 2 3 4 5", "conversion_coef" },
+		{ "# channel.thrust.calibration: 1 nan", "calibration" },
+		{ "# channel.thrust.range_min: 1e300", "range_min" },
+		{ "# channel.thrust.cal_uncertainty: -1", "cal_uncertainty" },
+		{ "# channel.thrust.subdevice: 999", "subdevice" },
+		{ "# channel.thrust.aref: sideways", "expected ground, common, diff or other" },
+		{ "# channel.thrust.column: a,b", "not a column name" },
+		{ "# channel.th.rust.unit: N", "a channel name has" },
+	};
+	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
+		char text[512], want[600];
+		struct ad_table *t = NULL;
+		struct ad_error err = TEST_ERROR;
+		const char *p = test_tmp_path("hostile-meta.csv");
+		snprintf(text, sizeof(text),
+			 "# aerodaq-run: 1\n# rig_name: x\n%s\ntime_s,thrust_n\n0,1\n0.1,2\n",
+			 cases[i].line);
+		test_write_file(p, text);
+		CHECK_INT(table_read(p, NULL, &t, &err), AD_ERR_FORMAT);
+		snprintf(want, sizeof(want), "%s:3: ", p);
+		CHECK_MSG(strncmp(err.msg, want, strlen(want)) == 0 && strstr(err.msg, cases[i].why),
+			  "'%s': '%s' lacks '%s' / '%s'", cases[i].line, err.msg, want, cases[i].why);
+		table_free(t);
+	}
+	/* the same lines in a foreign file are comments: nothing to check */
+	test_write_file(test_tmp_path("foreign-meta.csv"), "# rate_hz: 1e308\ntime_s,thrust_n\n0,1\n0.1,2\n");
+	struct ad_table *t = NULL;
+	struct ad_error err = TEST_ERROR;
+	CHECK_INT(table_read(test_tmp_path("foreign-meta.csv"), NULL, &t, &err), 0);
+	CHECK(t && t->rate_hz == 0);
+	table_free(t);
+	/* across keys: a coefficient count the order does not allow, an empty range */
+	test_write_file(test_tmp_path("cross.csv"),
+			"# aerodaq-run: 1\n# channel.t.conversion_order: 1\n"
+			"# channel.t.conversion_coef: 1 2 3\ntime_s,x\n0,1\n");
+	CHECK_INT(table_read(test_tmp_path("cross.csv"), NULL, &t, &err), AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "expected 2 numbers (conversion_order 1), got 3") != NULL);
+	test_write_file(test_tmp_path("cross.csv"),
+			"# aerodaq-run: 1\n# channel.t.range_min: 5\n# channel.t.range_max: 5\n"
+			"time_s,x\n0,1\n");
+	CHECK_INT(table_read(test_tmp_path("cross.csv"), NULL, &t, &err), AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "range_min 5 is not below range_max 5") != NULL);
+}
+
+/* The run's free text is "notes"; files of older versions (swing) wrote "note". */
+TEST(notes_and_the_old_note)
+{
+	struct ad_table *t = NULL;
+	struct ad_error err = TEST_ERROR;
+	const char *p = test_tmp_path("note.csv");
+
+	test_write_file(p, "# aerodaq-run: 1\n# note: old swing\ntime_s,x\n0,1\n");
+	CHECK_INT(table_read(p, NULL, &t, &err), 0);
+	CHECK_STR(runfile_notes(t), "old swing");
+	table_free(t);
+	test_write_file(p, "# aerodaq-run: 1\n# note: old\n# notes: new\ntime_s,x\n0,1\n");
+	CHECK_INT(table_read(p, NULL, &t, &err), 0);
+	CHECK_STR(runfile_notes(t), "new");
+	table_free(t);
+}
+
 /*
  * Mutation fuzzing (deterministic): random byte flips, insertions and
  * cuts of a good run file never crash the reader (the sanitizer build
