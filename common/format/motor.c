@@ -21,6 +21,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "common/infile.h"
 #include "common/log.h"
 #include "common/util.h"
 
@@ -101,62 +102,32 @@ static int utf8_valid(const unsigned char *s, size_t n)
  */
 static int slurp(const char *path, char **out, struct ad_error *err)
 {
-	FILE *f = fopen(path, "rb");
-	unsigned char *buf = NULL, *u;
-	size_t n = 0, cap = 0, extra = 0;
+	struct ad_infile in;
+	unsigned char *buf, *u;
+	size_t n, extra = 0;
+	int rc;
 
 	*out = NULL;
-	if (!f)
-		return ad_error_set(err, errno == ENOENT ? AD_ERR_NOTFOUND : AD_ERR_IO,
-				    "%s: cannot open: %s", path, strerror(errno));
-	for (;;) {
-		size_t got;
-		if (n + 4096 > cap) {
-			unsigned char *nb;
-			cap = cap ? 2 * cap : 8192;
-			if (cap > MOTOR_FILE_MAX) {
-				fclose(f);
-				free(buf);
-				return ad_error_set(err, AD_ERR_FORMAT,
-						    "%s: larger than %u bytes: not a motor file",
-						    path, MOTOR_FILE_MAX);
-			}
-			nb = realloc(buf, cap);
-			if (!nb) {
-				fclose(f);
-				free(buf);
-				return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			}
-			buf = nb;
-		}
-		got = fread(buf + n, 1, cap - n - 1, f);
-		n += got;
-		if (got == 0)
-			break;
-	}
-	if (ferror(f)) {
-		fclose(f);
-		free(buf);
-		return ad_error_set(err, AD_ERR_IO, "%s: read error", path);
-	}
-	fclose(f);
-	if (!buf && !(buf = malloc(1)))
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-	buf[n] = '\0';
-	if (memchr(buf, '\0', n)) {
-		free(buf);
-		return ad_error_set(err, AD_ERR_FORMAT,
-				    "%s:1: expected a text file, got a NUL byte", path);
-	}
-	if (utf8_valid(buf, n)) {
+	/* bounded (a FIFO or /dev/zero ends), read() not mmap (common/infile.h) */
+	if ((rc = ad_infile_read(&in, path, MOTOR_FILE_MAX, AD_INFILE_TEXT, err)))
+		return rc;
+	n = in.len;
+	if (utf8_valid((const unsigned char *)in.data, n)) {
+		buf = malloc(n + 1);
+		if (buf)
+			memcpy(buf, in.data, n + 1);
+		ad_infile_free(&in);
+		if (!buf)
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 		*out = (char *)buf;
 		return 0;
 	}
+	buf = (unsigned char *)in.data;
 	for (size_t i = 0; i < n; i++)
 		extra += buf[i] >= 0x80;
 	u = malloc(n + extra + 1);
 	if (!u) {
-		free(buf);
+		ad_infile_free(&in);
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
 	for (size_t i = 0, j = 0; i <= n; i++) {
@@ -168,7 +139,7 @@ static int slurp(const char *path, char **out, struct ad_error *err)
 			u[j++] = c;
 		}
 	}
-	free(buf);
+	ad_infile_free(&in);
 	*out = (char *)u;
 	return 0;
 }

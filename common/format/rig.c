@@ -22,6 +22,7 @@
 
 #include <ini.h>
 
+#include "common/infile.h"
 #include "common/units.h"
 #include "common/util.h"
 
@@ -685,49 +686,26 @@ static int validate(struct parse_state *ps)
 int rig_load(const char *path, struct rig *out, struct ad_error *err)
 {
 	struct parse_state *ps;
+	struct ad_infile in;
 	char *text = NULL;
 	size_t size = 0;
-	FILE *fp;
 	int rc;
 
 	memset(out, 0, sizeof(*out));
 	if (strlen(path) >= sizeof(out->path))
 		return ad_error_set(err, AD_ERR_ARG, "%s: path too long", path);
-	fp = fopen(path, "rb");
-	if (!fp)
-		return ad_error_set(err, errno == ENOENT ? AD_ERR_ARG : AD_ERR_IO,
-				    "%s: cannot open rig file: %s", path, strerror(errno));
-	text = malloc(RIG_MAX_FILE_BYTES + 1);
-	if (!text) {
-		fclose(fp);
-		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	/* bounded, so that a FIFO or /dev/zero ends (common/infile.h) */
+	if ((rc = ad_infile_read(&in, path, RIG_MAX_FILE_BYTES, AD_INFILE_TEXT, err))) {
+		if (rc == AD_ERR_NOTFOUND)
+			return ad_error_set(err, AD_ERR_ARG, "%s: cannot open rig file: %s", path,
+					    strerror(ENOENT));
+		return rc;
 	}
-	size = fread(text, 1, RIG_MAX_FILE_BYTES + 1, fp);
-	rc = ferror(fp);
-	fclose(fp);
-	if (rc) {
-		free(text);
-		return ad_error_set(err, AD_ERR_IO, "%s: read error", path);
-	}
-	if (size > RIG_MAX_FILE_BYTES) {
-		free(text);
-		return ad_error_set(err, AD_ERR_FORMAT, "%s: larger than %u bytes: not a rig file",
-				    path, RIG_MAX_FILE_BYTES);
-	}
-	{
-		const char *nul = memchr(text, '\0', size);
-		if (nul) {
-			size_t ln = 1;
-			for (const char *c = text; c < nul; c++)
-				ln += *c == '\n';
-			free(text);
-			return ad_error_set(err, AD_ERR_FORMAT,
-					    "%s:%zu: binary data (NUL byte): not a rig file", path, ln);
-		}
-	}
+	text = in.data;
+	size = in.len;
 	ps = calloc(1, sizeof(*ps));
 	if (!ps) {
-		free(text);
+		ad_infile_free(&in);
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
 	ps->path = path;
@@ -749,7 +727,7 @@ int rig_load(const char *path, struct rig *out, struct ad_error *err)
 		validate(ps);
 	rc = ps->failed ? AD_ERR_FORMAT : 0;
 	free(ps);
-	free(text);
+	ad_infile_free(&in);
 	return rc;
 }
 

@@ -203,6 +203,11 @@ struct table_read_opts {
 	int (*select)(const struct ad_table *t, unsigned char *want, void *user,
 		      struct ad_error *err);
 	void *select_user;
+	/*
+	 * Bound on the input's size (0: none for a regular file,
+	 * AD_INFILE_STREAM_MAX for a pipe or device, common/infile.h).
+	 */
+	size_t max_bytes;
 };
 
 /*

@@ -4,7 +4,8 @@
  * "Reading").
  *
  * Speed matters (`aerodaq thrust` on a 1 M-row file in <= 0.3 s), so the
- * whole file is read with one read(), only the requested columns are
+ * whole file is read at once (common/infile.h: read(), never a mapping,
+ * which another program's truncation turns into SIGBUS), only the requested columns are
  * converted, and numbers go through a hand-written parser whose fast path
  * is exact: a decimal mantissa below 2^53 times or divided by a power of
  * ten up to 10^22 -- both exactly representable -- is one correctly
@@ -26,6 +27,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "common/infile.h"
 #include "common/log.h"
 #include "common/util.h"
 
@@ -147,78 +149,6 @@ struct reader {
 };
 
 /*
- * Maps the whole file read-only (MAP_POPULATE: the page-cache pages are
- * mapped in one go, which costs a fraction of copying them into a fresh
- * buffer, whose page faults dominate a one-shot read of a large file).
- * Falls back to read() where mmap is not possible (pipes, /proc).
- */
-static int read_file(const char *path, char **out, size_t *size, int *mapped,
-		     struct ad_error *err)
-{
-	struct stat st;
-	char *buf;
-	size_t got = 0, cap;
-	int fd = open(path, O_RDONLY | O_CLOEXEC);
-
-	*mapped = 0;
-	if (fd < 0)
-		return ad_error_set(err, errno == ENOENT ? AD_ERR_ARG : AD_ERR_IO,
-				    "%s: cannot open: %s", path, strerror(errno));
-	if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-		close(fd);
-		return ad_error_set(err, AD_ERR_IO, "%s: not a file", path);
-	}
-	if (S_ISREG(st.st_mode) && st.st_size > 0) {
-		buf = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE | MAP_POPULATE,
-			   fd, 0);
-		if (buf != MAP_FAILED) {
-			close(fd);
-			*out = buf;
-			*size = (size_t)st.st_size;
-			*mapped = 1;
-			return 0;
-		}
-	}
-	cap = S_ISREG(st.st_mode) ? (size_t)st.st_size + 1 : 65536;
-	buf = malloc(cap);
-	if (!buf) {
-		close(fd);
-		return ad_error_set(err, AD_ERR_NOMEM, "%s: out of memory (%lld bytes)",
-				    path, (long long)st.st_size);
-	}
-	for (;;) {
-		ssize_t k;
-		if (got + 1 >= cap) {
-			char *nb = realloc(buf, cap *= 2);
-			if (!nb) {
-				free(buf);
-				close(fd);
-				return ad_error_set(err, AD_ERR_NOMEM, "%s: out of memory", path);
-			}
-			buf = nb;
-		}
-		k = read(fd, buf + got, cap - 1 - got);
-		if (k < 0 && errno == EINTR)
-			continue;
-		if (k < 0) {
-			int e = errno;
-			free(buf);
-			close(fd);
-			return ad_error_set(err, AD_ERR_IO, "%s: read failed: %s", path,
-					    strerror(e));
-		}
-		if (k == 0)
-			break;
-		got += (size_t)k;
-	}
-	close(fd);
-	buf[got] = '\0';
-	*out = buf;
-	*size = got;
-	return 0;
-}
-
-/*
  * A column array. Large ones are 2 MiB aligned and marked for transparent
  * huge pages: filling a fresh 8 MB array otherwise costs ~2000 page
  * faults, which on a VM is as much time as parsing the numbers.
@@ -236,14 +166,6 @@ static double *column_alloc(size_t n)
 		return NULL;
 	madvise(p, bytes, MADV_HUGEPAGE);	/* advice only: failure is harmless */
 	return p;
-}
-
-static void release_file(char *buf, size_t size, int mapped)
-{
-	if (mapped)
-		munmap(buf, size);
-	else
-		free(buf);
 }
 
 static const char *line_end(const char *p, const char *end)
@@ -563,6 +485,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 {
 	struct reader r = { 0 };
 	struct ad_table *t = NULL;
+	struct ad_infile in = { 0 };
 	char *buf = NULL;
 	size_t size = 0, max_rows, row = 0;
 	const char *p, *end, *e;
@@ -571,14 +494,16 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	char *fields[MAX_COLUMNS];
 	size_t nf = 0;
 	int truncated_nul = 0;
-	size_t header_line = 0, map_size = 0;
-	int mapped = 0;
+	size_t header_line = 0;
 
 	*out = NULL;
 	memset(fields, 0, sizeof(fields));
-	if ((rc = read_file(path, &buf, &size, &mapped, err)))
-		return rc;
-	map_size = size;
+	/* read(), not mmap: a file truncated under a mapping raises SIGBUS */
+	if ((rc = ad_infile_read(&in, path, opts ? opts->max_bytes : 0, AD_INFILE_STREAM_TEXT,
+				 err)))
+		return rc == AD_ERR_NOTFOUND ? AD_ERR_ARG : rc;
+	buf = in.data;
+	size = in.len;
 	t = calloc(1, sizeof(*t));
 	if (!t || !(t->path = ad_strdup(path))) {
 		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
@@ -851,7 +776,7 @@ int table_read(const char *path, const struct table_read_opts *opts,
 	free(want);
 	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
 		free(fields[i]);
-	release_file(buf, map_size, mapped);
+	ad_infile_free(&in);
 	*out = t;
 	return 0;
 
@@ -859,8 +784,7 @@ fail:
 	free(want);
 	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
 		free(fields[i]);
-	if (buf)
-		release_file(buf, map_size, mapped);
+	ad_infile_free(&in);
 	table_free(t);
 	return rc;
 }

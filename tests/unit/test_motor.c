@@ -144,7 +144,7 @@ TEST(corrupt_eng_fixtures)
 		{ "comments_only.eng", 2, "expected a motor" },
 		{ "header_bad_diameter.eng", 2, "diameter" },
 		{ "data_before_header.eng", 2, "header line before" },
-		{ "binary_nul.eng", 1, "text file" },
+		{ "binary_nul.eng", 3, "NUL byte" },
 		{ "second_motor_bad.eng", 8, "two numbers" },
 	};
 	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
