@@ -13,7 +13,7 @@
 #   make bench-comedi    its throughput under qemu vs a bare read loop (minutes)
 #   make install PREFIX=/usr/local DESTDIR=
 
-PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle
+PKGS := comedilib fftw3 sqlite3 gsl libcjson inih nettle expat
 PREFIX ?= /usr/local
 DESTDIR ?=
 

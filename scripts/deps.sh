@@ -1,6 +1,6 @@
 #!/bin/sh
 # deps.sh - installs what aerodaq needs, by group:
-#   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), pkg-config
+#   build    compilers' libraries: comedilib, FFTW, SQLite, GSL, cJSON, inih, nettle (SHA-256), expat (.rse XML), pkg-config
 #   runtime  gnuplot (plots; the numbers come out without it)
 #   test     tools the tests and benchmarks use: jq, the sqlite3 shell, bc, time, jq (the CLI tests read --json)
 #   vm       qemu, busybox and cpio for `make check-comedi`, and the kernel:
@@ -16,7 +16,7 @@
 # prints the exact command to run. `deps.sh --check GROUP` only reports.
 set -u
 
-pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libcjson-dev libinih-dev nettle-dev"
+pkgs_build="libcomedi-dev libfftw3-dev libsqlite3-dev pkg-config libgsl-dev libcjson-dev libinih-dev nettle-dev libexpat1-dev"
 pkgs_runtime="gnuplot-nox"
 pkgs_test="jq sqlite3 bc time"
 pkgs_vm="qemu-system-x86 busybox-static cpio libcomedi0"

@@ -890,9 +890,9 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 	struct motor_curve c;
 	struct ad_error err = CLI_ERROR;
 	struct store *st;
-	char tmp[] = "/tmp/aerodaq-export-XXXXXX";
+	char tmpdir[] = "/tmp/aerodaq-export-XXXXXX", tmp[64];
 	const char *path = o->output;
-	int rc, fd = -1;
+	int rc;
 
 	if (argc != 1)
 		cli_usage_error("db export: expected MOTOR");
@@ -905,18 +905,20 @@ static int do_export(struct db_opts *o, int argc, char **argv)
 	if (store_load_curve(st, m.id, o->curve_id, &c, &err) < 0)
 		cli_die_err(&err);
 	if (!path || strcmp(path, "-") == 0) {
-		fd = mkstemp(tmp);
-		if (fd < 0)
-			cli_die(1, "cannot create a temporary file");
-		close(fd);
+		/* a fresh directory: the writers create their file, they replace none */
+		if (!mkdtemp(tmpdir))
+			cli_die(1, "cannot create a temporary directory");
+		snprintf(tmp, sizeof tmp, "%s/export", tmpdir);
 		path = tmp;
 	}
 	rc = o->eng ? motor_write_eng(path, &c, &err) : curve_write_rse(path, &c, &err);
 	motor_curve_free(&c);
 	if (rc == 0 && path == tmp)
 		copy_to_stdout(tmp);
-	if (path == tmp)
+	if (path == tmp) {
 		unlink(tmp);
+		rmdir(tmpdir);
+	}
 	if (rc < 0) {
 		/* name the motor, and stdout rather than the temporary file */
 		char *at = strstr(err.msg, tmp);

@@ -306,22 +306,19 @@ int store_import_motor_file(struct store *st, const char *path, const char *sha2
 			    int64_t file_id, int rse, struct store_import_result *res,
 			    struct ad_error *err)
 {
-	size_t count = 1;
-	int rc = 0;
+	struct motor_list all;
+	int rc;
 
-	for (size_t i = 0; i < count && rc == 0; i++) {
-		struct motor_curve curve;
+	/* every motor in one pass, not a re-parse of the file per motor */
+	rc = rse ? motor_read_rse_all(path, &all, err) : motor_read_eng_all(path, &all, err);
+	if (rc < 0)
+		return rc;
+	for (size_t i = 0; i < all.n && rc == 0; i++) {
+		struct motor_curve curve = all.m[i];
 		struct store_motor m;
 		struct store_curve stats;
 		const char *full;
 
-		motor_curve_init(&curve);
-		rc = rse ? motor_read_rse(path, i, &curve, &count, err)
-			 : motor_read_eng(path, i, &curve, &count, err);
-		if (rc < 0) {
-			motor_curve_free(&curve);
-			break;
-		}
 		store_motor_init(&m);
 		full = store_manufacturer_alias(curve.manufacturer);
 		ad_strlcpy(m.manufacturer, full ? full : curve.manufacturer, sizeof m.manufacturer);
@@ -339,8 +336,8 @@ int store_import_motor_file(struct store *st, const char *path, const char *sha2
 		ad_strlcpy(m.note, curve.comment, sizeof m.note);
 		rc = store_put_motor(st, &m, &curve, rse ? "RockSim" : "RASP", path, sha256, file_id,
 				     res, NULL, NULL, err);
-		motor_curve_free(&curve);
 	}
+	motor_list_free(&all);
 	return rc;
 }
 

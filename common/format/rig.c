@@ -23,6 +23,7 @@
 #include <ini.h>
 
 #include "common/infile.h"
+#include "common/outfile.h"
 #include "common/units.h"
 #include "common/util.h"
 
@@ -498,8 +499,18 @@ static char *rig_reader(char *str, int num, void *stream)
 		p++;
 	if (*p == '[') {
 		char buf[256], *end = strchr(p, ']');
-		if (!end)
-			return str;	/* inih reports the line */
+		if (!end) {
+			/*
+			 * Said here: inih would report it only at the end, after
+			 * the keys below had gone into the previous section (and
+			 * failed there as "duplicate key").
+			 */
+			char *eol = strpbrk(p, "\r\n");
+			if (eol)
+				*eol = '\0';
+			fail(ps, ps->line, "expected ']' closing the section header '%.60s'", p);
+			return NULL;
+		}
 		*end = '\0';
 		ad_strlcpy(buf, p + 1, sizeof(buf));
 		*end = ']';
@@ -908,77 +919,93 @@ static void free_lines(struct text_line *lines, size_t n)
 	free(lines);
 }
 
-int rig_update_calibration(const char *path, const char *name,
-			   const struct rig_channel *cal, struct ad_error *err)
+/* The keys a calibration of this order writes, in the order they are written. */
+static size_t cal_keys(const struct rig_channel *cal, const char **out)
 {
-	FILE *fp = NULL;
-	struct text_line *lines = NULL;
-	size_t n = 0, cap = 0, sec_last_key = 0;
-	int found = 0, rc = 0, fd = -1;
-	char *line = NULL, tmp[600], want[64];
-	size_t lcap = 0;
-	ssize_t len;
-	struct stat st;
-	const char *wanted_keys[5];
-	size_t n_wanted = 0;
-	int done[5] = { 0 };
+	size_t n = 0;
 
-	if (strlen(path) > 500)
-		return ad_error_set(err, AD_ERR_ARG, "%s: path too long", path);
-	if (cal->cal_order < 1 || cal->cal_order >= RIG_MAX_POLY)
-		return ad_error_set(err, AD_ERR_ARG, "calibration order %u (expected 1..%d)",
-				    cal->cal_order, RIG_MAX_POLY - 1);
 	if (cal->cal_order == 1) {
-		wanted_keys[n_wanted++] = "cal_slope";
-		wanted_keys[n_wanted++] = "cal_offset";
+		out[n++] = "cal_slope";
+		out[n++] = "cal_offset";
 	} else {
-		wanted_keys[n_wanted++] = "cal_poly";
+		out[n++] = "cal_poly";
 	}
 	if (cal->cal_date[0])
-		wanted_keys[n_wanted++] = "cal_date";
-	wanted_keys[n_wanted++] = "cal_uncertainty";
-	snprintf(want, sizeof(want), "channel %s", name);
+		out[n++] = "cal_date";
+	out[n++] = "cal_uncertainty";
+	return n;
+}
 
-	fp = fopen(path, "r");
-	if (!fp)
-		return ad_error_set(err, AD_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-	while ((len = getline(&line, &lcap, fp)) >= 0) {
-		struct text_line tl;
+/* The file's lines, each with its line ending (bounded read: common/infile.h). */
+static int read_lines(const char *path, struct text_line **out, size_t *n_out,
+		      struct ad_error *err)
+{
+	struct ad_infile in;
+	struct text_line *lines = NULL;
+	size_t n = 0, cap = 0;
+	int rc;
+
+	if ((rc = ad_infile_read(&in, path, RIG_MAX_FILE_BYTES, AD_INFILE_TEXT, err)))
+		return rc;
+	for (char *p = in.data; *p && !rc;) {
+		char *nl = strchr(p, '\n'), *e = nl ? nl : p + strlen(p);
+		struct text_line tl = { NULL, nl ? "\n" : "" };
+		if (nl && e > p && e[-1] == '\r') {
+			tl.eol = "\r\n";
+			e--;
+		}
 		if (n == cap) {
-			struct text_line *nl = realloc(lines, (cap = cap ? 2 * cap : 64) * sizeof(*nl));
-			if (!nl) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto cleanup;
+			struct text_line *g = realloc(lines, (cap = cap ? 2 * cap : 64) * sizeof(*g));
+			if (!g) {
+				rc = AD_ERR_NOMEM;
+				break;
 			}
-			lines = nl;
+			lines = g;
 		}
-		tl.eol = "";
-		if (len > 0 && line[len - 1] == '\n') {
-			tl.eol = "\n";
-			line[--len] = '\0';
-			if (len > 0 && line[len - 1] == '\r') {
-				tl.eol = "\r\n";
-				line[--len] = '\0';
-			}
-		}
-		if (!(tl.text = ad_strdup(line))) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto cleanup;
+		if (!(tl.text = strndup(p, (size_t)(e - p)))) {
+			rc = AD_ERR_NOMEM;
+			break;
 		}
 		lines[n++] = tl;
+		p = nl ? nl + 1 : e;
 	}
-	fclose(fp);
-	fp = NULL;
+	ad_infile_free(&in);
+	if (rc) {
+		free_lines(lines, n);
+		return ad_error_set(err, rc, "out of memory");
+	}
+	*out = lines;
+	*n_out = n;
+	return 0;
+}
 
-	/* Find the section and rewrite its cal lines in place. */
+struct cal_edit {
+	const struct rig_channel *cal;
+	const char *keys[5];
+	size_t n_keys;
+	int done[5];		/* keys[i] rewritten in place */
+	size_t last_key;	/* the section's last key line: missing keys go after it */
+};
+
+/*
+ * Rewrites the cal lines of section want in place: a wanted key's line
+ * gets the new value (keeping its inline comment), a cal key the new
+ * calibration does not use (slope vs poly) is dropped. 1 if found.
+ */
+static int rewrite_section(struct text_line *lines, size_t n, const char *want,
+			   struct cal_edit *ed, struct ad_error *err)
+{
+	int found = 0;
+
 	for (size_t i = 0; i < n; i++) {
-		char sec[128], key[64];
+		char sec[128], key[64], tmp[600];
+		size_t w;
 		if (line_section(lines[i].text, sec, sizeof(sec))) {
 			if (found)
 				break;
 			if (strcmp(sec, want) == 0) {
 				found = 1;
-				sec_last_key = i;
+				ed->last_key = i;
 			}
 			continue;
 		}
@@ -987,117 +1014,100 @@ int rig_update_calibration(const char *path, const char *name,
 		line_key(lines[i].text, key, sizeof(key));
 		if (!key[0])
 			continue;
-		sec_last_key = i;
+		ed->last_key = i;
 		if (!is_cal_key(key))
 			continue;
-		size_t w;
-		for (w = 0; w < n_wanted; w++)
-			if (strcmp(key, wanted_keys[w]) == 0)
-				break;
-		if (w < n_wanted && !done[w]) {
-			if (cal_line(key, cal, lines[i].text, tmp, sizeof(tmp)) != 0) {
-				rc = ad_error_set(err, AD_ERR_ARG, "calibration line too long");
-				goto cleanup;
-			}
-			free(lines[i].text);
-			if (!(lines[i].text = ad_strdup(tmp))) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto cleanup;
-			}
-			done[w] = 1;
-		} else {
-			/* a cal key the new calibration does not use (slope vs poly) */
-			free(lines[i].text);
-			lines[i].text = NULL;
-		}
+		for (w = 0; w < ed->n_keys && strcmp(key, ed->keys[w]) != 0; w++)
+			;
+		if (w < ed->n_keys && !ed->done[w] &&
+		    cal_line(key, ed->cal, lines[i].text, tmp, sizeof(tmp)) != 0)
+			return ad_error_set(err, AD_ERR_ARG, "calibration line too long");
+		free(lines[i].text);
+		lines[i].text = NULL;
+		if (w == ed->n_keys || ed->done[w])
+			continue;	/* a cal key the new calibration does not use */
+		if (!(lines[i].text = ad_strdup(tmp)))
+			return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		ed->done[w] = 1;
 	}
-	if (!found) {
-		rc = ad_error_set(err, AD_ERR_NOTFOUND, "%s: no section [channel %s]", path, name);
-		goto cleanup;
-	}
+	return found;
+}
 
-	/* Write: lines as they were, missing keys after the section's last key. */
-	snprintf(tmp, sizeof(tmp), "%s.tmpXXXXXX", path);
-	fd = mkstemp(tmp);
-	if (fd < 0) {
-		rc = ad_error_set(err, AD_ERR_IO, "%s: cannot create a temporary file beside it: %s",
-				  path, strerror(errno));
-		goto cleanup;
-	}
-	fp = fdopen(fd, "w");
-	if (!fp) {
-		close(fd);
-		unlink(tmp);
-		rc = ad_error_set(err, AD_ERR_IO, "%s: %s", tmp, strerror(errno));
-		goto cleanup;
-	}
+/* Lines as they were, the missing keys after the section's last key. */
+static void write_lines(FILE *fp, const struct text_line *lines, size_t n,
+			const struct cal_edit *ed)
+{
 	for (size_t i = 0; i < n; i++) {
 		const char *eol = lines[i].eol[0] ? lines[i].eol : "\n";
 		if (lines[i].text)
 			fprintf(fp, "%s%s", lines[i].text, lines[i].eol);
-		if (i == sec_last_key) {
-			if (!lines[i].eol[0])
-				fputs("\n", fp);
-			for (size_t w = 0; w < n_wanted; w++) {
-				char buf[600];
-				if (done[w])
-					continue;
-				if (cal_line(wanted_keys[w], cal, NULL, buf, sizeof(buf)) == 0)
-					fprintf(fp, "%s%s", buf, eol);
-			}
+		if (i != ed->last_key)
+			continue;
+		if (!lines[i].eol[0])
+			fputs("\n", fp);
+		for (size_t w = 0; w < ed->n_keys; w++) {
+			char buf[600];
+			if (!ed->done[w] && cal_line(ed->keys[w], ed->cal, NULL, buf, sizeof(buf)) == 0)
+				fprintf(fp, "%s%s", buf, eol);
 		}
 	}
-	if (stat(path, &st) == 0)
-		fchmod(fileno(fp), st.st_mode & 07777);
-	if (fflush(fp) != 0 || fsync(fileno(fp)) != 0) {
-		rc = ad_error_set(err, AD_ERR_IO, "%s: write failed: %s", tmp, strerror(errno));
-		fclose(fp);
-		fp = NULL;
-		unlink(tmp);
-		goto cleanup;
+}
+
+/* The rewritten file must parse before it replaces the original. */
+static int check_parses(const char *path, const char *tmp, struct ad_error *err)
+{
+	struct rig *check = malloc(sizeof(*check));
+	struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
+	int rc;
+
+	if (!check)
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	rc = rig_load(tmp, check, &e2);
+	free(check);
+	if (rc)
+		return ad_error_set(err, rc, "%s: the updated rig file would not parse: %s", path,
+				    e2.msg);
+	return 0;
+}
+
+int rig_update_calibration(const char *path, const char *name,
+			   const struct rig_channel *cal, struct ad_error *err)
+{
+	static const struct ad_out_opts update = { .flags = AD_OUT_UPDATE };
+	struct text_line *lines = NULL;
+	struct cal_edit ed = { .cal = cal };
+	struct ad_out o;
+	char want[64];
+	size_t n = 0;
+	int rc;
+
+	if (cal->cal_order < 1 || cal->cal_order >= RIG_MAX_POLY)
+		return ad_error_set(err, AD_ERR_ARG, "calibration order %u (expected 1..%d)",
+				    cal->cal_order, RIG_MAX_POLY - 1);
+	ed.n_keys = cal_keys(cal, ed.keys);
+	snprintf(want, sizeof(want), "channel %s", name);
+	if ((rc = read_lines(path, &lines, &n, err)))
+		return rc;
+	if ((rc = rewrite_section(lines, n, want, &ed, err)) <= 0) {
+		if (rc == 0)
+			rc = ad_error_set(err, AD_ERR_NOTFOUND, "%s: no section [channel %s]", path,
+					  name);
+		free_lines(lines, n);
+		return rc;
 	}
-	fclose(fp);
-	fp = NULL;
-	{
-		/* The result must parse before it replaces the original. */
-		struct rig *check = malloc(sizeof(*check));
-		struct ad_error e2 = AD_ERROR_INIT(ad_error_log(err));
-		if (!check) {
-			unlink(tmp);
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto cleanup;
-		}
-		rc = rig_load(tmp, check, &e2);
-		free(check);
-		if (rc) {
-			unlink(tmp);
-			rc = ad_error_set(err, rc, "%s: the updated rig file would not parse: %s",
-					  path, e2.msg);
-			goto cleanup;
-		}
+	/*
+	 * Through a symlink, the file it leads to is rewritten and the link
+	 * stays (common/outfile.h, AD_OUT_UPDATE): a temporary file beside
+	 * that file, checked, then renamed onto it.
+	 */
+	if ((rc = ad_out_open(&o, path, &update, err)) == 0) {
+		write_lines(o.fp, lines, n, &ed);
+		if ((rc = ad_out_flush(&o, err)) == 0 &&
+		    (rc = check_parses(path, ad_out_tmp_path(&o), err)) == 0)
+			rc = ad_out_commit(&o, err);
+		else
+			ad_out_abort(&o);
 	}
-	if (rename(tmp, path) != 0) {
-		rc = ad_error_set(err, AD_ERR_IO, "%s: rename failed: %s", path, strerror(errno));
-		unlink(tmp);
-	} else {
-		/* make the rename itself durable */
-		char dir[600];
-		const char *slash = strrchr(path, '/');
-		int dfd;
-		snprintf(dir, sizeof(dir), "%.*s", slash ? (int)(slash - path) : 1,
-			 slash ? path : ".");
-		if (!dir[0])
-			ad_strlcpy(dir, "/", sizeof(dir));
-		dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-		if (dfd >= 0) {
-			fsync(dfd);
-			close(dfd);
-		}
-	}
-cleanup:
-	if (fp)
-		fclose(fp);
-	free(line);
 	free_lines(lines, n);
 	return rc;
 }

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "common/outfile.h"
 #include "common/util.h"
 
 /* Output buffer: large enough that write() calls are rare (~250 per GB). */
@@ -209,23 +210,17 @@ static int buf_append(struct runfile_writer *w, const char *s, size_t n,
 	return 0;
 }
 
-static void sync_parent_dir(const char *path)
+static void writer_free(struct runfile_writer *w)
 {
-	char dir[4096];
-	const char *slash = strrchr(path, '/');
-	int fd;
-
-	if (!slash)
-		ad_strlcpy(dir, ".", sizeof(dir));
-	else if (slash == path)
-		ad_strlcpy(dir, "/", sizeof(dir));
-	else
-		snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
-	fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-	if (fd >= 0) {
-		fsync(fd);	/* best effort: some file systems refuse it */
-		close(fd);
-	}
+	if (w->col_names)
+		for (size_t c = 0; c < w->n_cols; c++)
+			free(w->col_names[c]);
+	free(w->col_names);
+	free(w->decimals);
+	free(w->scale);
+	free(w->buf);
+	free(w->path);
+	free(w);
 }
 
 int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
@@ -242,15 +237,35 @@ int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
 		free(w);
 		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
 	}
-	w->fd = open(path, O_WRONLY | O_CREAT | O_CLOEXEC |
-			   (overwrite ? O_TRUNC : O_EXCL), 0644);
+	/*
+	 * The final name is created directly, not a temporary file renamed at
+	 * the end: the rows go to disk as they come (the crash-safety
+	 * guarantee above), and a SIGKILL or a power loss must leave them
+	 * under the name the user gave. So the safety of common/outfile.h is
+	 * kept by the open itself: O_EXCL never opens an existing file (no
+	 * truncation of an earlier run), O_NOFOLLOW never writes through a
+	 * symlink planted at the name. Overwriting (fire --force) removes the
+	 * old entry -- a file, or the link itself -- and then creates it anew.
+	 */
+	if (overwrite) {
+		/* only a file or a link is replaced (not a directory or a device) */
+		struct ad_out_opts oo = { .flags = AD_OUT_FORCE };
+		int rc = ad_out_check(path, &oo, err);
+		if (rc) {
+			writer_free(w);
+			return rc;
+		}
+	}
+	if (overwrite && unlink(path) != 0 && errno != ENOENT) {
+		int e = errno;
+		writer_free(w);
+		return ad_error_set(err, AD_ERR_IO, "%s: cannot replace: %s", path, strerror(e));
+	}
+	w->fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
 	if (w->fd < 0) {
 		int e = errno;
-		free(w->buf);
-		free(w->path);
-		free(w);
-		return ad_error_set(err, AD_ERR_IO, "%s: cannot create: %s%s", path,
-				    strerror(e),
+		writer_free(w);
+		return ad_error_set(err, AD_ERR_IO, "%s: cannot create: %s%s", path, strerror(e),
 				    e == EEXIST ? " (choose another name or overwrite)" : "");
 	}
 	memcpy(w->buf, first, sizeof(first) - 1);
@@ -331,7 +346,7 @@ int runfile_begin_data(struct runfile_writer *w, size_t n_cols,
 	if ((rc = runfile_sync(w, err)))
 		return rc;
 	/* ...and so is the file's directory entry (a power loss keeps the file). */
-	sync_parent_dir(w->path);
+	ad_out_sync_dir(w->path);
 	return 0;
 }
 
@@ -401,19 +416,6 @@ int runfile_sync(struct runfile_writer *w, struct ad_error *err)
 	w->last_sync_s = ad_now_s();
 	w->rows_since_clock = 0;
 	return 0;
-}
-
-static void writer_free(struct runfile_writer *w)
-{
-	if (w->col_names)
-		for (size_t c = 0; c < w->n_cols; c++)
-			free(w->col_names[c]);
-	free(w->col_names);
-	free(w->decimals);
-	free(w->scale);
-	free(w->buf);
-	free(w->path);
-	free(w);
 }
 
 int runfile_finish(struct runfile_writer *w, int complete, const char *reason,

@@ -45,7 +45,12 @@ struct runfile_column {
 	int decimals;
 };
 
-/* Creates path (O_EXCL unless overwrite) for writing; nothing is written yet. */
+/*
+ * Creates path for writing; nothing is written yet. The file is created
+ * under its final name with O_EXCL | O_NOFOLLOW (never an existing file,
+ * never through a symlink; runfile.c says why not a temporary file);
+ * overwrite removes an existing file or link first.
+ */
 int runfile_create(const char *path, int overwrite, struct runfile_writer **out,
 		   struct ad_error *err);
 /* Adds a "# key: value" metadata line; only before runfile_begin_data. */

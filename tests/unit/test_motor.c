@@ -170,19 +170,20 @@ TEST(corrupt_rse_fixtures)
 		int line;
 		const char *what;
 	} cases[] = {
-		{ "unclosed_engine.rse", 9, "expected </engine>" },
-		{ "unquoted_attr.rse", 3, "quoted value" },
+		/* expat's findings: "malformed XML: <expat's words>" at expat's line */
+		{ "unclosed_engine.rse", 9, "mismatched tag (expected </engine>)" },
+		{ "unquoted_attr.rse", 3, "malformed XML: not well-formed" },
 		{ "missing_code.rse", 3, "code=" },
 		{ "non_numeric_f.rse", 6, "attribute f" },
 		{ "nonincreasing_t.rse", 7, "strictly increase" },
-		{ "bare_ampersand.rse", 3, "bare '&'" },
-		{ "mismatched_tag.rse", 8, "expected </data>, got </engine>" },
+		{ "bare_ampersand.rse", 3, "malformed XML: not well-formed" },
+		{ "mismatched_tag.rse", 8, "mismatched tag (expected </data>)" },
 		{ "no_engine.rse", 5, "<engine>" },
-		{ "unterminated_comment.rse", 3, "'-->'" },
+		{ "unterminated_comment.rse", 3, "malformed XML: unclosed token" },
 		{ "no_points.rse", 6, "eng-data" },
 		{ "prop_gt_init.rse", 3, "propWt <= initWt" },
 		{ "negative_f.rse", 7, "number >= 0" },
-		{ "truncated_tag.rse", 6, "expected" },
+		{ "truncated_tag.rse", 6, "malformed XML: unclosed token" },
 	};
 	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
 		char rel[128], want[600];
@@ -361,8 +362,11 @@ TEST(reduce_write_reread_real_curves)
 		struct ad_error err = TEST_ERROR;
 		double *t, *f, dense_imp, dense_peak = 0;
 		size_t n, np = 0;
-		const char *why, *out = test_tmp_path("reduced.eng");
+		const char *why, *out;
+		char name[64];
 		snprintf(rel, sizeof(rel), "motors/%s", real_motors[i]);
+		snprintf(name, sizeof(name), "reduced-%zu.eng", i);
+		out = test_tmp_path(name);	/* the writer replaces no file */
 		CHECK_INT(motor_read_eng(test_fixture(rel), 0, &m, NULL, NULL), 0);
 		n = dense_curve(&m, 1000, &t, &f);
 		for (size_t k = 0; k < n; k++)
@@ -502,7 +506,8 @@ TEST(writer_fixed_notation)
 	CHECK_INT(back.n, 4);
 	CHECK_NEAR(back.t_s[1], 0.0002, 1e-15);
 	CHECK_NEAR(back.f_n[1], 123456.5, 1e-9);
-	CHECK_NEAR(back.f_n[2], 0.001, 1e-15);	/* no zero before the end */
+	CHECK(back.f_n[2] == 0.00001);	/* as it was: no rounding to zero before the end */
+	CHECK(back.f_n[0] == 15000.25 && back.t_s[0] == 0.0001);
 	motor_curve_free(&back);
 }
 

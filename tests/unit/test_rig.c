@@ -1,4 +1,7 @@
 /* Rig files: every key, defaults, corrupt files with file:line, calibration rewrite, docs. */
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "tests/test.h"
 
 #include <stdlib.h>
@@ -362,4 +365,76 @@ TEST(long_lines_refused_not_cut)
 			CHECK(strstr(err.msg, "long.rig:3: line is longer than 198 characters") != NULL);
 		}
 	}
+}
+
+/* A section header without its ']' is named as such, not as the "duplicate key" it caused. */
+TEST(missing_bracket_is_named)
+{
+	static struct rig r;
+	struct ad_error err = TEST_ERROR;
+	const char *p = test_tmp_path("bracket.rig");
+
+	test_write_file(p, "[rig]\nname = x\ndevice = sim:stand\nrate_hz = 100\n"
+			   "[channel a]\nquantity = force\nunit = N\n"
+			   "[channel b\nquantity = force\nunit = N\nchannel = 1\n");
+	CHECK_INT(rig_load(p, &r, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, ":8: expected ']' closing the section header '[channel b'") &&
+		  !strstr(err.msg, "duplicate"), "%s", err.msg);
+}
+
+/*
+ * calibrate on a symlinked rig: the file the link leads to is updated
+ * (its permissions kept) and the link stays a link. Before, the link was
+ * replaced by a calibrated copy and the real rig stayed uncalibrated.
+ */
+TEST(update_calibration_through_a_symlink)
+{
+	static struct rig r;
+	struct ad_error err = TEST_ERROR;
+	struct rig_channel cal = { .cal_order = 1, .cal_poly = { 0.5, 99.25 } };
+	char real[256], link_path[256], target[256];
+	struct stat st;
+	ssize_t n;
+
+	snprintf(real, sizeof(real), "%s/real-stand.rig", test_tmpdir());
+	snprintf(link_path, sizeof(link_path), "%s/stand-link.rig", test_tmpdir());
+	test_write_file(real, "[rig]\nname = x\ndevice = sim:stand\nrate_hz = 100\n"
+			      "[channel f]\nquantity = force\nunit = N\n");
+	CHECK_INT(chmod(real, 0640), 0);
+	unlink(link_path);
+	CHECK_INT(symlink("real-stand.rig", link_path), 0);	/* relative, as users make them */
+	CHECK_INT(rig_update_calibration(link_path, "f", &cal, &err), 0);
+	CHECK_INT(lstat(link_path, &st), 0);
+	CHECK(S_ISLNK(st.st_mode));
+	n = readlink(link_path, target, sizeof(target) - 1);
+	CHECK(n > 0);
+	target[n > 0 ? n : 0] = '\0';
+	CHECK_STR(target, "real-stand.rig");
+	CHECK_INT(rig_load(real, &r, &err), 0);
+	CHECK(r.channels[0].cal_poly[1] == 99.25 && r.channels[0].cal_poly[0] == 0.5);
+	CHECK_INT(stat(real, &st), 0);
+	CHECK_INT(st.st_mode & 0777, 0640);
+	/* nothing left beside it */
+	char *dir_list = NULL;
+	size_t len = 0;
+	FILE *ls = open_memstream(&dir_list, &len);
+	DIR *d = opendir(test_tmpdir());
+	struct dirent *de;
+	while (d && (de = readdir(d)))
+		if (strstr(de->d_name, ".tmp"))
+			fprintf(ls, "%s ", de->d_name);
+	if (d)
+		closedir(d);
+	fclose(ls);
+	CHECK_MSG(len == 0, "temporary files left: %s", dir_list);
+	free(dir_list);
+	/* a rewrite that would not parse leaves the file as it was */
+	struct rig_channel bad = { .cal_order = 1, .cal_poly = { 0, 2e12 } };
+	char *before = test_read_file(real, NULL);
+	CHECK_INT(rig_update_calibration(link_path, "f", &bad, &err), AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "would not parse") != NULL);
+	char *after = test_read_file(real, NULL);
+	CHECK_STR(after, before);
+	free(before);
+	free(after);
 }
