@@ -332,6 +332,9 @@ static int load_input(struct thrust_cli *c, struct input *in, struct ad_error *e
 			memcpy(in->f + 1, m.f_n, m.n * sizeof(double));
 		}
 		snprintf(in->column, sizeof(in->column), "%s", m.name);
+		/* the header's propellant mass gives Isp unless --prop-mass says otherwise */
+		if (!(c->an.prop_mass_kg > 0) && m.prop_mass_kg > 0)
+			c->an.prop_mass_kg = m.prop_mass_kg;
 		in->is_motor = 1;
 		motor_curve_free(&m);
 		return 0;

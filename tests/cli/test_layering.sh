@@ -89,6 +89,10 @@ test_only_the_spectrum_code_includes_fftw() {
 	only '#include <fftw3.h>' analysis/spectrum.c
 }
 
+test_only_the_rse_reader_includes_expat() {
+	only '#include <expat.h>' common/format/motor_rse.c
+}
+
 test_only_the_store_includes_sqlite() {
 	local got
 	got=$(srcs | xargs grep -lE '#include <sqlite3.h>' | grep -v '^analysis/db/')

@@ -225,6 +225,12 @@ test_real_motor_file_analysed() {
 	near "$(jnum total_impulse_ns)" 5414.0 0.01 || fail "impulse $(jnum total_impulse_ns)"
 	output_contains '"impulse_class":"M"'
 	output_contains '"designation":"M1275"'
+	# without --prop-mass, Isp from the header's propellant mass (2.722 kg):
+	# 5414.00 / (2.722 x 9.80665) = 202.82 s
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/motors/AeroTech_M1297W.eng"
+	status_is 0
+	near "$(jnum isp_s)" "$(awk -v i="$(jnum total_impulse_ns)" 'BEGIN { printf "%.9g", i / (2.722 * 9.80665) }')" 1e-6 ||
+		fail "isp from the header $(jnum isp_s)"
 }
 
 # A run file as the acquisition writes it: metadata with the channel's

@@ -702,3 +702,197 @@ TEST(fuzz_rse_reader)
 {
 	fuzz_reader(test_fixture("rse/test_two_engines.rse"), "fuzz.rse", 1);
 }
+
+/* ---- real files: what ThrustCurve, Cesaroni and openMotor write ------------ */
+
+/*
+ * The header is the first line that is not a comment, whatever it starts
+ * with (OpenRocket's RASP loader): Cesaroni's "129G79-13A", the
+ * fractional "1/2A6", openMotor's "244H95". Before, a name starting with
+ * a digit was read as a data line and every such file failed.
+ */
+TEST(headers_that_start_with_a_digit)
+{
+	static const char *const names[] = { "129G79-13A", "1/2A6", "244H95", "0.5A" };
+	for (size_t i = 0; i < AD_ARRAY_SIZE(names); i++) {
+		char text[256];
+		struct motor_curve m;
+		struct ad_error err = TEST_ERROR;
+		const char *p = test_tmp_path("digit.eng");
+		snprintf(text, sizeof(text),
+			 "; a comment\n%s 29 124 6-10-14-P 0.0625 0.1185 CTI\n0.1 100\n1.5 0\n;\n",
+			 names[i]);
+		test_write_file(p, text);
+		CHECK_MSG(motor_read_eng(p, 0, &m, NULL, &err) == 0, "%s: %s", names[i], err.msg);
+		CHECK_STR(m.name, names[i]);
+		CHECK_STR(m.delays, "6-10-14-P");
+		CHECK_STR(m.manufacturer, "CTI");
+		CHECK_INT(m.n, 2);
+		motor_curve_free(&m);
+	}
+	/* two motors, the second one's name a digit too: the ';' line ends the first */
+	struct motor_curve m;
+	size_t count = 0;
+	struct ad_error err = TEST_ERROR;
+	test_write_file(test_tmp_path("two.eng"),
+			"129G79-13A 29 124 13 0.0625 0.1185 CTI\n0.1 100\n1.5 0\n;\n"
+			"; second\n244H95 38 200 P 0.12 0.3 openMotor\n0.05 200\n1.2 0\n");
+	CHECK_INT(motor_read_eng(test_tmp_path("two.eng"), 1, &m, &count, &err), 0);
+	CHECK_INT(count, 2);
+	CHECK_STR(m.name, "244H95");
+	CHECK_STR(m.comment, "second");
+	motor_curve_free(&m);
+}
+
+/* Delay lists mixing numbers and P, in the .eng reader and writer and in .rse. */
+TEST(mixed_delays_read_and_written)
+{
+	struct motor_curve m, back;
+	struct ad_error err = TEST_ERROR;
+	double t[] = { 0.1, 1.0, 1.5 }, f[] = { 100, 80, 0 };
+	char text[4096];
+
+	motor_curve_init(&m);
+	fill_header(&m);
+	ad_strlcpy(m.delays, "6-10-14-P", sizeof(m.delays));
+	m.n = 3;
+	m.t_s = t;
+	m.f_n = f;
+	CHECK_INT(motor_write_eng(test_tmp_path("mixed.eng"), &m, &err), 0);
+	CHECK_INT(motor_read_eng(test_tmp_path("mixed.eng"), 0, &back, NULL, &err), 0);
+	CHECK_STR(back.delays, "6-10-14-P");
+	motor_curve_free(&back);
+	CHECK_INT(curve_write_rse(test_tmp_path("mixed.rse"), &m, &err), 0);
+	FILE *fp = fopen(test_tmp_path("mixed.rse"), "r");
+	size_t got = fread(text, 1, sizeof(text) - 1, fp);
+	text[got] = '\0';
+	fclose(fp);
+	CHECK(strstr(text, "delays=\"6,10,14,1000\"") != NULL);	/* RockSim's plugged */
+	CHECK_INT(motor_read_rse(test_tmp_path("mixed.rse"), 0, &back, NULL, &err), 0);
+	CHECK_STR(back.delays, "6-10-14-P");
+	motor_curve_free(&back);
+	CHECK(!strstr(text, " Type="));	/* unknown type: no attribute */
+	/* OpenRocket's delay separators and words read; the writer wants '-' */
+	test_write_file(test_tmp_path("commas.eng"), "F32 24 124 5,10,plugged .0377 .0695 RV\n0.1 5\n1 0\n");
+	unsigned w0 = test_log()->warnings;
+	CHECK_INT(motor_read_eng(test_tmp_path("commas.eng"), 0, &back, NULL, &err), 0);
+	CHECK_INT(test_log()->warnings, w0);
+	CHECK_STR(back.delays, "5,10,plugged");
+	motor_curve_free(&back);
+	ad_strlcpy(m.delays, "5-100", sizeof(m.delays));	/* OpenRocket drops a delay >= 99 */
+	CHECK_INT(motor_write_eng(test_tmp_path("bad-delay.eng"), &m, &err), AD_ERR_ARG);
+}
+
+/* .rse Type: OpenRocket's three words written; read: those, RockSim's "reload", ThrustCurve's "SU". */
+TEST(rse_motor_types)
+{
+	static const struct {
+		const char *given, *written;
+	} types[] = { { "SU", "single-use" }, { "single-use", "single-use" },
+		      { "reload", "reloadable" }, { "reloadable", "reloadable" },
+		      { "hybrid", "hybrid" } };
+	double t[] = { 0.1, 1.0, 1.5 }, f[] = { 100, 80, 0 };
+	for (size_t i = 0; i < AD_ARRAY_SIZE(types); i++) {
+		struct motor_curve m, back;
+		struct ad_error err = TEST_ERROR;
+		char path[64], want[64];
+		motor_curve_init(&m);
+		fill_header(&m);
+		ad_strlcpy(m.type, types[i].given, sizeof(m.type));
+		m.n = 3;
+		m.t_s = t;
+		m.f_n = f;
+		snprintf(path, sizeof(path), "type-%zu.rse", i);
+		CHECK_INT(curve_write_rse(test_tmp_path(path), &m, &err), 0);
+		char *text = test_read_file(test_tmp_path(path), NULL);
+		snprintf(want, sizeof(want), " Type=\"%s\"", types[i].written);
+		CHECK_MSG(text && strstr(text, want), "%s: no %s", types[i].given, want);
+		free(text);
+		CHECK_INT(motor_read_rse(test_tmp_path(path), 0, &back, NULL, &err), 0);
+		CHECK_STR(back.type, types[i].written);
+		motor_curve_free(&back);
+	}
+	/* a Type OpenRocket does not know is read as unknown, with a warning */
+	struct motor_curve back;
+	struct ad_error err = TEST_ERROR;
+	unsigned w0 = test_log()->warnings;
+	test_write_file(test_tmp_path("sugar.rse"),
+			"<engine-database><engine-list><engine code=\"A8\" Type=\"sugar\" dia=\"18\" "
+			"len=\"70\" initWt=\"16\" propWt=\"3\"><data><eng-data t=\"0.1\" f=\"5\"/>"
+			"<eng-data t=\"1\" f=\"0\"/></data></engine></engine-list></engine-database>\n");
+	CHECK_INT(motor_read_rse(test_tmp_path("sugar.rse"), 0, &back, NULL, &err), 0);
+	CHECK_STR(back.type, "");
+	CHECK(test_log()->warnings > w0);
+	motor_curve_free(&back);
+}
+
+/* An .rse engine around given text (a comment and an encoding declaration). */
+static const char *rse_with(const char *name, const char *decl, const char *comment)
+{
+	static char text[2048];
+	snprintf(text, sizeof(text),
+		 "%s<engine-database><engine-list><engine code=\"A8\" mfg=\"E\" dia=\"18\" "
+		 "len=\"70\" initWt=\"16\" propWt=\"3\"><comments>%s</comments><data>"
+		 "<eng-data t=\"0\" f=\"0\"/><eng-data t=\"0.1\" f=\"5\"/><eng-data t=\"1\" f=\"0\"/>"
+		 "</data></engine></engine-list></engine-database>\n", decl, comment);
+	test_write_file(test_tmp_path(name), text);
+	return test_tmp_path(name);
+}
+
+/* What an XML reader must do, done by expat: entities, encodings, and refusing entity bombs. */
+TEST(rse_xml_as_xml_readers_must)
+{
+	struct motor_curve m;
+	struct ad_error err = TEST_ERROR;
+
+	/* character references of every range, predefined entities, CDATA */
+	CHECK_INT(motor_read_rse(rse_with("ent.rse", "", "&#233;&#x20AC;&#x1F680;&lt;&amp;"
+					  "<![CDATA[<raw> & ]]>"), 0, &m, NULL, &err), 0);
+	CHECK_STR(m.comment, "\xc3\xa9\xe2\x82\xac\xf0\x9f\x9a\x80<&<raw> &");
+	CHECK_INT(m.n, 2);	/* the explicit (0,0) dropped */
+	motor_curve_free(&m);
+	/* undeclared 8-bit text is ISO-8859-1; declared windows-1252 has the euro sign at 0x80 */
+	CHECK_INT(motor_read_rse(rse_with("latin1.rse", "", "20 \xb0" "C"), 0, &m, NULL, &err), 0);
+	CHECK_STR(m.comment, "20 \xc2\xb0" "C");
+	motor_curve_free(&m);
+	CHECK_INT(motor_read_rse(rse_with("cp1252.rse",
+					  "<?xml version=\"1.0\" encoding=\"windows-1252\"?>",
+					  "\x80 5"), 0, &m, NULL, &err), 0);
+	CHECK_STR(m.comment, "\xe2\x82\xac 5");
+	motor_curve_free(&m);
+	/* UTF-16 with its byte-order mark */
+	{
+		const char *u8 = rse_with("u8.rse", "", "x");
+		char *text = test_read_file(u8, NULL);
+		size_t n = strlen(text);
+		FILE *fp = fopen(test_tmp_path("u16.rse"), "wb");
+		fputc(0xFF, fp);
+		fputc(0xFE, fp);
+		for (size_t i = 0; i < n; i++) {
+			fputc(text[i], fp);
+			fputc(0, fp);
+		}
+		fclose(fp);
+		free(text);
+		CHECK_MSG(motor_read_rse(test_tmp_path("u16.rse"), 0, &m, NULL, &err) == 0, "%s",
+			  err.msg);
+		CHECK_STR(m.name, "A8");
+		motor_curve_free(&m);
+	}
+	/* an unknown entity, an unknown encoding, a billion laughs */
+	CHECK_INT(motor_read_rse(rse_with("undef.rse", "", "&nope;"), 0, &m, NULL, &err),
+		  AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "malformed XML: undefined entity") != NULL);
+	CHECK_INT(motor_read_rse(rse_with("enc.rse", "<?xml version=\"1.0\" encoding=\"x-martian\"?>",
+					  "x"), 0, &m, NULL, &err), AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "encoding") != NULL);
+	CHECK_INT(motor_read_rse(rse_with("lol.rse",
+					  "<!DOCTYPE engine-database [<!ENTITY a \"aaaaaaaaaa\">"
+					  "<!ENTITY b \"&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;\">]>", "&b;"),
+				 0, &m, NULL, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, ":1: entity declaration <!ENTITY a") != NULL, "%s", err.msg);
+	CHECK_INT(motor_read_rse(rse_with("ext.rse",
+					  "<!DOCTYPE e [<!ENTITY x SYSTEM \"/etc/passwd\">]>", "&x;"),
+				 0, &m, NULL, &err), AD_ERR_FORMAT);
+	CHECK(strstr(err.msg, "entity declaration") != NULL);
+}
