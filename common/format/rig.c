@@ -245,6 +245,125 @@ static void enum_list(const char *const *values, char *buf, size_t size)
 	}
 }
 
+/* KT_STRING: name = "My stand" -- the quotes are not part of the value. */
+static int set_string(const struct rig_key *k, char *field, const char *value, char *why,
+		      size_t why_size)
+{
+	size_t n = strlen(value);
+
+	if (n >= 2 && value[0] == '"' && value[n - 1] == '"') {
+		value++;
+		n -= 2;
+	}
+	if (n >= k->size) {
+		snprintf(why, why_size, "value is too long (at most %zu characters)", k->size - 1);
+		return -1;
+	}
+	memcpy(field, value, n);
+	field[n] = '\0';
+	return 0;
+}
+
+static int set_double(const struct rig_key *k, char *field, const char *value, char *why,
+		      size_t why_size)
+{
+	double d;
+
+	if (ad_parse_double(value, &d) != 0) {
+		snprintf(why, why_size, "expected a number, got '%s'", value);
+		return -1;
+	}
+	if (d < k->min || d > k->max) {
+		if (k->max == RIG_PULSE_HARD_CAP_S && d > k->max)
+			snprintf(why, why_size,
+				 "%s s exceeds the hard cap of %g s (safety: the pulse cannot be longer)",
+				 value, RIG_PULSE_HARD_CAP_S);
+		else
+			snprintf(why, why_size, "%s is out of range [%g, %g]", value, k->min, k->max);
+		return -1;
+	}
+	memcpy(field, &d, sizeof(d));
+	return 0;
+}
+
+static int set_int(const struct rig_key *k, char *field, const char *value, char *why,
+		   size_t why_size)
+{
+	long l;
+	int iv;
+
+	if (ad_parse_long(value, &l) != 0) {
+		snprintf(why, why_size, "expected an integer, got '%s'", value);
+		return -1;
+	}
+	if ((double)l < k->min || (double)l > k->max) {
+		snprintf(why, why_size, "%s is out of range [%g, %g]", value, k->min, k->max);
+		return -1;
+	}
+	iv = (int)l;
+	memcpy(field, &iv, sizeof(iv));
+	return 0;
+}
+
+static int set_enum(const struct rig_key *k, char *field, const char *value, char *why,
+		    size_t why_size)
+{
+	char list[128];
+
+	for (int i = 0; k->values[i]; i++)
+		if (strcasecmp(value, k->values[i]) == 0) {
+			memcpy(field, &i, sizeof(i));
+			return 0;
+		}
+	enum_list(k->values, list, sizeof(list));
+	snprintf(why, why_size, "expected one of %s; got '%s'", list, value);
+	return -1;
+}
+
+static int set_bool(char *field, const char *value, char *why, size_t why_size)
+{
+	int b;
+
+	if (parse_bool(value, &b) != 0) {
+		snprintf(why, why_size, "expected true or false, got '%s'", value);
+		return -1;
+	}
+	memcpy(field, &b, sizeof(b));
+	return 0;
+}
+
+/* KT_POLY: "c0 c1 c2 ..." into the channel's calibration. */
+static int set_poly(struct rig_channel *ch, const char *value, char *why, size_t why_size)
+{
+	double c[RIG_MAX_POLY];
+	unsigned n = 0;
+	char buf[512], *save = NULL, *tok;
+
+	if (!value[0])
+		return 0;	/* the empty default: no polynomial */
+	ad_strlcpy(buf, value, sizeof(buf));
+	for (tok = strtok_r(buf, " \t,", &save); tok; tok = strtok_r(NULL, " \t,", &save)) {
+		if (n == RIG_MAX_POLY) {
+			snprintf(why, why_size, "more than %d coefficients", RIG_MAX_POLY);
+			return -1;
+		}
+		if (ad_parse_double(tok, &c[n]) != 0) {
+			snprintf(why, why_size, "expected numbers \"c0 c1 c2 ...\", got '%s'", tok);
+			return -1;
+		}
+		n++;
+	}
+	if (n < 2) {
+		snprintf(why, why_size, "expected at least two coefficients \"c0 c1 ...\", got '%s'",
+			 value);
+		return -1;
+	}
+	memset(ch->cal_poly, 0, sizeof(ch->cal_poly));
+	memcpy(ch->cal_poly, c, n * sizeof(c[0]));
+	ch->cal_order = n - 1;
+	return 0;
+}
+
 /*
  * Stores value (text) into the key's field; on failure writes the reason
  * (without file:line) into why.
@@ -253,118 +372,14 @@ static int set_value(const struct rig_key *k, void *base, const char *value,
 		     char *why, size_t why_size)
 {
 	char *field = (char *)base + k->offset;
-	double d;
-	long l;
 
 	switch (k->type) {
-	case KT_STRING: {
-		size_t n = strlen(value);
-		/* name = "My stand": the quotes are not part of the value */
-		if (n >= 2 && value[0] == '"' && value[n - 1] == '"') {
-			if (n - 2 >= k->size) {
-				snprintf(why, why_size, "value is too long (at most %zu characters)",
-					 k->size - 1);
-				return -1;
-			}
-			memcpy(field, value + 1, n - 2);
-			field[n - 2] = '\0';
-			return 0;
-		}
-	}
-		if (strlen(value) >= k->size) {
-			snprintf(why, why_size, "value is too long (at most %zu characters)",
-				 k->size - 1);
-			return -1;
-		}
-		ad_strlcpy(field, value, k->size);
-		return 0;
-	case KT_DOUBLE:
-		if (ad_parse_double(value, &d) != 0) {
-			snprintf(why, why_size, "expected a number, got '%s'", value);
-			return -1;
-		}
-		if (d < k->min || d > k->max) {
-			if (k->max == RIG_PULSE_HARD_CAP_S && d > k->max)
-				snprintf(why, why_size,
-					 "%s s exceeds the hard cap of %g s (safety: the pulse cannot be longer)",
-					 value, RIG_PULSE_HARD_CAP_S);
-			else
-				snprintf(why, why_size, "%s is out of range [%g, %g]",
-					 value, k->min, k->max);
-			return -1;
-		}
-		memcpy(field, &d, sizeof(d));
-		return 0;
-	case KT_INT: {
-		int iv;
-		if (ad_parse_long(value, &l) != 0) {
-			snprintf(why, why_size, "expected an integer, got '%s'", value);
-			return -1;
-		}
-		if ((double)l < k->min || (double)l > k->max) {
-			snprintf(why, why_size, "%s is out of range [%g, %g]", value,
-				 k->min, k->max);
-			return -1;
-		}
-		iv = (int)l;
-		memcpy(field, &iv, sizeof(iv));
-		return 0;
-	}
-	case KT_ENUM:
-		for (int i = 0; k->values[i]; i++)
-			if (strcasecmp(value, k->values[i]) == 0) {
-				memcpy(field, &i, sizeof(i));
-				return 0;
-			}
-		{
-			char list[128];
-			enum_list(k->values, list, sizeof(list));
-			snprintf(why, why_size, "expected one of %s; got '%s'", list, value);
-		}
-		return -1;
-	case KT_BOOL: {
-		int b;
-		if (parse_bool(value, &b) != 0) {
-			snprintf(why, why_size, "expected true or false, got '%s'", value);
-			return -1;
-		}
-		memcpy(field, &b, sizeof(b));
-		return 0;
-	}
-	case KT_POLY: {
-		struct rig_channel *ch = base;
-		double c[RIG_MAX_POLY];
-		unsigned n = 0;
-		char buf[512], *save = NULL, *tok;
-
-		if (!value[0])
-			return 0;	/* the empty default: no polynomial */
-		ad_strlcpy(buf, value, sizeof(buf));
-		for (tok = strtok_r(buf, " \t,", &save); tok;
-		     tok = strtok_r(NULL, " \t,", &save)) {
-			if (n == RIG_MAX_POLY) {
-				snprintf(why, why_size,
-					 "more than %d coefficients", RIG_MAX_POLY);
-				return -1;
-			}
-			if (ad_parse_double(tok, &c[n]) != 0) {
-				snprintf(why, why_size,
-					 "expected numbers \"c0 c1 c2 ...\", got '%s'", tok);
-				return -1;
-			}
-			n++;
-		}
-		if (n < 2) {
-			snprintf(why, why_size,
-				 "expected at least two coefficients \"c0 c1 ...\", got '%s'",
-				 value);
-			return -1;
-		}
-		memset(ch->cal_poly, 0, sizeof(ch->cal_poly));
-		memcpy(ch->cal_poly, c, n * sizeof(c[0]));
-		ch->cal_order = n - 1;
-		return 0;
-	}
+	case KT_STRING: return set_string(k, field, value, why, why_size);
+	case KT_DOUBLE: return set_double(k, field, value, why, why_size);
+	case KT_INT: return set_int(k, field, value, why, why_size);
+	case KT_ENUM: return set_enum(k, field, value, why, why_size);
+	case KT_BOOL: return set_bool(field, value, why, why_size);
+	case KT_POLY: return set_poly(base, value, why, why_size);
 	}
 	return -1;
 }

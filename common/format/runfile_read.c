@@ -139,12 +139,15 @@ static const char *parse_number(const char *s, const char *end, double *out)
 struct reader {
 	const char *path;
 	char *buf;
-	const char *end;
+	const char *end;	/* of the text (a NUL tail cut off) */
 	size_t line;
 	char delim;		/* ',', '\t', ';' or ' ' (runs of blanks) */
 	struct ad_table *t;
 	size_t meta_cap;
 	size_t jump_cap;
+	size_t n_fields;	/* fields of the first content line */
+	size_t header_line;
+	int truncated_nul;	/* the file ended in NUL bytes */
 	struct ad_error *err;
 };
 
@@ -480,312 +483,345 @@ static int resolve_columns(struct reader *r, const struct table_read_opts *opts,
 	return 0;
 }
 
+/*
+ * The input, whole, NUL-terminated. NUL bytes: a tail of NULs is what a
+ * power loss leaves on some file systems (size updated, blocks not): cut
+ * it as a truncation. NULs anywhere else mean binary data. Returns the
+ * first byte of text (after a UTF-8 byte-order mark).
+ */
+static int read_input(struct reader *r, struct ad_infile *in, const struct table_read_opts *opts,
+		      const char **start)
+{
+	const char *nul;
+	size_t size;
+	int rc;
+
+	/* read(), not mmap: a file truncated under a mapping raises SIGBUS */
+	if ((rc = ad_infile_read(in, r->path, opts ? opts->max_bytes : 0, AD_INFILE_STREAM_TEXT,
+				 r->err)))
+		return rc == AD_ERR_NOTFOUND ? AD_ERR_ARG : rc;
+	r->buf = in->data;
+	size = in->len;
+	if (size == 0)
+		return ad_error_set(r->err, AD_ERR_FORMAT, "%s: empty file", r->path);
+	if ((nul = memchr(r->buf, '\0', size))) {
+		const char *q = nul;
+		size_t ln = 1;
+		while (q < r->buf + size && *q == '\0')
+			q++;
+		for (const char *c = r->buf; c < nul; c++)
+			ln += *c == '\n';
+		if (q < r->buf + size || nul == r->buf)
+			return ad_error_set(r->err, AD_ERR_FORMAT,
+					    "%s:%zu: binary data (NUL byte): not a text table", r->path,
+					    ln);
+		size = (size_t)(nul - r->buf);
+		r->truncated_nul = 1;
+		ad_warn(r->err, "%s:%zu: the file ends in NUL bytes (interrupted write?); ignored them",
+			r->path, ln);
+	}
+	r->end = r->buf + size;
+	*start = r->buf;
+	if (size >= 3 && (unsigned char)r->buf[0] == 0xEF && (unsigned char)r->buf[1] == 0xBB &&
+	    (unsigned char)r->buf[2] == 0xBF)
+		*start += 3;
+	return 0;
+}
+
+/* The first line: "# aerodaq-run: N" makes a run file. */
+static int read_magic(struct reader *r, const char *p)
+{
+	static const char magic[] = "# aerodaq-run:";
+	const char *e = line_end(p, r->end), *v, *ve;
+	char vbuf[32];
+	long version;
+
+	r->line = 1;
+	if ((size_t)(e - p) < sizeof(magic) - 1 || memcmp(p, magic, sizeof(magic) - 1) != 0)
+		return 0;
+	v = p + sizeof(magic) - 1;
+	ve = e;
+	while (v < ve && is_blank(*v))
+		v++;
+	while (ve > v && is_blank(ve[-1]))
+		ve--;
+	quote_field(v, ve, vbuf, sizeof(vbuf));
+	if (ad_parse_long(vbuf, &version) != 0 || version < 1)
+		return ad_error_set(r->err, AD_ERR_FORMAT,
+				    "%s:1: expected a run-file format version (a positive integer), got '%s'",
+				    r->path, vbuf);
+	if (version > RUNFILE_FORMAT_VERSION)
+		return ad_error_set(r->err, AD_ERR_FORMAT,
+				    "%s:1: run-file format version %ld is newer than this aerodaq reads (%d); update aerodaq",
+				    r->path, version, RUNFILE_FORMAT_VERSION);
+	r->t->is_runfile = 1;
+	return 0;
+}
+
+/* Metadata and comments up to the first content line, which *p then points to. */
+static int read_leading_meta(struct reader *r, const char **p)
+{
+	int rc;
+
+	for (;;) {
+		const char *e;
+		if (*p >= r->end)
+			return ad_error_set(r->err, AD_ERR_FORMAT,
+					    "%s: no data (only comments and blank lines)", r->path);
+		e = line_end(*p, r->end);
+		if (**p == '#') {
+			if ((rc = comment_line(r, *p, e)))
+				return rc;
+		} else if (!blank_line(*p, e)) {
+			return 0;
+		}
+		*p = e + 1;
+		r->line++;
+	}
+}
+
+/*
+ * The first content line [p, e): the delimiter, the column count, and
+ * whether it is a header (any field not a number); the column names.
+ */
+static int read_header(struct reader *r, const char *p, const char *e,
+		       const struct table_read_opts *opts, char **fields)
+{
+	struct ad_table *t = r->t;
+	size_t nf;
+
+	r->delim = opts && opts->delimiter ? opts->delimiter : detect_delimiter(p, e);
+	if (r->delim == '\n' || r->delim == '\r' || r->delim == '"' || r->delim == '#')
+		return ad_error_set(r->err, AD_ERR_ARG, "bad delimiter");
+	nf = r->n_fields = split_fields(r, p, e, fields, MAX_COLUMNS);
+	if (nf > MAX_COLUMNS)
+		return ad_error_set(r->err, AD_ERR_FORMAT, "%s:%zu: %zu columns (at most %d)",
+				    r->path, r->line, nf, MAX_COLUMNS);
+	for (size_t i = 0; i < nf; i++)
+		if (!fields[i])
+			return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	for (size_t i = 0; i < nf && !t->has_header; i++)
+		if (!whole_number(fields[i]))
+			t->has_header = 1;
+	if (t->is_runfile && !t->has_header)
+		return ad_error_set(r->err, AD_ERR_FORMAT,
+				    "%s:%zu: expected the column header (time_s,...) after the metadata, got numbers",
+				    r->path, r->line);
+	t->n_cols = nf;
+	if (!(t->col_names = calloc(nf, sizeof(char *))))
+		return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	for (size_t i = 0; i < nf; i++) {
+		char name[24];
+		if (t->has_header && fields[i][0]) {
+			t->col_names[i] = fields[i];
+			fields[i] = NULL;
+			continue;
+		}
+		snprintf(name, sizeof(name), "col%zu", i + 1);
+		if (!(t->col_names[i] = ad_strdup(name)))
+			return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	}
+	r->header_line = r->line;
+	return 0;
+}
+
+/* The chosen columns' arrays, sized for every line left in the file. */
+static int alloc_columns(struct reader *r, const struct table_read_opts *opts, const char *p,
+			 unsigned char **want)
+{
+	struct ad_table *t = r->t;
+	size_t max_rows = 1;
+	int rc;
+
+	*want = calloc(t->n_cols, 1);
+	t->cols = calloc(t->n_cols, sizeof(double *));
+	if (!*want || !t->cols)
+		return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	if ((rc = resolve_columns(r, opts, *want)))
+		return rc;
+	for (const char *q = p; q < r->end && (q = memchr(q, '\n', (size_t)(r->end - q))); q++)
+		max_rows++;
+	for (size_t c = 0; c < t->n_cols; c++)
+		if ((*want)[c] && !(t->cols[c] = column_alloc(max_rows)))
+			return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory (%zu rows)", max_rows);
+	return 0;
+}
+
+/*
+ * A data line that did not parse: dropped with a warning when it is a
+ * truncated last line, else the error. 1: dropped (stop reading).
+ */
+static int bad_row(struct reader *r, const char *e, long got, size_t bad_col,
+		   const char *bad_s, const char *bad_e)
+{
+	const size_t nf = r->t->n_cols;
+	int no_newline = e == r->end;
+	int last = no_newline || nothing_follows(e + 1, r->end);
+	char q[48];
+
+	if (last && (no_newline || (got >= 0 && got < (long)nf) || (got < 0 && r->truncated_nul))) {
+		ad_warn(r->err, "%s:%zu: truncated last line dropped (%s)", r->path, r->line,
+			got >= 0 ? "too few fields" : "incomplete number");
+		return 1;
+	}
+	if (got >= 0)
+		return ad_error_set(r->err, AD_ERR_FORMAT, "%s:%zu: expected %zu fields, got %ld",
+				    r->path, r->line, nf, got);
+	quote_field(bad_s, bad_e, q, sizeof(q));
+	return ad_error_set(r->err, AD_ERR_FORMAT,
+			    "%s:%zu: expected a number in column '%s', got '%s'", r->path, r->line,
+			    r->t->col_names[bad_col], q);
+}
+
+/* A comment or blank line among the rows: 1 if so (metadata is taken). */
+static int row_comment(struct reader *r, const char *p, const char *e, int *rc)
+{
+	const char *q = p;
+
+	*rc = 0;
+	if (*p == '#') {
+		*rc = comment_line(r, p, e);
+		return 1;
+	}
+	if (!is_blank(*p) && *p != '\n')
+		return 0;
+	while (q < e && is_blank(*q))
+		q++;
+	if (q == e)
+		return 1;
+	if (*q == '#') {
+		*rc = comment_line(r, q, e);
+		return 1;
+	}
+	return 0;
+}
+
+/* Records where row lives in the file when it is not the line after the previous row's. */
+static int note_row_line(struct reader *r, size_t row)
+{
+	struct ad_table *t = r->t;
+	size_t expect;
+
+	if (row == 0) {
+		t->first_data_line = r->line;
+		return 0;
+	}
+	expect = t->n_jumps ? t->jump_line[t->n_jumps - 1] + (row - t->jump_row[t->n_jumps - 1])
+			    : t->first_data_line + row;
+	if (r->line != expect && add_jump(r, row, r->line))
+		return ad_error_set(r->err, AD_ERR_NOMEM, "out of memory");
+	return 0;
+}
+
+/* The rows from p on. */
+static int read_rows(struct reader *r, const char *p, const unsigned char *want)
+{
+	struct ad_table *t = r->t;
+	size_t row = 0;
+	int rc;
+
+	for (const char *e; p < r->end; p = e + 1, r->line++) {
+		size_t bad_col = 0;
+		const char *bad_s = NULL, *bad_e = NULL;
+		long got;
+
+		e = line_end(p, r->end);
+		if (row_comment(r, p, e, &rc)) {
+			if (rc)
+				return rc;
+			continue;
+		}
+		if (e == r->end && t->is_runfile) {
+			/* a run file's writer ends every line: this one was cut */
+			ad_warn(r->err, "%s:%zu: truncated last line dropped (no end of line)",
+				r->path, r->line);
+			break;
+		}
+		got = parse_row(r, p, e, want, t->cols, row, &bad_col, &bad_s, &bad_e);
+		if (got != (long)t->n_cols || got < 0) {
+			if ((rc = bad_row(r, e, got, bad_col, bad_s, bad_e)) == 1)
+				break;
+			return rc;
+		}
+		if ((rc = note_row_line(r, row)))
+			return rc;
+		row++;
+		if (e >= r->end)
+			break;
+	}
+	t->n_rows = row;
+	if (row == 0)
+		return t->has_header ? ad_error_set(r->err, AD_ERR_FORMAT,
+						    "%s:%zu: header only, no data rows", r->path,
+						    r->header_line)
+				     : ad_error_set(r->err, AD_ERR_FORMAT, "%s: no data rows", r->path);
+	return 0;
+}
+
+/* A run file's trailer: complete or not, and the scan count it states. */
+static void read_trailer(struct reader *r)
+{
+	struct ad_table *t = r->t;
+	const char *status = table_meta(t, "status");
+	const char *scans = table_meta(t, "scans");
+	long n;
+
+	t->complete = status && strcmp(status, "complete") == 0;
+	if (!status)
+		ad_warn(r->err, "%s: recording was interrupted (no end marker); %zu rows read",
+			r->path, t->n_rows);
+	/* scans was range-checked where it was read */
+	if (scans && ad_parse_long(scans, &n) == 0 && (size_t)n != t->n_rows)
+		ad_warn(r->err, "%s: trailer says %ld scans, the file holds %zu rows", r->path, n,
+			t->n_rows);
+}
+
 int table_read(const char *path, const struct table_read_opts *opts,
 	       struct ad_table **out, struct ad_error *err)
 {
 	struct reader r = { 0 };
-	struct ad_table *t = NULL;
 	struct ad_infile in = { 0 };
-	char *buf = NULL;
-	size_t size = 0, max_rows, row = 0;
-	const char *p, *end, *e;
 	unsigned char *want = NULL;
-	int rc, header = 0;
-	char *fields[MAX_COLUMNS];
-	size_t nf = 0;
-	int truncated_nul = 0;
-	size_t header_line = 0;
+	char **fields = NULL;
+	const char *p = NULL;
+	char why[300];
+	int rc;
 
 	*out = NULL;
-	memset(fields, 0, sizeof(fields));
-	/* read(), not mmap: a file truncated under a mapping raises SIGBUS */
-	if ((rc = ad_infile_read(&in, path, opts ? opts->max_bytes : 0, AD_INFILE_STREAM_TEXT,
-				 err)))
-		return rc == AD_ERR_NOTFOUND ? AD_ERR_ARG : rc;
-	buf = in.data;
-	size = in.len;
-	t = calloc(1, sizeof(*t));
-	if (!t || !(t->path = ad_strdup(path))) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto fail;
-	}
 	r.path = path;
-	r.buf = buf;
-	r.t = t;
 	r.err = err;
-	if (size == 0) {
-		rc = ad_error_set(err, AD_ERR_FORMAT, "%s: empty file", path);
-		goto fail;
+	if (!(fields = calloc(MAX_COLUMNS, sizeof(char *))) || !(r.t = calloc(1, sizeof(*r.t))) ||
+	    !(r.t->path = ad_strdup(path))) {
+		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+		goto done;
 	}
-	/*
-	 * NUL bytes: a tail of NULs is what a power loss leaves on some file
-	 * systems (size updated, blocks not): cut it as a truncation. NULs
-	 * anywhere else mean binary data.
-	 */
-	{
-		char *nul = memchr(buf, '\0', size);
-		if (nul) {
-			const char *q = nul;
-			while (q < buf + size && *q == '\0')
-				q++;
-			size_t ln = 1;
-			for (const char *c = buf; c < nul; c++)
-				ln += *c == '\n';
-			if (q < buf + size || nul == buf) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:%zu: binary data (NUL byte): not a text table",
-						  path, ln);
-				goto fail;
-			}
-			size = (size_t)(nul - buf);
-			truncated_nul = 1;
-			ad_warn(err, "%s:%zu: the file ends in NUL bytes (interrupted write?); ignored them",
-				path, ln);
-		}
-	}
-	p = buf;
-	end = buf + size;
-	r.end = end;
-	if (size >= 3 && (unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB &&
-	    (unsigned char)p[2] == 0xBF)
-		p += 3;
-
-	/* ---- first line: a run file? ---- */
-	e = line_end(p, end);
-	r.line = 1;
-	{
-		static const char magic[] = "# aerodaq-run:";
-		if ((size_t)(e - p) >= sizeof(magic) - 1 &&
-		    memcmp(p, magic, sizeof(magic) - 1) == 0) {
-			const char *v = p + sizeof(magic) - 1, *ve = e;
-			long version;
-			char vbuf[32];
-			while (v < ve && is_blank(*v))
-				v++;
-			while (ve > v && is_blank(ve[-1]))
-				ve--;
-			quote_field(v, ve, vbuf, sizeof(vbuf));
-			if (ad_parse_long(vbuf, &version) != 0 || version < 1) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:1: expected a run-file format version (a positive integer), got '%s'",
-						  path, vbuf);
-				goto fail;
-			}
-			if (version > RUNFILE_FORMAT_VERSION) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:1: run-file format version %ld is newer than this aerodaq reads (%d); update aerodaq",
-						  path, version, RUNFILE_FORMAT_VERSION);
-				goto fail;
-			}
-			t->is_runfile = 1;
-		}
-	}
-
-	/* ---- metadata and comments up to the first content line ---- */
-	for (;;) {
-		if (p >= end) {
-			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s: no data (only comments and blank lines)", path);
-			goto fail;
-		}
-		e = line_end(p, end);
-		if (*p == '#') {
-			if ((rc = comment_line(&r, p, e)))
-				goto fail;
-		} else if (!blank_line(p, e)) {
-			break;
-		}
-		p = e + 1;
+	if ((rc = read_input(&r, &in, opts, &p)) || (rc = read_magic(&r, p)) ||
+	    (rc = read_leading_meta(&r, &p)) ||
+	    (rc = read_header(&r, p, line_end(p, r.end), opts, fields)))
+		goto done;
+	if (r.t->has_header) {
+		p = line_end(p, r.end) + 1;
 		r.line++;
 	}
-
-	/* ---- header or first data line ---- */
-	r.delim = opts && opts->delimiter ? opts->delimiter : detect_delimiter(p, e);
-	if (r.delim == '\n' || r.delim == '\r' || r.delim == '"' || r.delim == '#') {
-		rc = ad_error_set(err, AD_ERR_ARG, "bad delimiter");
-		goto fail;
+	/* the channels' rules across keys, before anyone chooses by them */
+	if (r.t->is_runfile && (rc = runfile_channels_check(r.t, why, sizeof(why)))) {
+		rc = ad_error_set(err, rc, "%s: %s", path, why);
+		goto done;
 	}
-	nf = split_fields(&r, p, e, fields, MAX_COLUMNS);
-	if (nf > MAX_COLUMNS) {
-		rc = ad_error_set(err, AD_ERR_FORMAT, "%s:%zu: %zu columns (at most %d)",
-				  path, r.line, nf, MAX_COLUMNS);
-		goto fail;
-	}
-	for (size_t i = 0; i < nf; i++)
-		if (!fields[i]) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto fail;
-		}
-	for (size_t i = 0; i < nf && !header; i++)
-		if (!whole_number(fields[i]))
-			header = 1;
-	if (t->is_runfile && !header) {
-		rc = ad_error_set(err, AD_ERR_FORMAT,
-				  "%s:%zu: expected the column header (time_s,...) after the metadata, got numbers",
-				  path, r.line);
-		goto fail;
-	}
-	t->n_cols = nf;
-	t->has_header = header;
-	t->col_names = calloc(nf, sizeof(char *));
-	if (!t->col_names) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto fail;
-	}
-	for (size_t i = 0; i < nf; i++) {
-		if (header && fields[i][0]) {
-			t->col_names[i] = fields[i];
-			fields[i] = NULL;
-		} else {
-			char name[24];
-			snprintf(name, sizeof(name), "col%zu", i + 1);
-			t->col_names[i] = ad_strdup(name);
-			if (!t->col_names[i]) {
-				rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-				goto fail;
-			}
-		}
-	}
-	header_line = r.line;
-	if (header) {
-		p = e + 1;
-		r.line++;
-	}
-
-	/* ---- the channels' rules across keys, before anyone chooses by them ---- */
-	if (t->is_runfile) {
-		char why[300];
-		if ((rc = runfile_channels_check(t, why, sizeof(why)))) {
-			rc = ad_error_set(err, rc, "%s: %s", path, why);
-			goto fail;
-		}
-	}
-
-	/* ---- which columns ---- */
-	want = calloc(nf, 1);
-	t->cols = calloc(nf, sizeof(double *));
-	if (!want || !t->cols) {
-		rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-		goto fail;
-	}
-	if ((rc = resolve_columns(&r, opts, want)))
-		goto fail;
-	max_rows = 1;
-	for (const char *q = p; q < end && (q = memchr(q, '\n', (size_t)(end - q))); q++)
-		max_rows++;
-	for (size_t c = 0; c < nf; c++)
-		if (want[c] && !(t->cols[c] = column_alloc(max_rows))) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory (%zu rows)", max_rows);
-			goto fail;
-		}
-
-	/* ---- rows ---- */
-	t->first_data_line = 0;
-	for (; p < end; p = e + 1, r.line++) {
-		size_t bad_col = 0;
-		const char *bad_s = NULL, *bad_e = NULL;
-		long got;
-		int no_newline;
-
-		e = line_end(p, end);
-		if (*p == '#') {
-			if ((rc = comment_line(&r, p, e)))
-				goto fail;
-			continue;
-		}
-		if (is_blank(*p) || *p == '\n') {
-			/* blank, or an indented comment */
-			const char *q = p;
-			while (q < e && is_blank(*q))
-				q++;
-			if (q == e)
-				continue;
-			if (*q == '#') {
-				if ((rc = comment_line(&r, q, e)))
-					goto fail;
-				continue;
-			}
-		}
-		no_newline = e == end;
-		if (no_newline && t->is_runfile) {
-			/* a run file's writer ends every line: this one was cut */
-			ad_warn(err, "%s:%zu: truncated last line dropped (no end of line)", path,
-				r.line);
-			break;
-		}
-		got = parse_row(&r, p, e, want, t->cols, row, &bad_col, &bad_s, &bad_e);
-		if (got != (long)nf || got < 0) {
-			int last = no_newline || nothing_follows(e + 1, end);
-			if (last && (no_newline || (got >= 0 && got < (long)nf) ||
-				     (got < 0 && truncated_nul))) {
-				ad_warn(err, "%s:%zu: truncated last line dropped (%s)", path, r.line,
-					got >= 0 ? "too few fields" : "incomplete number");
-				break;
-			}
-			if (got >= 0) {
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:%zu: expected %zu fields, got %ld", path,
-						  r.line, nf, got);
-			} else {
-				char q[48];
-				quote_field(bad_s, bad_e, q, sizeof(q));
-				rc = ad_error_set(err, AD_ERR_FORMAT,
-						  "%s:%zu: expected a number in column '%s', got '%s'",
-						  path, r.line, t->col_names[bad_col], q);
-			}
-			goto fail;
-		}
-		if (row == 0)
-			t->first_data_line = r.line;
-		else if (r.line != (t->n_jumps ? t->jump_line[t->n_jumps - 1] +
-						 (row - t->jump_row[t->n_jumps - 1])
-					       : t->first_data_line + row) &&
-			 add_jump(&r, row, r.line)) {
-			rc = ad_error_set(err, AD_ERR_NOMEM, "out of memory");
-			goto fail;
-		}
-		row++;
-		if (e >= end)
-			break;
-	}
-	t->n_rows = row;
-	if (row == 0) {
-		if (header)
-			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s:%zu: header only, no data rows", path, header_line);
-		else
-			rc = ad_error_set(err, AD_ERR_FORMAT, "%s: no data rows", path);
-		goto fail;
-	}
-
-	/* ---- the run file's trailer ---- */
-	if (t->is_runfile) {
-		const char *status = table_meta(t, "status");
-		const char *scans = table_meta(t, "scans");
-		t->complete = status && strcmp(status, "complete") == 0;
-		if (!status)
-			ad_warn(err, "%s: recording was interrupted (no end marker); %zu rows read",
-				path, row);
-		if (scans) {
-			long n;
-			if (ad_parse_long(scans, &n) == 0 && (size_t)n != row)
-				ad_warn(err, "%s: trailer says %ld scans, the file holds %zu rows",
-					path, n, row);
-		}
-	}
+	if ((rc = alloc_columns(&r, opts, p, &want)) || (rc = read_rows(&r, p, want)))
+		goto done;
+	if (r.t->is_runfile)
+		read_trailer(&r);
+done:
 	free(want);
-	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
+	for (size_t i = 0; fields && i < r.n_fields && i < MAX_COLUMNS; i++)
 		free(fields[i]);
+	free(fields);
 	ad_infile_free(&in);
-	*out = t;
-	return 0;
-
-fail:
-	free(want);
-	for (size_t i = 0; i < nf && i < MAX_COLUMNS; i++)
-		free(fields[i]);
-	ad_infile_free(&in);
-	table_free(t);
+	if (rc)
+		table_free(r.t);
+	else
+		*out = r.t;
 	return rc;
 }
 
