@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "analysis/cmd/cli.h"
+#include "common/infile.h"
 #include "common/log.h"
 #include "common/util.h"
 #include "daq/device.h"
@@ -29,6 +30,8 @@ int cmd_calibrate(int argc, char **argv);
 void help_calibrate(FILE *out);
 
 #define CAL_MAX_POINTS 256
+/* A points file is a few lines; a larger input is not one. */
+#define CAL_POINTS_FILE_MAX ((size_t)1 << 20)
 
 void help_calibrate(FILE *out)
 {
@@ -156,18 +159,21 @@ static int parse_points_list(const char *s, struct cal_point *p, size_t *n, stru
 static int parse_points_file(const char *path, struct cal_point *p, size_t *n,
 			     struct ad_error *err)
 {
-	FILE *f = fopen(path, "r");
-	char line[512];
-	int lineno = 0, rc = 0;
+	struct ad_infile in;
+	char *line;
+	int lineno = 0, rc;
 
-	if (!f)
-		return ad_error_set(err, AD_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+	/* bounded, text only: /dev/zero or an endless FIFO ends with an error (common/infile.h) */
+	if ((rc = ad_infile_read(&in, path, CAL_POINTS_FILE_MAX, AD_INFILE_TEXT, err)))
+		return rc;
 	*n = 0;
-	while (fgets(line, sizeof(line), f)) {
-		char *hash = strchr(line, '#'), a[128], b[128], extra[8];
+	for (char *next = in.data; (line = next) && *line && !rc;) {
+		char *hash, a[128], b[128], extra[8];
 		double m, v;
+		if ((next = strchr(line, '\n')))
+			*next++ = '\0';
 		lineno++;
-		if (hash)
+		if ((hash = strchr(line, '#')))
 			*hash = 0;
 		for (char *c = line; *c; c++)
 			if (*c == ':' || *c == ',' || *c == '\t')
@@ -177,8 +183,8 @@ static int parse_points_file(const char *path, struct cal_point *p, size_t *n,
 		if (sscanf(line, "%127s %127s %7s", a, b, extra) != 2 || ad_parse_double(a, &m) ||
 		    ad_parse_double(b, &v) || m < 0) {
 			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s:%d: expected 'MASS_KG VOLTS' (mass >= 0), got '%s'",
-					  path, lineno, line);
+					  "%s:%d: expected 'MASS_KG VOLTS' (mass >= 0), got '%.60s'",
+					  path, lineno, ad_strtrim(line));
 			break;
 		}
 		if (*n == CAL_MAX_POINTS) {
@@ -191,7 +197,7 @@ static int parse_points_file(const char *path, struct cal_point *p, size_t *n,
 		p[*n].sd_v = NAN;
 		(*n)++;
 	}
-	fclose(f);
+	ad_infile_free(&in);
 	return rc;
 }
 

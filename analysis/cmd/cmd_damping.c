@@ -19,6 +19,7 @@
 #include "analysis/db/store.h"
 #include "analysis/cmd/cli.h"
 #include "common/log.h"
+#include "common/units.h"
 #include "common/util.h"
 #include "common/format/rig.h"
 #include "common/format/series.h"
@@ -210,7 +211,9 @@ static void air_for(const struct opts *o, const struct ad_table *t, int cp, int 
 
 	if (ct >= 0 && t && t->cols[ct]) {
 		double v = col_mean(t, ct, a, b);
-		T_k = tunit && (strcmp(tunit, "K") == 0 || strcmp(tunit, "k") == 0) ? v : v + 273.15;
+		/* the column's unit through the unit table (degC when unknown) */
+		const struct ad_unit *u = ad_unit_find(tunit, AD_Q_TEMPERATURE);
+		T_k = u ? ad_unit_to_si(u, v) : v + AD_ZERO_C_K;
 	}
 	*rho = o->rho > 0 ? o->rho : o->pressure / (DAMPING_R_AIR * T_k);
 	if (o->airspeed >= 0)
@@ -1195,10 +1198,15 @@ int cmd_damping(int argc, char **argv)
 		const char *tunit = "degC";
 
 		if (ct >= 0) {
-			const char *ln = r.s.table->col_names[ct];
-			size_t l = strlen(ln);
-			if (l > 2 && strcmp(ln + l - 2, "_k") == 0)
-				tunit = "K";
+			const struct runfile_channel *tch =
+				runfile_channel_of_column(r.s.table, r.s.table->col_names[ct]);
+			const struct ad_unit *u;
+			char base[64];
+			if (tch && (tch->have & RUNFILE_HAVE_UNIT))
+				tunit = tch->unit;
+			else if (ad_unit_split_column(r.s.table->col_names[ct], base, sizeof(base), &u) &&
+				 u->quantity == AD_Q_TEMPERATURE)
+				tunit = u->symbol;
 		}
 		/* raw counts, pitot and temperature: one more, narrow read of the file */
 		{

@@ -138,6 +138,10 @@ test_refusals() {
 	run_prog "$AERODAQ" calibrate --rig "$TMP/g.rig" --channel thrust --points-file fixtures/corrupt/stand/points_bad_line.txt
 	status_is 2
 	error_contains "points_bad_line.txt:3:"
+	# an input that never ends ends with an error (a bounded read)
+	run_prog timeout 20 "$AERODAQ" calibrate --rig "$TMP/g.rig" --channel thrust --points-file /dev/zero
+	status_is 2
+	error_contains "/dev/zero:1: binary data"
 	run_prog "$AERODAQ" calibrate --rig "$TMP/g.rig" --channel thrust --points "0:0,1:0.1" --date 12/12/2026
 	status_is 2
 	run_prog "$AERODAQ" calibrate --rig "$TMP/g.rig"
