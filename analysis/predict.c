@@ -55,7 +55,8 @@ double predict_density_eq19(double temp_f, double site_alt_m)
 
 double predict_fahrenheit_to_kelvin(double temp_f)
 {
-	return (temp_f - 32.0) * 5.0 / 9.0 + 273.15;
+	/* the one unit table (common/units.h) */
+	return ad_unit_to_si(ad_unit_find("degF", AD_Q_TEMPERATURE), temp_f);
 }
 
 double predict_speed_of_sound(double temp_k)

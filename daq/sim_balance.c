@@ -38,7 +38,7 @@
 
 /* Specific gas constant of dry air, J/(kg K) (ISO 2533 / ICAO 1993). */
 #define R_AIR 287.05287
-#define KELVIN 273.15
+#define KELVIN AD_ZERO_C_K	/* common/units.h */
 /* RK4 sub-step bound: w_n h <= this. */
 #define RK4_WH_MAX 0.01
 

@@ -109,7 +109,7 @@ static int live_hook(struct acq_iter *it, void *user, struct ad_error *err)
 	T = lv->temp_c;
 	if (lv->ch_temp >= 0 && read_phys(it->dev, &lv->rig->channels[lv->ch_temp], &T) == 0)
 		lv->temp_c = T;
-	lv->airspeed = q > 0 ? sqrt(2.0 * q * SWING_R_AIR * (lv->temp_c + 273.15) / SWING_P_PA) : 0;
+	lv->airspeed = q > 0 ? sqrt(2.0 * q * SWING_R_AIR * (lv->temp_c + AD_ZERO_C_K) / SWING_P_PA) : 0;
 	return 0;
 }
 

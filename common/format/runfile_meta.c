@@ -21,13 +21,15 @@
 #include "common/util.h"
 
 /*
- * Bounds. A scan rate beyond the rig file's own limit (1e7 Hz) or below
- * one scan in 1000 s is not a recording aerodaq made: refusing it where
- * it is read keeps every later product (ring sizes, sample counts) in
- * range. Durations up to a day; counts up to 2^53 (exact in a double).
+ * Bounds. A scan rate ten times the rig file's own limit (1e7 Hz: room
+ * for a device that rounds the rate up) or below one scan in 1000 s is
+ * not a recording aerodaq made: refusing it where it is read keeps every
+ * later product (a day of pre-trigger at that rate, 8.6e12 scans; sample
+ * counts) far inside the range of the integers they become. Durations up
+ * to a day; counts up to 2^53 (exact in a double).
  */
 #define META_RATE_MIN_HZ 1e-3
-#define META_RATE_MAX_HZ 1e7
+#define META_RATE_MAX_HZ 1e8
 #define META_DURATION_MAX_S 86400.0
 #define META_TIME_MAX_S 1e6
 #define META_COUNT_MAX 9007199254740992.0

@@ -19,7 +19,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
 	if (table_read(path, NULL, &t, &err) == 0) {
 		/* a run file's rate and channel numbers were range-checked as read */
-		if (t->rate_hz != 0 && !(t->rate_hz >= 1e-3 && t->rate_hz <= 1e7))
+		if (t->rate_hz != 0 && !(t->rate_hz >= 1e-3 && t->rate_hz <= 1e8))
 			abort();
 		for (size_t i = 0; i < t->n_channels; i++)
 			if ((t->channels[i].have & RUNFILE_HAVE_MAXDATA) && t->channels[i].maxdata == 0)

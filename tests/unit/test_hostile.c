@@ -347,7 +347,7 @@ TEST(replay_refuses_hostile_run_files)
 	} cases[] = {
 		{ "# aerodaq-run: 1\n# rate_hz: 1e308\n# channel.f.raw_column: f_raw\n"
 		  "# channel.f.maxdata: 65535\n# channel.f.range_min: -10\n# channel.f.range_max: 10\n"
-		  "time_s,f_raw\n0,1\n", ":2: rate_hz: expected a number 0.001 .. 1e+07" },
+		  "time_s,f_raw\n0,1\n", ":2: rate_hz: expected a number 0.001 .. 1e+08" },
 		{ "# aerodaq-run: 1\n# rate_hz: 1000\n# channel.f.raw_column: f_raw\n"
 		  "# channel.f.maxdata: 99999999999\n# channel.f.range_min: -10\n"
 		  "# channel.f.range_max: 10\ntime_s,f_raw\n0,1\n", ":4: channel.f.maxdata" },

@@ -682,7 +682,7 @@ TEST(metadata_numbers_checked_where_read)
 	static const struct {
 		const char *line, *why;
 	} cases[] = {
-		{ "# rate_hz: 1e308", "rate_hz: expected a number 0.001 .. 1e+07" },
+		{ "# rate_hz: 1e308", "rate_hz: expected a number 0.001 .. 1e+08" },
 		{ "# rate_hz: 0", "rate_hz" },
 		{ "# rate_hz: -5", "rate_hz" },
 		{ "# rate_hz: fast", "rate_hz" },
