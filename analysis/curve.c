@@ -185,7 +185,8 @@ cleanup:
 	return rc;
 }
 
-int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err)
+int curve_write_rse_opts(const char *path, const struct motor_curve *m,
+			 const struct ad_out_opts *opts, struct ad_error *err)
 {
 	struct motor_stats st;
 
@@ -193,5 +194,10 @@ int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_err
 	 * header's problems first, else says the curve has no thrust. */
 	if (curve_motor_stats(m, &st, NULL))
 		memset(&st, 0, sizeof(st));
-	return motor_write_rse(path, m, &st, err);
+	return motor_write_rse_opts(path, m, &st, opts, err);
+}
+
+int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err)
+{
+	return curve_write_rse_opts(path, m, NULL, err);
 }

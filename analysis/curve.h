@@ -27,7 +27,12 @@ int curve_motor_stats(const struct motor_curve *m, struct motor_stats *st,
 int curve_reduce(const double *t, const double *f, size_t n, size_t max_points,
 		 double rel_tol, struct motor_curve *out, struct ad_error *err);
 
-/* motor_write_rse with the statistics of curve_motor_stats. */
+/*
+ * motor_write_rse with the statistics of curve_motor_stats; _opts takes
+ * the output's options (--force, the inputs it may not be: common/outfile.h).
+ */
 int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err);
+int curve_write_rse_opts(const char *path, const struct motor_curve *m,
+			 const struct ad_out_opts *opts, struct ad_error *err);
 
 #endif
