@@ -40,7 +40,8 @@
 #define AD_PSI_PA (AD_LBF_N / (AD_IN_M * AD_IN_M))	/* 6894.757293168... */
 #define AD_ZERO_C_K 273.15		/* 0 degC in kelvin (exact) */
 #define AD_PI 3.14159265358979323846
-#define AD_DEG_RAD (AD_PI / 180.0)
+#define AD_DEG_RAD (AD_PI / 180.0)		/* radians in a degree */
+#define AD_DEG_PER_RAD (180.0 / AD_PI)	/* degrees in a radian (rad times this is deg) */
 
 enum ad_quantity {
 	AD_Q_FORCE,

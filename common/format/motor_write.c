@@ -119,16 +119,16 @@ static int check_header(const char *path, const struct motor_curve *m, struct ad
 				    "%s: --delays: expected whole seconds below %d or P separated by "
 				    "'-' (6-10-14-P), got '%s'", path, ENG_DELAY_MAX, m->delays);
 	if ((rc = check_number(path, m->prop_mass_kg, MOTOR_MAX_MASS_KG, "propellant mass",
-			       "--prop-mass (kg)", err)) ||
+			       "--prop-mass-kg", err)) ||
 	    (rc = check_number(path, m->total_mass_kg, MOTOR_MAX_MASS_KG, "loaded motor mass",
-			       "--total-mass (kg)", err)))
+			       "--motor-mass-kg", err)))
 		return rc;
 	if (m->prop_mass_kg > m->total_mass_kg)
-		return ad_error_set(err, AD_ERR_ARG, "%s: --prop-mass %g kg exceeds --total-mass %g kg",
+		return ad_error_set(err, AD_ERR_ARG, "%s: --prop-mass-kg %g kg exceeds --motor-mass-kg %g kg",
 				    path, m->prop_mass_kg, m->total_mass_kg);
 	if (name_problem(m->manufacturer, sizeof(m->manufacturer), why, sizeof(why)))
 		return ad_error_set(err, AD_ERR_ARG,
-				    "%s: %s the manufacturer: give --mfr (one word, e.g. 'AT' or a "
+				    "%s: %s the manufacturer: give --manufacturer (one word, e.g. 'AT' or a "
 				    "club name)", path, why);
 	if (m->type[0] && !motor_type_name(m->type))
 		return ad_error_set(err, AD_ERR_ARG,

@@ -207,7 +207,7 @@ TEST(writers_refuse_what_readers_refuse)
 		unlink(p);
 		CHECK_INT(motor_write_eng(p, &m, &err), AD_ERR_ARG);
 		CHECK_MSG(strstr(err.msg, bad[i].name[0] != 'G' || strcmp(bad[i].name, "G80T") ?
-						  "--name" : "--mfr") != NULL, "%s", err.msg);
+						  "--name" : "--manufacturer") != NULL, "%s", err.msg);
 		CHECK(access(p, F_OK) != 0);
 		/* the same header by hand does not read back as written */
 		snprintf(text, sizeof(text), "%s 29 124 P 0.0625 0.1185 %s\n0.1 100\n1.5 0\n",

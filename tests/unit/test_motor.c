@@ -437,7 +437,7 @@ TEST(writer_refuses_missing_fields)
 	static const struct {
 		const char *opt;
 	} opts[] = { { "--name" }, { "--diameter-mm" }, { "--length-mm" }, { "--delays" },
-		     { "--prop-mass" }, { "--total-mass" }, { "--mfr" } };
+		     { "--prop-mass-kg" }, { "--motor-mass-kg" }, { "--manufacturer" } };
 	double t[] = { 0.1, 0.5, 1.0 }, f[] = { 10, 20, 0 };
 	for (size_t i = 0; i < AD_ARRAY_SIZE(opts); i++) {
 		struct motor_curve m;
