@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/infile.h"
 #include "common/util.h"
 
 /*
@@ -18,6 +19,9 @@
  * s^2 = sum r^2 / (n - 2), so u(slope) = s / sqrt(sum (x - xbar)^2)
  * (e.g. Taylor, An Introduction to Error Analysis, 2nd ed., eq. 8.17).
  */
+/* A points file is a few lines; a larger input is not one. */
+#define CALIB_POINTS_FILE_MAX ((size_t)1 << 20)
+
 int calib_fit_line(const struct calib_point *p, size_t n, double unit_n, struct calib_fit *f,
 		   struct ad_error *err)
 {
@@ -95,18 +99,23 @@ int calib_points_parse(const char *s, struct calib_point *p, size_t *n, struct a
 
 int calib_points_read(const char *path, struct calib_point *p, size_t *n, struct ad_error *err)
 {
-	FILE *f = fopen(path, "r");
-	char line[512];
-	int lineno = 0, rc = 0;
+	struct ad_infile in;
+	char *line;
+	int lineno = 0, rc;
 
-	if (!f)
-		return ad_error_set(err, AD_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+	/* bounded, text only: /dev/zero or an endless FIFO ends with an error (common/infile.h) */
+	if ((rc = ad_infile_read(&in, path, CALIB_POINTS_FILE_MAX, AD_INFILE_TEXT, err)))
+		return rc == AD_ERR_NOTFOUND ? ad_error_set(err, AD_ERR_IO, "%s: cannot open: %s", path,
+							    strerror(ENOENT))
+					     : rc;
 	*n = 0;
-	while (!rc && fgets(line, sizeof(line), f)) {
-		char *hash = strchr(line, '#'), a[128], b[128], extra[8];
+	for (char *next = in.data; !rc && (line = next) && *line;) {
+		char *hash, a[128], b[128], extra[8];
 		double m, v;
+		if ((next = strchr(line, '\n')))
+			*next++ = '\0';
 		lineno++;
-		if (hash)
+		if ((hash = strchr(line, '#')))
 			*hash = 0;
 		for (char *c = line; *c; c++)
 			if (*c == ':' || *c == ',' || *c == '\t')
@@ -116,12 +125,12 @@ int calib_points_read(const char *path, struct calib_point *p, size_t *n, struct
 		if (sscanf(line, "%127s %127s %7s", a, b, extra) != 2 || ad_parse_double(a, &m) ||
 		    ad_parse_double(b, &v) || m < 0)
 			rc = ad_error_set(err, AD_ERR_FORMAT,
-					  "%s:%d: expected 'MASS_KG VOLTS' (mass >= 0), got '%s'",
-					  path, lineno, line);
+					  "%s:%d: expected 'MASS_KG VOLTS' (mass >= 0), got '%.60s'",
+					  path, lineno, ad_strtrim(line));
 		else if (add_point(p, n, m, v) != 0)
 			rc = ad_error_set(err, AD_ERR_FORMAT, "%s:%d: more than %d points", path,
 					  lineno, CALIB_MAX_POINTS);
 	}
-	fclose(f);
+	ad_infile_free(&in);
 	return rc;
 }

@@ -38,8 +38,8 @@
  * impulse uncertainty where that is larger) and the burn time within 1 %. */
 #define CURVE_EXPORT_IMPULSE_REL 0.002
 #define CURVE_EXPORT_BURN_REL 0.01
-/* Export values are rounded to what a RASP file holds: thrust to 1 mN
- * (motor_write_eng's 3 decimals), times to 0.1 ms. */
+/* Export values are rounded to what a RASP file customarily holds: thrust
+ * to 1 mN, times to 0.1 ms (motor_write_eng then writes them exactly). */
 #define CURVE_EXPORT_THRUST_RES_N 0.001
 #define CURVE_EXPORT_TIME_RES_S 1e-4
 
@@ -225,7 +225,12 @@ int curve_export_reduce(const double *t, const double *f, size_t n, double start
 			double end_s, size_t max_points, double rel_tol, struct motor_curve *out,
 			struct ad_error *err);
 
-/* motor_write_rse with the statistics of curve_motor_stats. */
+/*
+ * motor_write_rse with the statistics of curve_motor_stats; _opts takes
+ * the output's options (--force, the inputs it may not be: common/outfile.h).
+ */
 int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err);
+int curve_write_rse_opts(const char *path, const struct motor_curve *m,
+			 const struct ad_out_opts *opts, struct ad_error *err);
 
 #endif

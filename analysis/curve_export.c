@@ -706,7 +706,8 @@ out:
 	return rc;
 }
 
-int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err)
+int curve_write_rse_opts(const char *path, const struct motor_curve *m,
+			 const struct ad_out_opts *opts, struct ad_error *err)
 {
 	struct motor_stats st;
 
@@ -714,7 +715,12 @@ int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_err
 	 * header's problems first, else says the curve has no thrust. */
 	if (curve_motor_stats(m, &st, NULL))
 		memset(&st, 0, sizeof(st));
-	return motor_write_rse(path, m, &st, err);
+	return motor_write_rse_opts(path, m, &st, opts, err);
+}
+
+int curve_write_rse(const char *path, const struct motor_curve *m, struct ad_error *err)
+{
+	return curve_write_rse_opts(path, m, NULL, err);
 }
 
 int curve_export_reduce(const double *t, const double *f, size_t n, double start_s, double end_s,

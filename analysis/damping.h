@@ -19,13 +19,14 @@
 
 #include "analysis/oscill.h"
 #include "common/err.h"
+#include "common/units.h"
 
 /* Specific gas constant of dry air, J/(kg K) (ISO 2533:1975 / ICAO 1993). */
 #define DAMPING_R_AIR_J_KGK 287.05287
 /* ISA sea level: 15 degC, 101325 Pa (ISO 2533) when nothing was measured. */
 #define DAMPING_ISA_TEMP_K 288.15
 #define DAMPING_ISA_PRESSURE_PA 101325.0
-#define DAMPING_KELVIN_AT_0C 273.15
+#define DAMPING_KELVIN_AT_0C AD_ZERO_C_K	/* the unit table's (common/units.h) */
 /* A hold must be this far from rest when neither rig nor option says. */
 #define DAMPING_DEFAULT_THRESHOLD_DEG 3.0
 /* The shortest hold that counts as one (oscill_find_releases' default). */

@@ -21,6 +21,7 @@
 #include "common/format/rig.h"
 #include "common/format/series.h"
 #include "common/log.h"
+#include "common/units.h"
 #include "common/util.h"
 
 int cmd_damping(int argc, char **argv);
@@ -154,25 +155,14 @@ static int load_rig_for(const char *path, const struct ad_table *t, struct rig *
 static int find_column(const struct ad_table *t, const char *chan_name, const char *quantity,
 		       const char *const *suffixes)
 {
-	char key[160];
+	const struct runfile_channel *ch = NULL;
 
-	if (chan_name && chan_name[0]) {
-		snprintf(key, sizeof(key), "channel.%s.column", chan_name);
-		const char *c = table_meta(t, key);
-		if (c)
-			return table_column(t, c);
-	}
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i];
-		size_t l = strlen(k);
-		if (strncmp(k, "channel.", 8) == 0 && l > 9 && strcmp(k + l - 9, ".quantity") == 0 &&
-		    strcmp(t->meta_values[i], quantity) == 0) {
-			snprintf(key, sizeof(key), "%.*s.column", (int)(l - 9), k);
-			const char *c = table_meta(t, key);
-			if (c)
-				return table_column(t, c);
-		}
-	}
+	if (chan_name && chan_name[0])
+		ch = runfile_channel_named(t, chan_name);
+	if (!ch || !(ch->have & RUNFILE_HAVE_COLUMN))
+		ch = runfile_channel_of_quantity(t, quantity);
+	if (ch && (ch->have & RUNFILE_HAVE_COLUMN))
+		return table_column(t, ch->column);
 	for (size_t c = 0; c < t->n_cols; c++)
 		for (const char *const *s = suffixes; *s; s++) {
 			size_t ln = strlen(t->col_names[c]), ls = strlen(*s);
@@ -191,22 +181,13 @@ static int find_column(const struct ad_table *t, const char *chan_name, const ch
 static const char *raw_column_name(const struct record *r, double *maxdata)
 {
 	const struct ad_table *t = r->s.table;
-	char key[192];
+	const struct runfile_channel *ch = runfile_channel_of_column(t, r->s.value_column);
 
-	for (size_t i = 0; i < t->n_meta; i++) {
-		const char *k = t->meta_keys[i], *rawc, *md;
-		size_t l = strlen(k);
-		if (strncmp(k, "channel.", 8) != 0 || l <= 7 || strcmp(k + l - 7, ".column") != 0 ||
-		    strcmp(t->meta_values[i], r->s.value_column) != 0)
-			continue;
-		snprintf(key, sizeof(key), "%.*s.raw_column", (int)(l - 7), k);
-		rawc = table_meta(t, key);
-		snprintf(key, sizeof(key), "%.*s.maxdata", (int)(l - 7), k);
-		md = table_meta(t, key);
-		if (rawc && md && ad_parse_double(md, maxdata) == 0 && table_column(t, rawc) >= 0)
-			return rawc;
-	}
-	return NULL;
+	if (!ch || !(ch->have & RUNFILE_HAVE_RAW_COLUMN) || !(ch->have & RUNFILE_HAVE_MAXDATA) ||
+	    table_column(t, ch->raw_column) < 0)
+		return NULL;
+	*maxdata = ch->maxdata;
+	return ch->raw_column;
 }
 
 /*
@@ -357,9 +338,16 @@ static int air_columns(const struct opts *o, const struct rig *rig, int have_rig
 
 	memset(air, 0, sizeof(*air));
 	if (ct >= 0) {
+		/* the column's unit: its run-file channel's, else its header's (common/units.h) */
 		const char *ln = r->s.table->col_names[ct];
-		size_t l = strlen(ln);
-		air->temperature_kelvin = l > 2 && strcmp(ln + l - 2, "_k") == 0;
+		const struct runfile_channel *tch = runfile_channel_of_column(r->s.table, ln);
+		const struct ad_unit *u = NULL;
+		char base[64];
+		if (tch && (tch->have & RUNFILE_HAVE_UNIT))
+			u = ad_unit_find(tch->unit, AD_Q_TEMPERATURE);
+		else
+			ad_unit_split_column(ln, base, sizeof(base), &u);
+		air->temperature_kelvin = u && u == ad_unit_si(AD_Q_TEMPERATURE);
 		ad_strlcpy(tcol, ln, sizeof(tcol));
 	}
 	if (cp >= 0)

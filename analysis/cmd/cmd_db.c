@@ -976,9 +976,9 @@ static int do_export(struct store *st, const struct db_opts *o, int argc, char *
 {
 	struct store_motor m;
 	struct ad_error err = CLI_ERROR;
-	char tmp[] = "/tmp/aerodaq-export-XXXXXX";
+	char tmpdir[] = "/tmp/aerodaq-export-XXXXXX", tmp[64] = "/tmp/aerodaq-export-XXXXXX";
 	const char *path = o->output;
-	int rc, fd = -1;
+	int rc;
 
 	(void)argc;
 	if (o->eng + o->rse != 1)
@@ -986,18 +986,20 @@ static int do_export(struct store *st, const struct db_opts *o, int argc, char *
 	if (store_find_motor(st, argv[0], &m, &err) < 0)
 		return cli_fail_err(&err);
 	if (!path || strcmp(path, "-") == 0) {
-		fd = mkstemp(tmp);
-		if (fd < 0)
-			return cli_fail(1, "cannot create a temporary file");
-		close(fd);
+		/* a fresh directory: the writers create their file, they replace none */
+		if (!mkdtemp(tmpdir))
+			return cli_fail(1, "cannot create a temporary directory");
+		snprintf(tmp, sizeof tmp, "%s/export", tmpdir);
 		path = tmp;
 	}
 	rc = store_export(st, m.id, o->curve_id, o->eng ? STORE_EXPORT_ENG : STORE_EXPORT_RSE,
 			  path, &err);
 	if (rc == 0 && path == tmp)
 		copy_to_stdout(tmp);
-	if (path == tmp)
+	if (path == tmp) {
 		unlink(tmp);
+		rmdir(tmpdir);
+	}
 	if (rc < 0)
 		return export_failed(&err, tmp, &m);
 	if (path != tmp)

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "analysis/curve.h"
+#include "common/outfile.h"
 #include "common/util.h"
 
 /* Mode of an exported file (before the umask of a plain fopen would apply). */
@@ -84,9 +85,12 @@ int store_export(struct store *st, int64_t motor_id, int64_t curve_id,
 	}
 	if (fchmod(fd, EXPORT_FILE_MODE) != 0 || close(fd) != 0)
 		rc = ad_error_set(err, AD_ERR_IO, "%s: %s", tmp, strerror(errno));
-	if (rc == 0)
-		rc = format == STORE_EXPORT_ENG ? motor_write_eng(tmp, &c, err)
-						: curve_write_rse(tmp, &c, err);
+	if (rc == 0) {
+		/* the temporary file is ours (mkstemp made it): the writer replaces it */
+		struct ad_out_opts oo = { .flags = AD_OUT_FORCE };
+		rc = format == STORE_EXPORT_ENG ? motor_write_eng_opts(tmp, &c, &oo, err)
+						: curve_write_rse_opts(tmp, &c, &oo, err);
+	}
 	if (rc == 0)
 		rc = read_back(tmp, format, &c, err);
 	if (rc == 0 && rename(tmp, path) != 0)

@@ -179,7 +179,7 @@ JSON
 	status_is 0
 	db export "G40;W" --eng -o "$TMP/semi.eng"
 	status_is 2
-	error_contains "read"
+	error_contains "';' is not allowed in the motor name"
 	[ "$(cat "$TMP/semi.eng")" = keep ] || fail "the existing file was replaced"
 }
 

@@ -123,6 +123,10 @@ test_database_layers_point_down() {
 		fail "the ranks do not order core < records < importers"
 }
 
+test_only_the_rse_reader_includes_expat() {
+	only '#include <expat.h>' common/format/motor_rse.c
+}
+
 test_only_the_plot_code_runs_programs() {
 	only '\b(popen|execv|execvp|execlp|posix_spawn|posix_spawnp|system) *\(' analysis/plot.c
 }

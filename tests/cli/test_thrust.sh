@@ -226,6 +226,12 @@ test_real_motor_file_analysed() {
 	near "$(jnum total_impulse_ns)" 5414.0 0.01 || fail "impulse $(jnum total_impulse_ns)"
 	output_contains '"impulse_class":"M"'
 	output_contains '"designation":"M1275"'
+	# without --prop-mass, Isp from the header's propellant mass (2.722 kg):
+	# 5414.00 / (2.722 x 9.80665) = 202.82 s
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/motors/AeroTech_M1297W.eng"
+	status_is 0
+	near "$(jnum isp_s)" "$(awk -v i="$(jnum total_impulse_ns)" 'BEGIN { printf "%.9g", i / (2.722 * 9.80665) }')" 1e-6 ||
+		fail "isp from the header $(jnum isp_s)"
 }
 
 # A run file as the acquisition writes it: metadata with the channel's
@@ -316,10 +322,11 @@ test_hx711_foreign_file() {
 	near "$(jnum tare_n)" 1.50238 0.002 || fail "tare $(jnum tare_n)"
 	near "$(jnum rate_hz)" 80 0.1 || fail "rate $(jnum rate_hz)"
 	output_contains '"impulse_class":"F"'
-	run_prog "$AERODAQ" thrust --time-col millis --force-col grams \
-		"$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
-	status_is 2
-	error_contains "unit"
+	# the logger's own header words are units (common/units.h): no option needed
+	run_prog "$AERODAQ" thrust --json "$TOP/fixtures/foreign/hx711_f32t_80hz.csv"
+	status_is 0
+	near "$(jnum total_impulse_ns)" 56.725 0.567 || fail "impulse without options $(jnum total_impulse_ns)"
+	near "$(jnum tare_n)" 1.50238 0.002 || fail "tare without options $(jnum tare_n)"
 }
 
 # Stiff stands (the defect: a 400 or 1000 Hz stand read 17.7 / 17.8 Hz,

@@ -10,6 +10,7 @@
 #include "tests/test.h"
 
 #include <stdlib.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -455,6 +456,7 @@ TEST(export_real_curves)
 		ex.length_mm = m.length_mm;
 		ex.prop_mass_kg = m.prop_mass_kg;
 		ex.total_mass_kg = m.total_mass_kg;
+		unlink(out);	/* the writer replaces no file (common/outfile.h) */
 		CHECK_INT(motor_write_eng(out, &ex, &err), 0);
 		motor_curve_init(&back);
 		CHECK_INT(motor_read_eng(out, 0, &back, NULL, &err), 0);

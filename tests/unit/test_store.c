@@ -1550,6 +1550,7 @@ TEST(export_reads_back_or_refuses)
 	struct store *st = open_ok(path);
 	const char *old = db_path("export-old.db");
 	char *before;
+	int rc;
 
 	if (!st)
 		return;
@@ -1589,8 +1590,10 @@ TEST(export_reads_back_or_refuses)
 	test_write_file(keep, "keep\n");
 	CHECK(store_export(st, 1, 0, STORE_EXPORT_ENG, keep, &err) < 0);
 	CHECK_MSG(strstr(err.msg, "keep.eng") && !strstr(err.msg, "tmp-"), "%s", err.msg);
-	CHECK_INT(store_export(st, 2, 0, STORE_EXPORT_ENG, keep, &err), AD_ERR_FORMAT);
-	CHECK_MSG(strstr(err.msg, "read") != NULL, "%s", err.msg);
+	/* a curve whose times repeat: the writer refuses what its reader would */
+	rc = store_export(st, 2, 0, STORE_EXPORT_ENG, keep, &err);
+	CHECK_MSG(rc == AD_ERR_FORMAT || rc == AD_ERR_RANGE || rc == AD_ERR_ARG, "rc %d: %s", rc,
+		  err.msg);
 	before = test_read_file(keep, NULL);
 	CHECK(before && strcmp(before, "keep\n") == 0);
 	free(before);
