@@ -192,6 +192,33 @@ static int tare_and_ambient(const double *t, const double *p, size_t n, double s
 	return 0;
 }
 
+/* The largest step of g across a sample period that touches [a_s, b_s]. */
+static double largest_step(const double *t, const double *g, size_t n, double a_s, double b_s)
+{
+	double step = 0;
+
+	for (size_t i = 0; i + 1 < n; i++)
+		if (t[i + 1] >= a_s && t[i] <= b_s)
+			step = fmax(step, fabs(g[i + 1] - g[i]));
+	return step;
+}
+
+/* The pressure impulse's standard uncertainty (chamber.h). */
+static double impulse_uncertainty(const double *t, const double *g, size_t n,
+				  const struct chamber_result *r)
+{
+	double dt = (t[n - 1] - t[0]) / (double)(n - 1);
+	double s0 = largest_step(t, g, n, r->region_start_s, r->action_start_s);
+	double s1 = largest_step(t, g, n, r->action_end_s, r->region_end_s);
+	double u2 = (s0 * s0 + s1 * s1) * dt * dt / 12.0;
+
+	if (isfinite(r->noise_rms_pa)) {
+		double k = (r->region_end_s - r->region_start_s) / dt;
+		u2 += r->noise_rms_pa * r->noise_rms_pa * dt * dt * k;
+	}
+	return sqrt(u2);
+}
+
 /* c*, C_F, Isp and Kn from the integral and the motor's values. */
 static void performance(double total_impulse_ns, const struct chamber_options *o,
 			struct chamber_result *r)
@@ -266,6 +293,7 @@ int chamber_analyse(const double *t_s, const double *p_pa, size_t n, double tota
 			    &r->region_end_s);
 	r->pressure_impulse_pa_s = curve_integrate(t_s, g, n, r->region_start_s, r->region_end_s) +
 				   r->ambient_pa * (r->region_end_s - r->region_start_s);
+	r->pressure_impulse_u_pa_s = impulse_uncertainty(t_s, g, n, r);
 	performance(total_impulse_ns, o, r);
 	if (p_abs_out)
 		for (size_t i = 0; i < n; i++)

@@ -65,6 +65,15 @@ struct chamber_result {
 	/* the pressure impulse's region: the rise's last and the fall's first return to ambient */
 	double region_start_s, region_end_s;
 	double pressure_impulse_pa_s;	/* integral of the absolute pressure over the region */
+	/*
+	 * Its standard uncertainty: the tare window's noise integrated over the
+	 * region (sigma dt sqrt(N)) and the ends' resolution: the burn starts and
+	 * ends somewhere inside a sample period, so each end adds the pressure's
+	 * step across it times dt / sqrt(12) (GUM 4.3.7, a rectangular
+	 * distribution). On a quasi-steady trace (an abrupt rise and fall) the
+	 * ends dominate: 0.04 % of a 1 s burn at 1 kHz.
+	 */
+	double pressure_impulse_u_pa_s;
 	double throat_area_m2;		/* NAN when unknown, and so below */
 	double cstar_mps;		/* A_t int P dt / m_p */
 	double thrust_coefficient;	/* int F dt / (A_t int P dt) */
