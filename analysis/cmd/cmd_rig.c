@@ -3,6 +3,7 @@
  * of every rig key from the one key table (daq/rig.c).
  */
 #include <stddef.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -98,6 +99,10 @@ static void print_text(const struct rig *r)
 		       "release %g deg\n", b->angle_channel, b->pitot_channel,
 		       b->temperature_channel, b->inertia_kgm2, b->release_threshold_deg);
 	}
+	if (r->motor.present)
+		printf("  motor      throat %g mm, exit %g mm, grain %s, propellant %g kg (0: unknown)\n",
+		       r->motor.throat_mm, r->motor.exit_mm, r->motor.grain[0] ? r->motor.grain : "unknown",
+		       r->motor.prop_mass_kg);
 }
 
 static int print_json(const struct rig *r)
@@ -133,6 +138,8 @@ static int print_json(const struct rig *r)
 		else
 			cJSON_AddNullToObject(j, "cal_date");
 		cJSON_AddNumberToObject(j, "cal_uncertainty", c->cal_uncertainty);
+		cJSON_AddStringToObject(j, "role", rig_role_name(c->role));
+		cJSON_AddStringToObject(j, "pressure_reference", rig_pressure_reference_name(c->pressure_reference));
 		cJSON_AddItemToArray(chs, j);
 	}
 	if (r->igniter.present) {
@@ -166,6 +173,16 @@ static int print_json(const struct rig *r)
 		cJSON_AddNumberToObject(j, "ref_length_m", b->ref_length_m);
 	} else {
 		cJSON_AddNullToObject(o, "balance");
+	}
+	cli_json_num(o, "ambient_pa", r->ambient_pa > 0 ? r->ambient_pa : NAN);
+	if (r->motor.present) {
+		cJSON *j = cJSON_AddObjectToObject(o, "motor");
+		cli_json_num(j, "throat_mm", r->motor.throat_mm > 0 ? r->motor.throat_mm : NAN);
+		cli_json_num(j, "exit_mm", r->motor.exit_mm > 0 ? r->motor.exit_mm : NAN);
+		cli_json_str(j, "grain", r->motor.grain);
+		cli_json_num(j, "prop_mass_kg", r->motor.prop_mass_kg > 0 ? r->motor.prop_mass_kg : NAN);
+	} else {
+		cJSON_AddNullToObject(o, "motor");
 	}
 	return cli_json_print(o, 1);
 }

@@ -22,6 +22,7 @@
 
 #include <ini.h>
 
+#include "common/grain.h"
 #include "common/util.h"
 
 /*
@@ -32,17 +33,19 @@
  */
 #define RIG_PULSE_HARD_CAP_S 3.0
 
-enum key_section { SEC_RIG, SEC_CHANNEL, SEC_IGNITER, SEC_BALANCE, SEC_COUNT };
+enum key_section { SEC_RIG, SEC_CHANNEL, SEC_IGNITER, SEC_BALANCE, SEC_MOTOR, SEC_COUNT };
 enum key_type { KT_STRING, KT_DOUBLE, KT_INT, KT_ENUM, KT_BOOL, KT_POLY };
 
 static const char *const section_names[SEC_COUNT] = { "rig", "channel NAME",
-						      "igniter", "balance" };
+						      "igniter", "balance", "motor" };
 static const char *const type_names[] = { "string", "number", "integer",
 					  "choice", "boolean", "polynomial" };
 
 static const char *const trigger_values[] = { "command", "threshold", "none", NULL };
 static const char *const aref_values[] = { "ground", "common", "diff", "other", NULL };
 static const char *const output_values[] = { "dio", "ao", NULL };
+static const char *const role_values[] = { "none", "chamber", NULL };
+static const char *const pref_values[] = { "gauge", "absolute", NULL };
 
 struct rig_key {
 	enum key_section section;
@@ -60,6 +63,7 @@ struct rig_key {
 #define C(f) offsetof(struct rig_channel, f), sizeof(((struct rig_channel *)0)->f)
 #define I(f) offsetof(struct rig_igniter, f), sizeof(((struct rig_igniter *)0)->f)
 #define B(f) offsetof(struct rig_balance, f), sizeof(((struct rig_balance *)0)->f)
+#define MO(f) offsetof(struct rig_motor, f), sizeof(((struct rig_motor *)0)->f)
 
 static const struct rig_key keys[] = {
 	{ SEC_RIG, "name", KT_STRING, 0, 0, NULL,
@@ -91,6 +95,9 @@ static const struct rig_key keys[] = {
 	{ SEC_RIG, "vertical", KT_BOOL, 0, 0, "false",
 	  "Vertical stand: the motor's weight rests on the load cell.", NULL,
 	  R(vertical) },
+	{ SEC_RIG, "ambient_pa", KT_DOUBLE, 0, 2e5, "0",
+	  "The site's ambient (barometric) pressure, Pa: a gauge transducer reads above it (0: unknown).",
+	  NULL, R(ambient_pa) },
 
 	{ SEC_CHANNEL, "quantity", KT_STRING, 0, 0, "voltage",
 	  "What the channel measures: force, pressure, angle, temperature, voltage, ...",
@@ -121,6 +128,12 @@ static const struct rig_key keys[] = {
 	{ SEC_CHANNEL, "cal_uncertainty", KT_DOUBLE, 0, 1e12, "0",
 	  "Standard uncertainty of the slope, unit per range unit (0: unknown).",
 	  NULL, C(cal_uncertainty) },
+	{ SEC_CHANNEL, "role", KT_ENUM, 0, 0, "none",
+	  "What the analysis takes the channel for: chamber = the motor's chamber pressure (quantity = pressure).",
+	  role_values, C(role) },
+	{ SEC_CHANNEL, "pressure_reference", KT_ENUM, 0, 0, "gauge",
+	  "A pressure transducer's reference: gauge (reads P - ambient) or absolute.",
+	  pref_values, C(pressure_reference) },
 
 	{ SEC_IGNITER, "output", KT_ENUM, 0, 0, "dio",
 	  "Igniter relay driven by a digital line (dio) or an analog output (ao).",
@@ -182,6 +195,16 @@ static const struct rig_key keys[] = {
 	{ SEC_BALANCE, "ref_length_m", KT_DOUBLE, 0, 100, "0",
 	  "Reference length for Cm coefficients, m (0: unknown).", NULL,
 	  B(ref_length_m) },
+
+	{ SEC_MOTOR, "throat_mm", KT_DOUBLE, 0, 500, "0",
+	  "Nozzle throat diameter, mm (0: unknown).", NULL, MO(throat_mm) },
+	{ SEC_MOTOR, "exit_mm", KT_DOUBLE, 0, 2000, "0",
+	  "Nozzle exit diameter, mm (0: unknown).", NULL, MO(exit_mm) },
+	{ SEC_MOTOR, "grain", KT_STRING, 0, 0, "",
+	  "The grains: bates:OD_MM,CORE_MM,LENGTH_MM,COUNT[,inhibited=none, one or both].",
+	  NULL, MO(grain) },
+	{ SEC_MOTOR, "prop_mass_kg", KT_DOUBLE, 0, 1e4, "0",
+	  "Propellant mass, kg (0: unknown).", NULL, MO(prop_mass_kg) },
 };
 
 #define N_KEYS AD_ARRAY_SIZE(keys)
@@ -199,6 +222,7 @@ struct parse_state {
 	int rig_seen[N_KEYS];
 	int ig_seen[N_KEYS];
 	int bal_seen[N_KEYS];
+	int mot_seen[N_KEYS];
 	int chan_seen[RIG_MAX_CHANNELS][N_KEYS];
 	int rig_line;		/* line of [rig], 0: none */
 	int failed;
@@ -212,6 +236,7 @@ static void *section_base(struct parse_state *ps, enum key_section s)
 	case SEC_CHANNEL: return ps->chan;
 	case SEC_IGNITER: return &ps->rig->igniter;
 	case SEC_BALANCE: return &ps->rig->balance;
+	case SEC_MOTOR: return &ps->rig->motor;
 	default: return NULL;
 	}
 }
@@ -456,9 +481,17 @@ static int begin_section(struct parse_state *ps, char *text)
 		ps->rig->balance.line = ps->line;
 		ps->sec = SEC_BALANCE;
 		ps->seen = ps->bal_seen;
+	} else if (strcmp(name, "motor") == 0) {
+		if (ps->rig->motor.present)
+			return fail(ps, ps->line, "duplicate section [motor] (first at line %d)",
+				    ps->rig->motor.line);
+		ps->rig->motor.present = 1;
+		ps->rig->motor.line = ps->line;
+		ps->sec = SEC_MOTOR;
+		ps->seen = ps->mot_seen;
 	} else {
 		return fail(ps, ps->line,
-			    "unknown section [%s] (known: [rig], [channel NAME], [igniter], [balance])",
+			    "unknown section [%s] (known: [rig], [channel NAME], [igniter], [balance], [motor])",
 			    name);
 	}
 	ps->in_section = 1;
@@ -584,6 +617,42 @@ static int check_unit(struct parse_state *ps, struct rig_channel *ch, int unit_l
 	return 1;
 }
 
+/*
+ * The chamber channel (one, a pressure) and the [motor] section's grain
+ * (common/grain.h's form).
+ */
+static int validate_chamber(struct parse_state *ps)
+{
+	struct rig *r = ps->rig;
+	int first = -1;
+
+	for (size_t c = 0; c < r->n_channels; c++) {
+		struct rig_channel *ch = &r->channels[c];
+		int line = ps->chan_seen[c][key_index(SEC_CHANNEL, "role")];
+		if (ch->role != RIG_ROLE_CHAMBER)
+			continue;
+		if (strcmp(ch->quantity, "pressure") != 0)
+			return fail(ps, line, "[channel %s] role = chamber needs quantity = pressure, not '%s'",
+				    ch->name, ch->quantity);
+		if (first >= 0)
+			return fail(ps, line, "[channel %s] role = chamber: [channel %s] has it already",
+				    ch->name, r->channels[first].name);
+		first = (int)c;
+	}
+	if (r->motor.present && r->motor.grain[0]) {
+		struct grain_bates g;
+		char why[256];
+		if (grain_parse(r->motor.grain, &g, why, sizeof(why)) != 0)
+			return fail(ps, ps->mot_seen[key_index(SEC_MOTOR, "grain")], "[motor] grain: %s, got '%s'",
+				    why, r->motor.grain);
+	}
+	if (r->motor.present && r->motor.exit_mm > 0 && r->motor.exit_mm < r->motor.throat_mm)
+		return fail(ps, ps->mot_seen[key_index(SEC_MOTOR, "exit_mm")],
+			    "[motor] exit_mm (%g) is smaller than throat_mm (%g)", r->motor.exit_mm,
+			    r->motor.throat_mm);
+	return 1;
+}
+
 /* Rules that span keys, run after the whole file was read. */
 static int validate(struct parse_state *ps)
 {
@@ -658,6 +727,8 @@ static int validate(struct parse_state *ps)
 				    "continuity_min_v (%g) must be below continuity_max_v (%g)",
 				    ig->continuity_min, ig->continuity_max);
 	}
+	if (!validate_chamber(ps))
+		return 0;
 	if (r->balance.present) {
 		struct rig_balance *b = &r->balance;
 		static const char *const refs[] = { "angle_channel", "pitot_channel",
@@ -739,6 +810,7 @@ int rig_load(const char *path, struct rig *out, struct ad_error *err)
 	apply_defaults(ps, SEC_RIG);
 	apply_defaults(ps, SEC_IGNITER);
 	apply_defaults(ps, SEC_BALANCE);
+	apply_defaults(ps, SEC_MOTOR);
 
 	rc = ini_parse_stream(rig_reader, ps, rig_handler, ps);
 	if (!ps->failed && rc > 0)
@@ -759,6 +831,24 @@ int rig_find_channel(const struct rig *r, const char *name)
 		if (strcmp(r->channels[i].name, name) == 0)
 			return (int)i;
 	return -1;
+}
+
+int rig_find_role(const struct rig *r, int role)
+{
+	for (size_t i = 0; i < r->n_channels; i++)
+		if (r->channels[i].role == role)
+			return (int)i;
+	return -1;
+}
+
+const char *rig_role_name(int role)
+{
+	return role == RIG_ROLE_CHAMBER ? role_values[1] : role_values[0];
+}
+
+const char *rig_pressure_reference_name(int ref)
+{
+	return ref == RIG_PRESSURE_ABSOLUTE ? pref_values[1] : pref_values[0];
 }
 
 int rig_find_quantity(const struct rig *r, const char *quantity)

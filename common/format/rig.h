@@ -72,7 +72,24 @@ struct rig_channel {
 	double cal_poly[RIG_MAX_POLY];
 	char cal_date[32];
 	double cal_uncertainty;	/* standard uncertainty of the slope (unit per V); 0 unknown */
+	int role;		/* enum rig_role: what the analysis takes the channel for */
+	int pressure_reference;	/* enum rig_pressure_reference (pressure channels) */
 	int line;		/* line of the section header */
+};
+
+/* [channel] role: chamber = the motor's chamber pressure (docs/custom-motors.md). */
+enum rig_role { RIG_ROLE_NONE = 0, RIG_ROLE_CHAMBER };
+/* [channel] pressure_reference: a gauge transducer reads P - ambient. */
+enum rig_pressure_reference { RIG_PRESSURE_GAUGE = 0, RIG_PRESSURE_ABSOLUTE };
+
+/* [motor]: the motor on the stand, for the chamber analysis. */
+struct rig_motor {
+	int present;
+	double throat_mm;	/* nozzle throat diameter; 0: unknown */
+	double exit_mm;		/* nozzle exit diameter; 0: unknown */
+	char grain[96];		/* "bates:OD,CORE,LENGTH,COUNT[,inhibited=...]"; "": unknown */
+	double prop_mass_kg;	/* 0: unknown */
+	int line;
 };
 
 struct rig_igniter {
@@ -111,10 +128,12 @@ struct rig {
 	double tail_s;
 	double max_duration_s;
 	int vertical;		/* vertical stand (motor weight on the cell) */
+	double ambient_pa;	/* the site's ambient pressure; 0: unknown */
 	size_t n_channels;
 	struct rig_channel channels[RIG_MAX_CHANNELS];
 	struct rig_igniter igniter;
 	struct rig_balance balance;
+	struct rig_motor motor;
 };
 
 /* Parses path into *out. Errors: "PATH:LINE: ..." in err, AD_ERR_FORMAT. */
@@ -123,6 +142,11 @@ int rig_load(const char *path, struct rig *out, struct ad_error *err);
 int rig_find_channel(const struct rig *r, const char *name);
 /* Index of the first channel with this quantity, or -1. */
 int rig_find_quantity(const struct rig *r, const char *quantity);
+/* Index of the channel with this role (enum rig_role), or -1. */
+int rig_find_role(const struct rig *r, int role);
+/* "none", "chamber"; "gauge", "absolute": the rig file's (and run file's) words. */
+const char *rig_role_name(int role);
+const char *rig_pressure_reference_name(int ref);
 /* "ground", "common", "diff", "other": the rig file's (and run file's) words. */
 const char *rig_aref_name(enum rig_aref a);
 /* Physical value from range units (volts) with the channel's calibration. */

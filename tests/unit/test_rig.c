@@ -363,3 +363,75 @@ TEST(long_lines_refused_not_cut)
 		}
 	}
 }
+
+/* The chamber keys: role, pressure_reference, ambient_pa and the [motor] section. */
+static int load_text(const char *text, struct rig *r, struct ad_error *err)
+{
+	const char *path = test_tmp_path("chamber.rig");
+
+	test_write_file(path, text);
+	return rig_load(path, r, err);
+}
+
+#define CHAMBER_RIG_HEAD                                                               \
+	"[rig]\nname = c\ndevice = sim:stand\nrate_hz = 1000\nambient_pa = 95000\n"     \
+	"[channel thrust]\nquantity = force\nunit = N\n"                                \
+	"[channel pc]\nquantity = pressure\nunit = Pa\nchannel = 1\nrole = chamber\n"
+
+TEST(chamber_role_and_motor)
+{
+	static struct rig r;
+	struct ad_error err = TEST_ERROR;
+
+	CHECK_INT(load_text(CHAMBER_RIG_HEAD "pressure_reference = absolute\n"
+					     "[motor]\nthroat_mm = 9\nexit_mm = 22\n"
+					     "grain = bates:44,18,72,2\nprop_mass_kg = 0.328\n",
+			    &r, &err), 0);
+	CHECK_NEAR(r.ambient_pa, 95000, 0);
+	CHECK_INT(rig_find_role(&r, RIG_ROLE_CHAMBER), 1);
+	CHECK_INT(r.channels[1].pressure_reference, RIG_PRESSURE_ABSOLUTE);
+	CHECK_INT(r.channels[0].role, RIG_ROLE_NONE);
+	CHECK_INT(r.channels[0].pressure_reference, RIG_PRESSURE_GAUGE);
+	CHECK_STR(rig_role_name(r.channels[1].role), "chamber");
+	CHECK_INT(r.motor.present, 1);
+	CHECK_NEAR(r.motor.throat_mm, 9, 0);
+	CHECK_NEAR(r.motor.exit_mm, 22, 0);
+	CHECK_STR(r.motor.grain, "bates:44,18,72,2");
+	CHECK_NEAR(r.motor.prop_mass_kg, 0.328, 0);
+	/* without [motor] and ambient_pa: unknown */
+	CHECK_INT(load_text("[rig]\nname = c\ndevice = sim:stand\nrate_hz = 1000\n"
+			    "[channel thrust]\nquantity = force\nunit = N\n", &r, &err), 0);
+	CHECK_INT(r.motor.present, 0);
+	CHECK_NEAR(r.ambient_pa, 0, 0);
+	CHECK_INT(rig_find_role(&r, RIG_ROLE_CHAMBER), -1);
+}
+
+TEST(chamber_keys_refused_with_line)
+{
+	static struct rig r;
+	static const struct { const char *text, *want; } bad[] = {
+		{ CHAMBER_RIG_HEAD "[channel p2]\nquantity = pressure\nchannel = 2\nrole = chamber\n",
+		  "chamber.rig:17: [channel p2] role = chamber: [channel pc] has it already" },
+		{ "[rig]\nname = c\ndevice = sim:stand\nrate_hz = 1000\n"
+		  "[channel t]\nquantity = force\nunit = N\nrole = chamber\n",
+		  "chamber.rig:8: [channel t] role = chamber needs quantity = pressure, not 'force'" },
+		{ "[rig]\nname = c\ndevice = sim:stand\nrate_hz = 1000\n[channel pc]\nquantity = pressure\n"
+		  "role = thrust\n", "chamber.rig:7: [pc] role: expected one of none, chamber; got 'thrust'" },
+		{ CHAMBER_RIG_HEAD "pressure_reference = sealed\n",
+		  "expected one of gauge, absolute; got 'sealed'" },
+		{ CHAMBER_RIG_HEAD "[motor]\ngrain = bates:44,18,72\n",
+		  "chamber.rig:15: [motor] grain: expected bates:OD_MM,CORE_MM,LENGTH_MM,COUNT" },
+		{ CHAMBER_RIG_HEAD "[motor]\nthroat_mm = 9\nexit_mm = 5\n",
+		  "chamber.rig:16: [motor] exit_mm (5) is smaller than throat_mm (9)" },
+		{ CHAMBER_RIG_HEAD "[motor]\n[motor]\n", "duplicate section [motor]" },
+		{ CHAMBER_RIG_HEAD "[motor]\nthroat = 9\n", "unknown key 'throat' in [motor]" },
+		{ CHAMBER_RIG_HEAD "ambient_pa = 1\n", "unknown key 'ambient_pa' in [channel NAME]" },
+	};
+
+	for (size_t i = 0; i < AD_ARRAY_SIZE(bad); i++) {
+		struct ad_error err = TEST_ERROR;
+		CHECK_INT(load_text(bad[i].text, &r, &err), AD_ERR_FORMAT);
+		CHECK_MSG(strstr(err.msg, bad[i].want) != NULL, "case %zu: '%s' lacks '%s'", i, err.msg,
+			  bad[i].want);
+	}
+}
