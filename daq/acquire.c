@@ -205,6 +205,16 @@ static int write_header(struct acq *a, struct ad_error *err)
 	}
 	M("tail_s", "%.17g", r->tail_s);
 	M("vertical", "%d", r->vertical ? 1 : 0);
+	if (r->ambient_pa > 0)
+		M("ambient_pa", "%.17g", r->ambient_pa);
+	if (r->motor.present && r->motor.throat_mm > 0)
+		M("motor.throat_mm", "%.17g", r->motor.throat_mm);
+	if (r->motor.present && r->motor.exit_mm > 0)
+		M("motor.exit_mm", "%.17g", r->motor.exit_mm);
+	if (r->motor.present && r->motor.grain[0])
+		M("motor.grain", "%s", r->motor.grain);
+	if (r->motor.present && r->motor.prop_mass_kg > 0)
+		M("motor.prop_mass_kg", "%.17g", r->motor.prop_mass_kg);
 	if (a->o->note && a->o->note[0])
 		M("notes", "%s", a->o->note);
 #undef M

@@ -101,6 +101,10 @@ int daq_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,
 	if (rc->cal_date[0])
 		META("cal_date", "%s", rc->cal_date);
 	META("cal_uncertainty", "%s", exact_text(rc->cal_uncertainty, num, sizeof(num)));
+	if (rc->role != RIG_ROLE_NONE)
+		META("role", "%s", rig_role_name(rc->role));
+	if (strcmp(rc->quantity, "pressure") == 0)
+		META("pressure_reference", "%s", rig_pressure_reference_name(rc->pressure_reference));
 #undef META
 	return rc2;
 }
