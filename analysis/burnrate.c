@@ -94,7 +94,22 @@ static int alloc_points(struct burnrate_firing *f, size_t n)
 	return f->t_s && f->p_pa && f->r_mps && f->x_m ? 0 : AD_ERR_NOMEM;
 }
 
-/* The mass-flow method's points of the steady part. */
+/* Samples on each side of a point's pressure average (at least 0). */
+static size_t smooth_half(const double *t, size_t n)
+{
+	double dt = (t[n - 1] - t[0]) / (double)(n - 1);
+	return (size_t)floor(0.5 * BURNRATE_SMOOTH_S / dt + 0.5);
+}
+
+/*
+ * The mass-flow method's points of the steady part. A point's pressure is
+ * the mean over BURNRATE_SMOOTH_S around it (the whole window steady),
+ * and its r is made of that mean: ln r - ln P is then free of the
+ * transducer's noise, and the regressor's noise, which would pull n
+ * towards 1 by (1 - n) sigma^2 / var(ln P) (errors in the regressor:
+ * Fuller, Measurement Error Models, 1987, sec. 1.1), is divided by the
+ * window's samples.
+ */
 static void steady_points(const struct burnrate_input *in, struct burnrate_firing *f)
 {
 	const struct chamber_result *ch = in->ch;
@@ -102,8 +117,8 @@ static void steady_points(const struct burnrate_input *in, struct burnrate_firin
 	double ip = ch->pressure_impulse_pa_s, m = in->prop_mass_kg, rho = f->density_kg_m3;
 	double frac = in->steady_fraction > 0 ? in->steady_fraction : BURNRATE_STEADY_FRACTION;
 	double level = ch->ambient_pa + frac * (ch->peak_pressure_pa - ch->ambient_pa);
-	double xb = grain_burnout_m(&in->grain), cum;
-	size_t i = 0;
+	double xb = grain_burnout_m(&in->grain), cum, win = 0;
+	size_t i = 0, h = smooth_half(t, in->n);
 
 	while (i < in->n && t[i] < ch->region_start_s)
 		i++;
@@ -112,12 +127,19 @@ static void steady_points(const struct burnrate_input *in, struct burnrate_firin
 	cum = curve_integrate(t, p, in->n, ch->region_start_s, t[i]);
 	for (; i < in->n && t[i] <= ch->region_end_s; i++) {
 		double x = grain_regression_of_volume(&in->grain, m * cum / ip / rho);
-		double ab = grain_burn_area_m2(&in->grain, x);
-		if (p[i] >= level && x < xb * (1.0 - BURNRATE_BURNOUT_GUARD) && ab > 0) {
+		double ab = grain_burn_area_m2(&in->grain, x), pm;
+		int steady = i >= h && i + h < in->n && x < xb * (1.0 - BURNRATE_BURNOUT_GUARD) && ab > 0;
+		for (size_t j = i - (i >= h ? h : i); steady && j <= i + h; j++)
+			steady = p[j] >= level;
+		if (steady) {
 			size_t k = f->n_points++;
+			win = 0;
+			for (size_t j = i - h; j <= i + h; j++)
+				win += p[j];
+			pm = win / (double)(2 * h + 1);
 			f->t_s[k] = t[i];
-			f->p_pa[k] = p[i];
-			f->r_mps[k] = m * p[i] / ip / (rho * ab);
+			f->p_pa[k] = pm;
+			f->r_mps[k] = m * pm / ip / (rho * ab);
 			f->x_m[k] = x;
 		}
 		if (i + 1 < in->n)

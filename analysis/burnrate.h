@@ -25,6 +25,8 @@
  * tail-off below it are not quasi-steady).
  */
 #define BURNRATE_STEADY_FRACTION 0.5
+/* A point's pressure is the mean over this time around it (the noise's share, burnrate.c). */
+#define BURNRATE_SMOOTH_S 0.005
 /* Points within this fraction of the burnout regression are left out (A_b -> its last value). */
 #define BURNRATE_BURNOUT_GUARD 1e-3
 

@@ -32,6 +32,8 @@
 /* psi = lbf / in^2 (NIST SP 811 B.8: 6.894757293168e3 Pa). */
 #define CHAMBER_PSI_PA (AD_LBF_N / (0.0254 * 0.0254))
 #define CHAMBER_ATM_PA 101325.0
+/* A rise this small against the peak is the arithmetic's rounding, taken as none. */
+#define CHAMBER_ZERO_REL 1e-12
 
 void chamber_options_default(struct chamber_options *o)
 {
@@ -281,6 +283,10 @@ int chamber_analyse(const double *t_s, const double *p_pa, size_t n, double tota
 				  "pre-ignition level", pk);
 		goto out;
 	}
+	/* a clean trace's quiet samples are zero, not the tare's rounding above it */
+	for (size_t i = 0; i < n; i++)
+		if (fabs(g[i]) <= CHAMBER_ZERO_REL * w.peak_n)
+			g[i] = 0.0;
 	r->cut_off = w.starts_in_burn || w.ends_in_burn;
 	r->action_start_s = w.ignition_s;
 	r->action_end_s = w.burnout_s;

@@ -22,6 +22,13 @@
  * Channels: 0 load cell, 1 chamber pressure (pc_per_n Pa per N of
  * thrust, transducer pc_v_per_pa), 2 igniter continuity sense, 3 motor
  * case temperature (thermocouple amplifier, 5 mV/degC).
+ *
+ * A motor from its propellant instead of a curve (a, n, rho, cstar, grain,
+ * throat_mm and exit_mm with gamma, or cf; daq/sim_ballistics.h): the
+ * thrust and the absolute chamber pressure come from the quasi-steady
+ * chamber, and channel 1 is a transducer reading that pressure, gauge
+ * (P - amb_pa) or absolute (pref), with its own noise (pc_noise_pa) and
+ * zero (pc_zero_v).
  */
 #include <math.h>
 #include <stdio.h>
@@ -29,8 +36,10 @@
 #include <string.h>
 
 #include "common/format/motor.h"
+#include "common/nozzle.h"
 #include "common/util.h"
 #include "daq/sim.h"
+#include "daq/sim_ballistics.h"
 
 enum stand_chan { CH_LOAD = 0, CH_PRESSURE, CH_CONTINUITY, CH_CASE_TEMP, CH_COUNT };
 
@@ -42,7 +51,10 @@ static const char *const stand_keys[] = {
 	"motor", "fn_hz", "zeta", "sens_mv_per_v", "excitation_v", "capacity_n",
 	"gain", "zero_v", "drift_v_per_s", "vertical", "igniter_delay_s",
 	"fire_at_s", "igniter", "pc_per_n", "pc_v_per_pa", "ambient_c",
-	"case_rise_c", "load_kg", NULL,
+	"case_rise_c", "load_kg",
+	/* a motor from its propellant (sim_ballistics.h) */
+	"a", "n", "rho", "cstar", "gamma", "grain", "throat_mm", "exit_mm", "cf", "amb_pa",
+	"pref", "pc_noise_pa", "pc_zero_v", NULL,
 };
 
 /*
@@ -81,6 +93,11 @@ struct stand {
 	char motor_name[64];
 	size_t n_pts;
 	double *T, *F, *slope, *icum;
+	double *P, *pslope;		/* a propellant's motor: absolute pressure, Pa */
+	int ballistic;
+	struct sim_ballistics bal;
+	int pref_absolute;		/* the transducer reads absolute pressure */
+	double pc_noise_pa, pc_zero_v;
 	double i_total_ns, inv_i_total;
 	double prop_mass_kg, total_mass_kg;
 	/* options */
@@ -100,7 +117,7 @@ struct stand {
 	double t_ign_s;			/* ignition time; INFINITY: not lit */
 	size_t seg;			/* current curve segment */
 	int out_configured, out_on;
-	double last_f, last_frac, last_x;
+	double last_f, last_frac, last_x, last_p;
 };
 
 /* ---- motor curve ----------------------------------------------------- */
@@ -162,6 +179,75 @@ static int stand_prepare_curve(struct stand *st, struct ad_error *err)
 		return ad_error_set(err, AD_ERR_FORMAT, "%s: the thrust curve has no impulse",
 				    st->motor_path);
 	st->inv_i_total = 1.0 / st->i_total_ns;
+	if (st->P) {
+		if (!(st->pslope = calloc(n, sizeof(double))))
+			return ad_error_set(err, AD_ERR_NOMEM, "sim:stand: out of memory");
+		for (size_t i = 0; i + 1 < n; i++)
+			st->pslope[i] = (st->P[i + 1] - st->P[i]) / (st->T[i + 1] - st->T[i]);
+	}
+	return 0;
+}
+
+/* ---- a motor from its propellant ------------------------------------- */
+
+/* Keys that ask for it: any of them turns the mode on and needs the rest. */
+static const char *const ballistic_keys[] = { "a", "n", "rho", "cstar", "grain", "throat_mm",
+					      "exit_mm", "cf", "gamma", NULL };
+
+static int stand_wants_ballistics(const struct daq_uri_opts *o)
+{
+	for (size_t i = 0; ballistic_keys[i]; i++)
+		if (daq_uri_opt(o, ballistic_keys[i]))
+			return 1;
+	return 0;
+}
+
+/* The propellant, grain and nozzle from the options; the curve from them. */
+static int stand_open_ballistics(struct stand *st, const struct daq_uri_opts *o,
+				 struct ad_error *err)
+{
+	static const char *const required[] = { "a", "n", "rho", "cstar", "grain", "throat_mm", NULL };
+	struct sim_ballistics *b = &st->bal;
+	const char *spec = daq_uri_opt(o, "grain");
+	double throat_mm, exit_mm, burn_s;
+	char why[200];
+	int rc;
+
+	for (size_t i = 0; required[i]; i++)
+		if (!daq_uri_opt(o, required[i]))
+			return ad_error_set(err, AD_ERR_ARG,
+					    "sim:stand: a motor from its propellant needs option '%s' "
+					    "(a, n, rho, cstar, grain, throat_mm; exit_mm with gamma, or cf)",
+					    required[i]);
+	if (daq_uri_opt(o, "motor"))
+		return ad_error_set(err, AD_ERR_ARG,
+				    "sim:stand: option 'motor' (a curve) and a propellant exclude each other");
+	if ((rc = sim_opt_double(o, "stand", "a", 0, 1e-8, 2.0, &b->a, err)) ||
+	    (rc = sim_opt_double(o, "stand", "n", 0, -0.99, 0.99, &b->n, err)) ||
+	    (rc = sim_opt_double(o, "stand", "rho", 0, 1.0, 2e4, &b->density_kg_m3, err)) ||
+	    (rc = sim_opt_double(o, "stand", "cstar", 0, 100.0, 5000.0, &b->cstar_mps, err)) ||
+	    (rc = sim_opt_double(o, "stand", "gamma", 0, 1.0001, 2.0, &b->gamma, err)) ||
+	    (rc = sim_opt_double(o, "stand", "throat_mm", 0, 0.1, 500.0, &throat_mm, err)) ||
+	    (rc = sim_opt_double(o, "stand", "exit_mm", 0, 0.1, 2000.0, &exit_mm, err)) ||
+	    (rc = sim_opt_double(o, "stand", "cf", 0, 0.1, 3.0, &b->cf, err)) ||
+	    (rc = sim_opt_double(o, "stand", "amb_pa", NOZZLE_STD_ATMOSPHERE_PA, 0.0, 2e5, &b->ambient_pa, err)))
+		return rc;
+	if (grain_parse(spec, &b->grain, why, sizeof(why)) != 0)
+		return ad_error_set(err, AD_ERR_ARG, "sim:stand: option 'grain': %s, got '%s'", why, spec);
+	b->throat_m = throat_mm * 1e-3;
+	b->exit_m = exit_mm * 1e-3;
+	if (!(b->cf > 0) == !(b->exit_m > 0 && b->gamma > 0))
+		return ad_error_set(err, AD_ERR_ARG,
+				    "sim:stand: the thrust needs either cf (a thrust coefficient) or exit_mm "
+				    "with gamma (Sutton eq. 3-30), not both and not neither");
+	if (b->exit_m > 0 && b->exit_m < b->throat_m)
+		return ad_error_set(err, AD_ERR_ARG, "sim:stand: exit_mm %g is smaller than throat_mm %g",
+				    exit_mm, throat_mm);
+	if ((rc = sim_ballistics_curve(b, &st->T, &st->F, &st->P, &st->n_pts, &burn_s, err)) < 0)
+		return rc;
+	st->prop_mass_kg = st->total_mass_kg = b->density_kg_m3 * grain_volume_m3(&b->grain);
+	snprintf(st->motor_name, sizeof(st->motor_name), "propellant motor");
+	st->ballistic = 1;
 	return 0;
 }
 
@@ -275,6 +361,8 @@ static void stand_free(void *state)
 	free(st->F);
 	free(st->slope);
 	free(st->icum);
+	free(st->P);
+	free(st->pslope);
 	free(st);
 }
 
@@ -282,6 +370,7 @@ static int stand_open(struct sim_ctx *ctx, const struct daq_uri_opts *o, void **
 		      struct ad_error *err)
 {
 	static const char *const ign_words[] = { "good", "open", "short", NULL };
+	static const char *const pref_words[] = { "gauge", "absolute", NULL };
 	struct stand *st = calloc(1, sizeof(*st));
 	const char *motor = daq_uri_opt(o, "motor");
 	double vert, load_kg;
@@ -306,7 +395,10 @@ static int stand_open(struct sim_ctx *ctx, const struct daq_uri_opts *o, void **
 	    (rc = sim_opt_double(o, "stand", "pc_v_per_pa", PC_DEFAULT_V_PER_PA, 0.0, 1.0, &st->pc_v_per_pa, err)) ||
 	    (rc = sim_opt_double(o, "stand", "ambient_c", 20.0, -60.0, 60.0, &st->ambient_c, err)) ||
 	    (rc = sim_opt_double(o, "stand", "case_rise_c", 80.0, 0.0, 1000.0, &st->case_rise_c, err)) ||
-	    (rc = sim_opt_double(o, "stand", "load_kg", 0.0, -1e6, 1e6, &load_kg, err)))
+	    (rc = sim_opt_double(o, "stand", "load_kg", 0.0, -1e6, 1e6, &load_kg, err)) ||
+	    (rc = sim_opt_choice(o, "stand", "pref", pref_words, 0, &st->pref_absolute, err)) ||
+	    (rc = sim_opt_double(o, "stand", "pc_noise_pa", 0.0, 0.0, 1e8, &st->pc_noise_pa, err)) ||
+	    (rc = sim_opt_double(o, "stand", "pc_zero_v", 0.0, -10.0, 10.0, &st->pc_zero_v, err)))
 		goto fail;
 	if (vert != 0.0 && vert != 1.0) {
 		rc = ad_error_set(err, AD_ERR_ARG, "sim:stand: option 'vertical': expected 0 or 1, got '%s'",
@@ -317,7 +409,11 @@ static int stand_open(struct sim_ctx *ctx, const struct daq_uri_opts *o, void **
 	if (!daq_uri_opt(o, "fire_at_s"))
 		st->fire_at_s = -1.0;
 	st->load_n = load_kg * AD_G0;
-	if (motor) {
+	if (stand_wants_ballistics(o)) {
+		if ((rc = stand_open_ballistics(st, o, err)) || (rc = stand_prepare_curve(st, err)))
+			goto fail;
+		st->has_motor = 1;
+	} else if (motor) {
 		ad_strlcpy(st->motor_path, motor, sizeof(st->motor_path));
 		rc = stand_read_eng(st, motor, err);
 		if (!rc)
@@ -334,7 +430,7 @@ static int stand_open(struct sim_ctx *ctx, const struct daq_uri_opts *o, void **
 		}
 	} else if (st->vertical || st->fire_at_s >= 0) {
 		rc = ad_error_set(err, AD_ERR_ARG,
-				  "sim:stand: option '%s' needs a motor (option motor=PATH.eng)",
+				  "sim:stand: option '%s' needs a motor (option motor=PATH.eng or a propellant)",
 				  st->vertical ? "vertical" : "fire_at_s");
 		goto fail;
 	}
@@ -369,6 +465,7 @@ static int stand_configure(void *state, struct ad_error *err)
 	st->last_f = 0.0;
 	st->last_frac = 0.0;
 	st->last_x = st->u_prev;
+	st->last_p = st->ballistic ? st->bal.ambient_pa : 0.0;
 	return 0;
 }
 
@@ -376,7 +473,7 @@ static int stand_configure(void *state, struct ad_error *err)
  * Thrust and burned-impulse fraction at motor time tm (>= 0), walking the
  * segment index forward (times only increase within a stream).
  */
-static inline void stand_thrust(struct stand *st, double tm, double *f, double *frac)
+static inline void stand_thrust(struct stand *st, double tm, double *f, double *frac, double *p)
 {
 	size_t last = st->n_pts - 1;
 
@@ -385,12 +482,32 @@ static inline void stand_thrust(struct stand *st, double tm, double *f, double *
 	if (st->seg >= last) {
 		*f = 0.0;
 		*frac = 1.0;
+		if (st->P)
+			*p = st->P[last];
 		return;
 	}
 	double d = tm - st->T[st->seg];
 	double fs = st->F[st->seg], sl = st->slope[st->seg];
 	*f = fs + sl * d;
 	*frac = (st->icum[st->seg] + (fs + 0.5 * sl * d) * d) * st->inv_i_total;
+	if (st->P)
+		*p = st->P[st->seg] + st->pslope[st->seg] * d;
+}
+
+/*
+ * The pressure transducer's volts: a propellant's motor's chamber
+ * pressure, gauge or absolute; a curve's thrust times pc_per_n. Its zero
+ * offset, and its own noise when asked for (one draw, so the other
+ * channels' noise is the same with and without it).
+ */
+static inline double stand_pressure_v(struct stand *st, double f, double p)
+{
+	double pa = st->ballistic ? p - (st->pref_absolute ? 0.0 : st->bal.ambient_pa)
+				  : f * st->pc_per_n;
+
+	if (st->pc_noise_pa > 0)
+		pa += st->pc_noise_pa * sim_gauss(&st->ctx->rng);
+	return pa * st->pc_v_per_pa + st->pc_zero_v;
 }
 
 static void stand_generate(void *state, size_t n_scans, const unsigned *chan, size_t n_chan,
@@ -402,16 +519,15 @@ static void stand_generate(void *state, size_t n_scans, const unsigned *chan, si
 	const double dt = c->dt_s, vpn = st->v_per_n;
 	const double p00 = st->phi00, p01 = st->phi01, p10 = st->phi10, p11 = st->phi11;
 	const double g0 = st->g0, g1 = st->g1;
-	const double pc_v_per_n = st->pc_per_n * st->pc_v_per_pa;
 	double e = st->e, v = st->v, u_prev = st->u_prev;
-	double f = st->last_f, frac = st->last_frac, x = st->last_x;
+	double f = st->last_f, frac = st->last_frac, x = st->last_x, p = st->last_p;
 	uint64_t k = st->k;
 	const double cont_good = continuity_v(st, 0), cont_spent = continuity_v(st, 1);
 
 	for (size_t s = 0; s < n_scans; s++, k++) {
 		double t = (double)k * dt;
 		if (t >= st->t_ign_s) {
-			stand_thrust(st, t - st->t_ign_s, &f, &frac);
+			stand_thrust(st, t - st->t_ign_s, &f, &frac, &p);
 		}
 		double u = f + stand_weight_n(st, frac) + st->load_n;
 		double du = u - u_prev, en;
@@ -429,7 +545,7 @@ static void stand_generate(void *state, size_t n_scans, const unsigned *chan, si
 				volts = x * vpn + st->zero_v + st->drift_v_per_s * t;
 				break;
 			case CH_PRESSURE:
-				volts = f * pc_v_per_n;
+				volts = stand_pressure_v(st, f, p);
 				break;
 			case CH_CONTINUITY:
 				volts = t >= st->t_ign_s ? cont_spent : cont_good;
@@ -448,6 +564,7 @@ static void stand_generate(void *state, size_t n_scans, const unsigned *chan, si
 	st->last_f = f;
 	st->last_frac = frac;
 	st->last_x = x;
+	st->last_p = p;
 }
 
 static int stand_read_single(void *state, unsigned chan, double *volts, struct ad_error *err)
@@ -463,7 +580,7 @@ static int stand_read_single(void *state, unsigned chan, double *volts, struct a
 			    st->v_per_n + st->zero_v + st->drift_v_per_s * t;
 		break;
 	case CH_PRESSURE:
-		v = st->last_f * st->pc_per_n * st->pc_v_per_pa;
+		v = stand_pressure_v(st, st->last_f, st->last_p);
 		break;
 	case CH_CONTINUITY:
 		v = continuity_v(st, t >= st->t_ign_s && st->k > 0);
