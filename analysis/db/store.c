@@ -165,6 +165,9 @@ static const char *const migrations[] = {
 
 	/* 3: vehicles know the records file they came from, like the rest */
 	"ALTER TABLE vehicles ADD COLUMN import_file_id INTEGER REFERENCES import_files(id);",
+
+	/* 4: propellants and the chamber figures of static tests (store_chamber.c) */
+	store_chamber_schema_sql,
 };
 
 _Static_assert(AD_ARRAY_SIZE(migrations) == STORE_SCHEMA_VERSION,
@@ -634,6 +637,11 @@ void store_close(struct store *st)
 		sqlite3_close(st->db);
 	free(st->path);
 	free(st);
+}
+
+sqlite3 *store_sqlite(struct store *st)
+{
+	return st->db;
 }
 
 const char *store_path(const struct store *st)

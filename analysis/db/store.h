@@ -36,7 +36,7 @@ struct thrust_options;
 struct thrust_result;
 
 /* Current schema version (PRAGMA user_version and meta.schema_version). */
-#define STORE_SCHEMA_VERSION 3
+#define STORE_SCHEMA_VERSION 4
 /* PRAGMA application_id of an aerodaq database: "ADAQ" in ASCII. */
 #define STORE_APPLICATION_ID 0x41444151
 

@@ -8,6 +8,13 @@
 
 #include "analysis/db/store.h"
 
+struct sqlite3;
+
+/* The connection, for the store's own files beside store.c (store_chamber.c). */
+struct sqlite3 *store_sqlite(struct store *st);
+/* Migration 4's SQL: the propellants and static_test_chambers tables (store_chamber.c). */
+extern const char store_chamber_schema_sql[];
+
 /*
  * Transactions nest by counting: the outermost begin is BEGIN IMMEDIATE
  * (a writer takes the lock at once, so two writers queue on the busy
