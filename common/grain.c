@@ -27,7 +27,7 @@ static int parse_mm(const char *s, double *m)
 
 	if (ad_parse_double(s, &v) != 0 || !(v > 0 && v < 1e4))
 		return -1;
-	*m = v * 1e-3;
+	*m = v / 1000.0;	/* 18 / 1000 is the double nearest 0.018; 18 * 1e-3 is not */
 	return 0;
 }
 

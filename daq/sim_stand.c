@@ -234,8 +234,8 @@ static int stand_open_ballistics(struct stand *st, const struct daq_uri_opts *o,
 		return rc;
 	if (grain_parse(spec, &b->grain, why, sizeof(why)) != 0)
 		return ad_error_set(err, AD_ERR_ARG, "sim:stand: option 'grain': %s, got '%s'", why, spec);
-	b->throat_m = throat_mm * 1e-3;
-	b->exit_m = exit_mm * 1e-3;
+	b->throat_m = throat_mm / 1000.0;
+	b->exit_m = exit_mm / 1000.0;
 	if (!(b->cf > 0) == !(b->exit_m > 0 && b->gamma > 0))
 		return ad_error_set(err, AD_ERR_ARG,
 				    "sim:stand: the thrust needs either cf (a thrust coefficient) or exit_mm "
