@@ -16,8 +16,11 @@
 #include <strings.h>
 
 #include "analysis/cmd/cli.h"
+#include "analysis/cmd/cmd_chamber.h"
+#include "analysis/chamber.h"
 #include "analysis/curve.h"
 #include "analysis/db/store.h"
+#include "analysis/db/store_chamber.h"
 #include "analysis/plot.h"
 #include "analysis/thrust.h"
 #include "common/err.h"
@@ -45,6 +48,7 @@ struct thrust_cli {
 	struct series_opts sopts;
 	int store;
 	const char *motor, *db;
+	struct chamber_cli ch;	/* the chamber analysis (cmd_chamber.h) */
 };
 
 /* "lowpass:30", "notch:50", "notch:50:4" (every frequency > 0) */
@@ -157,6 +161,7 @@ static const struct cli_opt thrust_opts[] = {
 	  .off = OFF(sopts.time_unit), .arg = "s|ms|us", .help = "time unit of a foreign file" },
 	{ .name = "force-unit", .type = CLI_CUSTOM, .parse = cli_parse_force_unit,
 	  .off = OFF(sopts.value_unit), .arg = "UNIT", .help = "force unit of a foreign file: N, kN, lbf, kgf, gf" },
+	CHAMBER_CLI_OPTS(struct thrust_cli, ch),
 	{ .name = "verbose", .short_name = 'v', .type = CLI_FLAG, .off = OFF(verbose),
 	  .help = "also print informational messages" },
 	{ .name = "store", .type = CLI_FLAG, .off = OFF(store),
@@ -258,6 +263,8 @@ struct input {
 	char column[64];
 	int is_motor;
 	struct series s;
+	struct chamber_source src;	/* the chamber channel, when src.found */
+	double *p_pa;			/* its pressure in Pa, as the transducer reads it */
 };
 
 static int load_input(struct thrust_cli *c, struct input *in, struct ad_error *err)
@@ -297,7 +304,20 @@ static int load_input(struct thrust_cli *c, struct input *in, struct ad_error *e
 		motor_curve_free(&m);
 		return 0;
 	}
+	if ((rc = chamber_cli_probe(c->input, c->ch.pressure_column, &in->src, err)) < 0)
+		return rc;
+	if (in->src.found) {
+		static const char *extra[1];
+		extra[0] = in->src.column;
+		c->sopts.extra_columns = extra;
+		c->sopts.n_extra_columns = 1;
+	} else if (c->ch.throat_mm > 0 || c->ch.has_grain || c->ch.ambient_pa > 0) {
+		cli_note("%s has no chamber channel (role = chamber) and --pressure-column was not "
+			 "given: no chamber analysis", c->input);
+	}
 	rc = series_load(c->input, &c->sopts, &in->s, err);
+	if (rc == 0 && in->src.found)
+		rc = chamber_cli_pressure_pa(in->s.table, &in->src, c->ch.pressure_unit, &in->p_pa, err);
 	if (rc)
 		return rc;
 	in->t = in->s.t_s;
@@ -316,6 +336,7 @@ static void free_input(struct input *in)
 	} else {
 		series_free(&in->s);
 	}
+	free(in->p_pa);
 }
 
 /*
@@ -369,6 +390,38 @@ static const char *filter_desc(const struct thrust_cli *c, char *buf, size_t siz
 	else
 		snprintf(buf, size, "none");
 	return buf;
+}
+
+/* The chamber analysis of a record with a pressure channel. */
+struct chamber_run {
+	int have;
+	struct chamber_options o;
+	struct chamber_result r;
+	double exit_mm;
+	double *p_abs;		/* absolute pressure after the tare, for the plot */
+};
+
+static int chamber_step(const struct thrust_cli *c, const struct input *in,
+			const struct thrust_result *r, struct chamber_run *cr, struct ad_error *err)
+{
+	struct chamber_cli opts = c->ch;
+
+	memset(cr, 0, sizeof(*cr));
+	if (!in->p_pa)
+		return 0;
+	opts.prop_mass_kg = c->an.prop_mass_kg;
+	chamber_cli_merge(NULL, &opts, &in->src, &cr->o, &cr->exit_mm, NULL);
+	if (!(cr->p_abs = malloc(in->n * sizeof(double))))
+		return ad_error_set(err, AD_ERR_NOMEM, "out of memory");
+	if (chamber_analyse(in->t, in->p_pa, in->n, r->total_impulse_ns, &cr->o, &cr->r, cr->p_abs,
+			    err) < 0) {
+		ad_error_prefix(err, "%s: pressure '%s'", c->input, in->src.column);
+		free(cr->p_abs);
+		cr->p_abs = NULL;
+		return err->code;
+	}
+	cr->have = 1;
+	return 0;
 }
 
 /* The exported curve (analysis/curve.h): between the zero crossings, --points points. */
@@ -431,9 +484,36 @@ static int write_exports(const struct thrust_cli *c, const struct input *in,
  * the run file and the command line) into the database, one transaction
  * (analysis/store.h). *test_id receives the stored test's id.
  */
+/* The chamber row of a stored test (store_chamber.h). */
+static void chamber_row(const struct input *in, const struct chamber_run *cr,
+			struct store_test_chamber *row)
+{
+	const struct chamber_result *r = &cr->r;
+
+	store_test_chamber_init(row);
+	ad_strlcpy(row->pressure_column, in->src.column, sizeof(row->pressure_column));
+	ad_strlcpy(row->pressure_reference, chamber_reference_name(r->reference),
+		   sizeof(row->pressure_reference));
+	row->ambient_pa = r->ambient_pa;
+	row->throat_mm = cr->o.throat_m > 0 ? cr->o.throat_m * 1000.0 : NAN;
+	row->exit_mm = cr->exit_mm > 0 ? cr->exit_mm : NAN;
+	if (cr->o.has_grain)
+		grain_format(&cr->o.grain, row->grain, sizeof(row->grain));
+	row->prop_mass_kg = cr->o.prop_mass_kg > 0 ? cr->o.prop_mass_kg : NAN;
+	row->peak_pressure_pa = r->peak_pressure_pa;
+	row->average_pressure_pa = r->average_pressure_pa;
+	row->pressure_impulse_pa_s = r->pressure_impulse_pa_s;
+	row->action_time_s = r->action_time_s;
+	row->cstar_mps = r->cstar_mps;
+	row->thrust_coefficient = r->thrust_coefficient;
+	row->kn_initial = r->kn_initial;
+	row->kn_peak = r->kn_peak;
+}
+
 static int store_test(const struct thrust_cli *c, const struct input *in, const double *corr,
-		      const struct thrust_result *r, const char *cmdline, int64_t *test_id,
-		      char *db_path, size_t db_size, struct ad_error *err)
+		      const struct thrust_result *r, const struct chamber_run *cr,
+		      const char *cmdline, int64_t *test_id, char *db_path, size_t db_size,
+		      struct ad_error *err)
 {
 	struct store_provenance p = { 0 };
 	struct motor_curve m;
@@ -454,7 +534,11 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 	p.rig = !in->is_motor && in->s.table ? table_meta(in->s.table, "rig_name") : NULL;
 	rc = store_open(c->db, &st, err);
 	if (!rc) {
-		rc = store_add_static_test(st, c->motor, &m, r, &c->an, &p, test_id, err);
+		struct store_test_chamber row;
+		if (cr->have)
+			chamber_row(in, cr, &row);
+		rc = store_add_chamber_test(st, c->motor, &m, r, &c->an, &p, cr->have ? &row : NULL,
+					    test_id, err);
 		ad_strlcpy(db_path, store_path(st), db_size);
 		store_close(st);
 	}
@@ -464,10 +548,11 @@ static int store_test(const struct thrust_cli *c, const struct input *in, const 
 
 /* The plot: the curve, the burn window shaded, peak and average marked. */
 static int make_plot(const struct thrust_cli *c, const struct input *in, const double *corr,
-		     const struct thrust_result *r, struct ad_error *err)
+		     const struct thrust_result *r, const struct chamber_run *cr,
+		     struct ad_error *err)
 {
 	struct plot *p;
-	const char *curve, *peak, *avg;
+	const char *curve, *peak, *avg, *pres = NULL;
 	double *rows, pk[2] = { r->peak_time_s, r->peak_thrust_n };
 	double av[4] = { r->ignition_time_s, r->average_thrust_n, r->burnout_time_s,
 			 r->average_thrust_n };
@@ -483,6 +568,13 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 	}
 	nr = plot_envelope(in->t, corr, in->n, PLOT_MAX_POINTS, rows);
 	rc = plot_data(p, rows, nr, 2, &curve, err);
+	if (!rc && cr->have) {
+		/* the chamber pressure on the second axis, absolute, in MPa */
+		nr = plot_envelope(in->t, cr->p_abs, in->n, PLOT_MAX_POINTS, rows);
+		for (size_t i = 0; i < nr; i++)
+			rows[2 * i + 1] *= 1e-6;
+		rc = plot_data(p, rows, nr, 2, &pres, err);
+	}
 	free(rows);
 	if (!rc)
 		rc = plot_data(p, pk, 1, 2, &peak, err);
@@ -509,12 +601,24 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 			 r->ignition_time_s, r->burnout_time_s);
 		plot_cmd(p, "set label 1 'burn window %.3f s (5 %% of peak)' at %.9g, graph 0.04 "
 			    "offset 0.5,0 noenhanced", r->burn_time_s, r->ignition_time_s);
-		plot_cmd(p, "plot '%s' using 1:2 with lines lw 1.2 lc rgb '#1f4e9c' title 'thrust', \\\n"
-			    "  '%s' using 1:2 with lines dt 2 lw 1.5 lc rgb '#2a8a2a' title 'average %.2f N', \\\n"
-			    "  '%s' using 1:2 with points pt 7 ps 1.4 lc rgb '#c0392b' "
-			    "title 'peak %.2f N at %.4f s'",
-			 curve, avg, r->average_thrust_n, peak, r->peak_thrust_n,
-			 r->peak_time_s);
+		char qc[4200], qa[4200], qp[4200], qr[4200], extra[4400] = "";
+		plot_quote(qc, sizeof(qc), curve);
+		plot_quote(qa, sizeof(qa), avg);
+		plot_quote(qp, sizeof(qp), peak);
+		if (pres) {
+			plot_cmd(p, "set y2label 'chamber pressure (MPa, absolute)'");
+			plot_cmd(p, "set y2tics");
+			plot_cmd(p, "set ytics nomirror");
+			plot_cmd(p, "set y2range [0:*]");
+			snprintf(extra, sizeof(extra), ", \\\n  %s using 1:2 axes x1y2 with lines lw 1.0 "
+				 "lc rgb '#d35400' title 'chamber pressure (peak %.3f MPa)'",
+				 plot_quote(qr, sizeof(qr), pres), cr->r.peak_pressure_pa * 1e-6);
+		}
+		plot_cmd(p, "plot %s using 1:2 with lines lw 1.2 lc rgb '#1f4e9c' title 'thrust', \\\n"
+			    "  %s using 1:2 with lines dt 2 lw 1.5 lc rgb '#2a8a2a' title 'average %.2f N', \\\n"
+			    "  %s using 1:2 with points pt 7 ps 1.4 lc rgb '#c0392b' "
+			    "title 'peak %.2f N at %.4f s'%s",
+			 qc, qa, r->average_thrust_n, qp, r->peak_thrust_n, r->peak_time_s, extra);
 	}
 	rc = plot_render(p, err);
 	plot_free(p);
@@ -522,7 +626,7 @@ static int make_plot(const struct thrust_cli *c, const struct input *in, const d
 }
 
 static int print_json(const struct thrust_cli *c, const struct input *in,
-		       const struct thrust_result *r)
+		       const struct thrust_result *r, const struct chamber_run *cr)
 {
 	cJSON *o = cJSON_CreateObject();
 	char fd[96];
@@ -563,6 +667,7 @@ static int print_json(const struct thrust_cli *c, const struct input *in,
 	cli_json_num(o, "uncertainty_calibration_ns", r->u_cal_ns);
 	cli_json_num(o, "uncertainty_noise_ns", r->u_noise_ns);
 	cli_json_num(o, "uncertainty_baseline_ns", r->u_tare_ns);
+	chamber_cli_json(o, cr->have ? &cr->r : NULL);
 	return cli_json_print(o, 0);
 }
 
@@ -624,17 +729,56 @@ static void print_summary(const struct thrust_cli *c, const struct input *in,
 		printf("  Isp             unknown (give --prop-mass KG)\n");
 }
 
+/* A value with its unit, or why it is unknown. */
+static void chamber_line(const char *label, double v, const char *fmt, const char *unknown)
+{
+	printf("  %-16s", label);
+	if (isfinite(v))
+		printf(fmt, v);
+	else
+		printf("unknown (%s)", unknown);
+	putchar('\n');
+}
+
+static void print_chamber(const struct input *in, const struct chamber_run *cr)
+{
+	const struct chamber_result *r = &cr->r;
+
+	if (!cr->have)
+		return;
+	printf("  chamber         '%s', %s, ambient %.6g Pa (%s), tare %.6g Pa\n", in->src.column,
+	       chamber_reference_name(r->reference), r->ambient_pa,
+	       chamber_ambient_source_name(r->ambient_source), r->tare_pa);
+	printf("  action time     %.6g s (10 %% of the peak rise, %.6g to %.6g s)\n", r->action_time_s,
+	       r->action_start_s, r->action_end_s);
+	printf("  peak pressure   %.6g MPa at %.6g s (absolute)\n", r->peak_pressure_pa * 1e-6,
+	       r->peak_time_s);
+	printf("  mean pressure   %.6g MPa over the action time (absolute)\n",
+	       r->average_pressure_pa * 1e-6);
+	printf("  pressure impulse %.6g Pa s +- %.3g (absolute, %.6g to %.6g s)\n",
+	       r->pressure_impulse_pa_s, r->pressure_impulse_u_pa_s, r->region_start_s,
+	       r->region_end_s);
+	chamber_line("c*", r->cstar_mps, "%.5g m/s (A_t int P dt / m_p)",
+		     "give --throat-mm and --prop-mass-kg");
+	chamber_line("C_F", r->thrust_coefficient, "%.5g (int F dt / (A_t int P dt))",
+		     "give --throat-mm");
+	chamber_line("Kn", r->kn_initial, "%.5g initial", "give --grain and --throat-mm");
+	if (isfinite(r->kn_peak))
+		printf("                  %.5g peak\n", r->kn_peak);
+}
+
 /* The files asked for: .eng/.rse, the plot, the database; 0 or the exit status. */
 static int outputs(const struct thrust_cli *c, const struct input *in, const double *corr,
-		   const struct thrust_result *r, const char *cmdline, int *plot_rc,
-		   struct ad_error *plot_err, int64_t *test_id, char *db_path, size_t db_size)
+		   const struct thrust_result *r, const struct chamber_run *cr, const char *cmdline,
+		   int *plot_rc, struct ad_error *plot_err, int64_t *test_id, char *db_path,
+		   size_t db_size)
 {
 	struct ad_error err = CLI_ERROR;
 
 	if ((c->eng_out || c->rse_out) && write_exports(c, in, corr, r, &err))
 		return cli_fail_err(&err);
-	*plot_rc = c->plot_out ? make_plot(c, in, corr, r, plot_err) : 0;
-	if (c->store && store_test(c, in, corr, r, cmdline, test_id, db_path, db_size, &err))
+	*plot_rc = c->plot_out ? make_plot(c, in, corr, r, cr, plot_err) : 0;
+	if (c->store && store_test(c, in, corr, r, cr, cmdline, test_id, db_path, db_size, &err))
 		return cli_fail_err(&err);
 	return 0;
 }
@@ -658,6 +802,7 @@ static void print_written(const struct thrust_cli *c, int plot_rc, int64_t test_
 static int reduce(struct thrust_cli *c, struct input *in, int cal_given, const char *cmdline)
 {
 	struct thrust_result r;
+	struct chamber_run cr;
 	struct ad_error err = CLI_ERROR, plot_err = CLI_ERROR;
 	double *corr, rel;
 	int64_t test_id = 0;
@@ -666,6 +811,8 @@ static int reduce(struct thrust_cli *c, struct input *in, int cal_given, const c
 
 	if (!cal_given && (rel = runfile_cal_rel(in)) >= 0)
 		c->an.cal_rel_uncertainty = rel;
+	if (!(c->an.prop_mass_kg > 0) && in->src.meta.prop_mass_kg > 0)
+		c->an.prop_mass_kg = in->src.meta.prop_mass_kg;	/* the rig's [motor] */
 	if (!(corr = malloc(in->n * sizeof(double))))
 		return cli_fail(1, "out of memory");
 	if (thrust_analyse(in->t, in->f, in->n, &c->an, &r, corr, &err)) {
@@ -675,15 +822,21 @@ static int reduce(struct thrust_cli *c, struct input *in, int cal_given, const c
 	}
 	if (in->rate_hz > 0)
 		r.rate_hz = in->rate_hz;	/* the run file's own scan rate */
-	rc = outputs(c, in, corr, &r, cmdline, &plot_rc, &plot_err, &test_id, db_path,
+	if (chamber_step(c, in, &r, &cr, &err)) {
+		free(corr);
+		return cli_fail_err(&err);
+	}
+	rc = outputs(c, in, corr, &r, &cr, cmdline, &plot_rc, &plot_err, &test_id, db_path,
 		     sizeof(db_path));
 	free(corr);
+	free(cr.p_abs);
 	if (rc)
 		return rc;
 	if (c->json) {
-		rc = print_json(c, in, &r);
+		rc = print_json(c, in, &r, &cr);
 	} else {
 		print_summary(c, in, &r);
+		print_chamber(in, &cr);
 		print_written(c, plot_rc, test_id, db_path);
 	}
 	return cli_plot_finish(plot_rc, &plot_err) ? CLI_PLOT_FAILED : rc;
