@@ -15,10 +15,11 @@
  * The commands, by name (sigrok-cli's flat dispatch): an explicit table,
  * no registration at start-up. A new command adds its line here.
  */
-extern const struct ad_command ad_cmd_calibrate, ad_cmd_damping, ad_cmd_db, ad_cmd_devices,
-	ad_cmd_fire, ad_cmd_inertia, ad_cmd_predict, ad_cmd_rig, ad_cmd_swing, ad_cmd_thrust;
+extern const struct ad_command ad_cmd_burnrate, ad_cmd_calibrate, ad_cmd_damping, ad_cmd_db,
+	ad_cmd_devices, ad_cmd_fire, ad_cmd_inertia, ad_cmd_predict, ad_cmd_rig, ad_cmd_swing,
+	ad_cmd_thrust;
 static const struct ad_command *const commands[] = {
-	&ad_cmd_calibrate, &ad_cmd_damping, &ad_cmd_db, &ad_cmd_devices, &ad_cmd_fire,
+	&ad_cmd_burnrate, &ad_cmd_calibrate, &ad_cmd_damping, &ad_cmd_db, &ad_cmd_devices, &ad_cmd_fire,
 	&ad_cmd_inertia, &ad_cmd_predict, &ad_cmd_rig, &ad_cmd_swing, &ad_cmd_thrust,
 };
 
