@@ -214,9 +214,10 @@ static double impulse_uncertainty(const double *t, const double *g, size_t n,
 	double s1 = largest_step(t, g, n, r->action_end_s, r->region_end_s);
 	double u2 = (s0 * s0 + s1 * s1) * dt * dt / 12.0;
 
-	if (isfinite(r->noise_rms_pa)) {
-		double k = (r->region_end_s - r->region_start_s) / dt;
-		u2 += r->noise_rms_pa * r->noise_rms_pa * dt * dt * k;
+	if (isfinite(r->noise_rms_pa) && r->tare_samples) {
+		double len = r->region_end_s - r->region_start_s, s2 = r->noise_rms_pa * r->noise_rms_pa;
+		u2 += s2 * dt * len;				/* the noise over the region */
+		u2 += s2 / (double)r->tare_samples * len * len;	/* the tare's, all along it */
 	}
 	return sqrt(u2);
 }

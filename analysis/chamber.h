@@ -67,7 +67,8 @@ struct chamber_result {
 	double pressure_impulse_pa_s;	/* integral of the absolute pressure over the region */
 	/*
 	 * Its standard uncertainty: the tare window's noise integrated over the
-	 * region (sigma dt sqrt(N)) and the ends' resolution: the burn starts and
+	 * region (sigma dt sqrt(N)), the tare's own (sigma / sqrt(N_tare), taken
+	 * off all along the region) and the ends' resolution: the burn starts and
 	 * ends somewhere inside a sample period, so each end adds the pressure's
 	 * step across it times dt / sqrt(12) (GUM 4.3.7, a rectangular
 	 * distribution). On a quasi-steady trace (an abrupt rise and fall) the
