@@ -85,7 +85,7 @@ static int check_bounds(const struct ric_motor *m, struct ad_error *err)
 		return ad_error_set(err, AD_ERR_RANGE, "the .ric's pressure range %g .. %g Pa is empty",
 				    m->p_min_pa, m->p_max_pa);
 	if (!(m->exit_m >= m->throat_m))
-		return ad_error_set(err, AD_ERR_RANGE, "the .ric's nozzle exit (%g m) is smaller than its throat",
+		return ad_error_set(err, AD_ERR_RANGE, "the .ric's nozzle: an exit diameter of %g m, smaller than its throat",
 				    m->exit_m);
 	if (m->grain.count < 1 || m->grain.count > GRAIN_MAX_COUNT)
 		return ad_error_set(err, AD_ERR_RANGE, "the .ric's grain count %d", m->grain.count);
