@@ -558,13 +558,14 @@ static int write_ric(const struct burnrate_cli *c, const struct source *s, size_
 		     const struct burnrate_fit *fit, double density, double cstar,
 		     struct ad_error *err)
 {
-	const struct source *r = &s[c->ric_source - 1];
+	const struct source *r;
 	struct ric_motor m;
 	double eps, cfi, losses;
 
 	if ((size_t)c->ric_source > k)
 		return ad_error_set(err, AD_ERR_ARG, "--ric-source %ld: there are %zu sources",
 				    c->ric_source, k);
+	r = &s[c->ric_source - 1];
 	if (!(r->exit_mm > 0))
 		return ad_error_set(err, AD_ERR_ARG,
 				    "--ric needs the nozzle exit of %s (?exit_mm=D, --exit-mm or the rig's "

@@ -100,6 +100,9 @@ test_outputs_never_overwrite_or_clobber_inputs() {
 		"$TMP/in.csv?throat_mm=9$M" "${SOURCES[0]}"
 	status_is 2; error_contains "is the input"
 	cmp -s "$TMP/in.csv" "$FX/knsu_t09_gauge.csv" || fail "the input was changed"
+	run_prog "$AERODAQ" burnrate --pressure-column chamber_pa --ric "$TMP/n.ric" --ric-source 3 "${SOURCES[@]:0:2}"
+	status_is 2; error_contains "--ric-source 3: there are 2 sources"
+	[ ! -e "$TMP/n.ric" ] || fail "n.ric was written"
 	run_prog "$AERODAQ" burnrate --pressure-column chamber_pa --ric "$TMP/k.ric" --force "${SOURCES[@]:0:2}"
 	status_is 0
 	grep -q '^version: !!python/tuple$' "$TMP/k.ric" || fail "no version tuple in k.ric"
