@@ -84,6 +84,17 @@ static void channel_description(struct runfile_channel *d, const struct rig_chan
 		d->have |= RUNFILE_HAVE_CAL_DATE;
 	}
 	d->cal_uncertainty = rc->cal_uncertainty;
+	/* what the analysis takes it for (docs/custom-motors.md) */
+	if (rc->role != RIG_ROLE_NONE) {
+		ad_strlcpy(d->role, rig_role_name(rc->role), sizeof(d->role));
+		d->have |= RUNFILE_HAVE_ROLE;
+	}
+	if (strcmp(rc->quantity, "pressure") == 0) {
+		ad_strlcpy(d->pressure_reference,
+			   rig_pressure_reference_name(rc->pressure_reference),
+			   sizeof(d->pressure_reference));
+		d->have |= RUNFILE_HAVE_PRESSURE_REFERENCE;
+	}
 }
 
 int daq_meta_channel(struct runfile_writer *w, const struct rig_channel *rc,

@@ -27,7 +27,7 @@
 #include "common/err.h"
 
 /* Current schema version (PRAGMA user_version and meta.schema_version). */
-#define STORE_SCHEMA_VERSION 4
+#define STORE_SCHEMA_VERSION 5
 /* PRAGMA application_id of an aerodaq database: "ADAQ" in ASCII. */
 #define STORE_APPLICATION_ID 0x41444151
 

@@ -141,4 +141,28 @@ const char *const store_migrations[STORE_SCHEMA_VERSION] = {
 	"ALTER TABLE static_tests ADD COLUMN comp_lowpass_hz REAL;"
 	"ALTER TABLE static_tests ADD COLUMN complete INTEGER;"
 	"ALTER TABLE static_tests ADD COLUMN end_reason TEXT NOT NULL DEFAULT '';",
+
+	/* 5: custom motors (store_chamber.c): a static test's chamber
+	 * figures and the motor it was, for burnrate test:ID; propellants,
+	 * each a burn-rate law fitted from tests, with the tests it came from */
+	"CREATE TABLE static_test_chambers ("
+	" test_id INTEGER PRIMARY KEY REFERENCES static_tests(id) ON DELETE CASCADE,"
+	" pressure_column TEXT NOT NULL DEFAULT '',"
+	" pressure_reference TEXT NOT NULL CHECK (pressure_reference IN ('gauge', 'absolute')),"
+	" ambient_pa REAL, throat_mm REAL, exit_mm REAL, grain TEXT NOT NULL DEFAULT '',"
+	" prop_mass_kg REAL, peak_pressure_pa REAL, average_pressure_pa REAL,"
+	" pressure_impulse_pa_s REAL, action_time_s REAL, cstar_mps REAL,"
+	" thrust_coefficient REAL, kn_initial REAL, kn_peak REAL) STRICT;"
+	"CREATE TABLE propellants ("
+	" id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE COLLATE NOCASE,"
+	" a REAL NOT NULL CHECK (a > 0), n REAL NOT NULL CHECK (n > -1 AND n < 1),"
+	" a_stderr REAL, n_stderr REAL, cov_ln_a_n REAL,"
+	" p_min_pa REAL NOT NULL, p_max_pa REAL NOT NULL CHECK (p_max_pa >= p_min_pa),"
+	" density_kg_m3 REAL, cstar_mps REAL, sources TEXT NOT NULL DEFAULT '',"
+	" command TEXT NOT NULL DEFAULT '', created_utc TEXT NOT NULL) STRICT;"
+	"CREATE TABLE propellant_tests ("
+	" propellant_id INTEGER NOT NULL REFERENCES propellants(id) ON DELETE CASCADE,"
+	" test_id INTEGER NOT NULL REFERENCES static_tests(id) ON DELETE CASCADE,"
+	" PRIMARY KEY (propellant_id, test_id)) STRICT, WITHOUT ROWID;"
+	"CREATE INDEX propellant_tests_test ON propellant_tests(test_id);",
 };

@@ -115,6 +115,8 @@ enum runfile_channel_have {
 	RUNFILE_HAVE_CALIBRATION = 1u << 16,
 	RUNFILE_HAVE_CAL_DATE = 1u << 17,
 	RUNFILE_HAVE_CAL_UNCERTAINTY = 1u << 18,
+	RUNFILE_HAVE_ROLE = 1u << 19,
+	RUNFILE_HAVE_PRESSURE_REFERENCE = 1u << 20,
 	/* groups, as the acquisition writes them */
 	RUNFILE_HAVE_WIRING = RUNFILE_HAVE_SUBDEVICE | RUNFILE_HAVE_CHANNEL |
 			      RUNFILE_HAVE_RANGE | RUNFILE_HAVE_AREF,
@@ -145,6 +147,8 @@ struct runfile_channel {
 	double calibration[RUNFILE_CAL_MAX];
 	char cal_date[32];
 	double cal_uncertainty;	/* standard uncertainty of the slope, unit per range unit */
+	char role[16];		/* what the analysis takes it for: none, chamber */
+	char pressure_reference[16];	/* a pressure transducer's: gauge, absolute */
 };
 
 /*

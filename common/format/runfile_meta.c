@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/grain.h"
 #include "common/units.h"
 #include "common/util.h"
 
@@ -34,12 +35,18 @@
 #define META_TIME_MAX_S 1e6
 #define META_COUNT_MAX 9007199254740992.0
 #define META_VALUE_MAX 1e12	/* device ranges, coefficients, thresholds */
+/* The motor on the stand: the rig file's bounds of the same keys (common/format/rig.c). */
+#define META_AMBIENT_MAX_PA 2e5
+#define META_THROAT_MAX_MM 500.0
+#define META_EXIT_MAX_MM 2000.0
+#define META_PROP_MASS_MAX_KG 1e4
 
 /*
  * K_STRING / K_COLUMN / K_ENUM: min = 1 means a value is required (not
- * empty); K_INT an int field, K_U32 a uint32_t/unsigned one.
+ * empty); K_INT an int field, K_U32 a uint32_t/unsigned one; K_GRAIN a
+ * grain in common/grain.h's form.
  */
-enum key_type { K_STRING, K_COLUMN, K_ENUM, K_INT, K_U32, K_DOUBLE, K_COEFS };
+enum key_type { K_STRING, K_COLUMN, K_ENUM, K_INT, K_U32, K_DOUBLE, K_COEFS, K_GRAIN };
 
 struct meta_key {
 	const char *key;
@@ -52,6 +59,9 @@ struct meta_key {
 };
 
 static const char *const aref_words[] = { "ground", "common", "diff", "other", NULL };
+/* The rig file's [channel] role and pressure_reference (docs/custom-motors.md). */
+static const char *const role_words[] = { "none", "chamber", NULL };
+static const char *const reference_words[] = { "gauge", "absolute", NULL };
 
 #define CH(f) offsetof(struct runfile_channel, f), sizeof(((struct runfile_channel *)0)->f), 0
 #define CO(f, n) offsetof(struct runfile_channel, f), RUNFILE_##n##_MAX, \
@@ -68,6 +78,12 @@ static const struct meta_key run_keys[] = {
 	{ "pretrigger_scans", K_INT, 0, META_COUNT_MAX, 0, 0, 0, 0, NULL },
 	{ "scans", K_INT, 0, META_COUNT_MAX, 0, 0, 0, 0, NULL },
 	{ "vertical", K_INT, 0, 1, 0, 0, 0, 0, NULL },
+	/* the site and the motor on the stand (the rig's ambient_pa and [motor]) */
+	{ "ambient_pa", K_DOUBLE, 0, META_AMBIENT_MAX_PA, 0, 0, 0, 0, NULL },
+	{ "motor.throat_mm", K_DOUBLE, 0, META_THROAT_MAX_MM, 0, 0, 0, 0, NULL },
+	{ "motor.exit_mm", K_DOUBLE, 0, META_EXIT_MAX_MM, 0, 0, 0, 0, NULL },
+	{ "motor.grain", K_GRAIN, 1, 0, 0, 0, 0, 0, NULL },
+	{ "motor.prop_mass_kg", K_DOUBLE, 0, META_PROP_MASS_MAX_KG, 0, 0, 0, 0, NULL },
 };
 
 /* channel.NAME.KEY, in the order the writer writes them. */
@@ -98,6 +114,9 @@ static const struct meta_key channel_keys[] = {
 	{ "cal_date", K_STRING, 1, 0, RUNFILE_HAVE_CAL_DATE, CH(cal_date), NULL },
 	{ "cal_uncertainty", K_DOUBLE, 0, META_VALUE_MAX, RUNFILE_HAVE_CAL_UNCERTAINTY,
 	  CH(cal_uncertainty), NULL },
+	{ "role", K_ENUM, 1, 0, RUNFILE_HAVE_ROLE, CH(role), role_words },
+	{ "pressure_reference", K_ENUM, 1, 0, RUNFILE_HAVE_PRESSURE_REFERENCE,
+	  CH(pressure_reference), reference_words },
 };
 
 /* ---- keys ---------------------------------------------------------------- */
@@ -163,6 +182,12 @@ static int parse_value(const struct meta_key *k, const char *value, void *base, 
 	long l;
 
 	switch (k->type) {
+	case K_GRAIN: {
+		struct grain_bates g;
+		if (grain_parse(value, &g, why, wsize) != 0)
+			return -1;
+		return 0;
+	}
 	case K_STRING:
 	case K_COLUMN:
 	case K_ENUM:
@@ -171,12 +196,17 @@ static int parse_value(const struct meta_key *k, const char *value, void *base, 
 			return -1;
 		}
 		if (k->type == K_ENUM) {
-			size_t i;
+			size_t i, len = 0;
 			for (i = 0; k->values[i] && strcmp(k->values[i], value) != 0; i++)
 				;
 			if (!k->values[i]) {
-				snprintf(why, wsize, "expected ground, common, diff or other, got '%s'",
-					 value);
+				len = (size_t)snprintf(why, wsize, "expected ");
+				for (i = 0; k->values[i] && len < wsize; i++)
+					len += (size_t)snprintf(why + len, wsize - len, "%s%s",
+								i == 0 ? "" : k->values[i + 1] ? ", " : " or ",
+								k->values[i]);
+				if (len < wsize)
+					snprintf(why + len, wsize - len, ", got '%s'", value);
 				return -1;
 			}
 		}
@@ -272,6 +302,7 @@ static void format_value(const struct meta_key *k, const struct runfile_channel 
 	case K_STRING:
 	case K_COLUMN:
 	case K_ENUM:
+	case K_GRAIN:
 		snprintf(buf, size, "%s", field);
 		break;
 	case K_INT:
@@ -351,6 +382,13 @@ static int channel_check(const struct runfile_channel *ch, char *why, size_t wsi
 	    !(ch->range_min < ch->range_max)) {
 		snprintf(why, wsize, "channel.%s: range_min %g is not below range_max %g", ch->name,
 			 ch->range_min, ch->range_max);
+		return -1;
+	}
+	/* the rig file's rule: the chamber channel is a pressure */
+	if ((h & RUNFILE_HAVE_ROLE) && strcmp(ch->role, "chamber") == 0 &&
+	    (h & RUNFILE_HAVE_QUANTITY) && strcmp(ch->quantity, "pressure") != 0) {
+		snprintf(why, wsize, "channel.%s.role: chamber is a pressure channel's, not a %s one's",
+			 ch->name, ch->quantity);
 		return -1;
 	}
 	if ((h & RUNFILE_HAVE_COLUMN) && (h & RUNFILE_HAVE_RAW_COLUMN) &&

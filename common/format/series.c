@@ -289,6 +289,11 @@ static int choose(const struct ad_table *t, unsigned char *want, void *user,
 		return rc;
 	want[pk->tcol] = 1;
 	want[pk->vcol] = 1;
+	for (size_t i = 0; i < pk->o->n_extra_columns; i++) {
+		int c = table_column(t, pk->o->extra_columns[i]);
+		if (c >= 0)
+			want[c] = 1;
+	}
 	return 0;
 }
 

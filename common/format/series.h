@@ -32,6 +32,14 @@ struct series_opts {
 	 * cell logged in "grams"); angle deg rad.
 	 */
 	const char *value_unit;
+	/*
+	 * Further columns to load into table as they are in the file (names or
+	 * 1-based indexes; one that does not exist is skipped, its cols[] entry
+	 * stays NULL): e.g. a firing's chamber pressure beside its thrust,
+	 * without a second read of the file.
+	 */
+	const char *const *extra_columns;
+	size_t n_extra_columns;
 };
 
 /*

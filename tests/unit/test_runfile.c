@@ -701,6 +701,16 @@ TEST(metadata_numbers_checked_where_read)
 		{ "# channel.thrust.aref: sideways", "expected ground, common, diff or other" },
 		{ "# channel.thrust.column: a,b", "not a column name" },
 		{ "# channel.th.rust.unit: N", "a channel name has" },
+		/* the custom-motor keys (docs/custom-motors.md) */
+		{ "# channel.pc.role: thrust", "expected none or chamber, got 'thrust'" },
+		{ "# channel.pc.pressure_reference: sealed", "expected gauge or absolute, got 'sealed'" },
+		{ "# ambient_pa: 1e6", "ambient_pa: expected a number 0 .. 200000" },
+		{ "# ambient_pa: -1", "ambient_pa" },
+		{ "# motor.throat_mm: 600", "motor.throat_mm: expected a number 0 .. 500" },
+		{ "# motor.exit_mm: wide", "motor.exit_mm" },
+		{ "# motor.prop_mass_kg: 1e5", "motor.prop_mass_kg" },
+		{ "# motor.grain: bates:44,18,72", "motor.grain: expected bates:OD_MM,CORE_MM,LENGTH_MM,COUNT" },
+		{ "# motor.grain: ", "motor.grain" },
 	};
 	for (size_t i = 0; i < AD_ARRAY_SIZE(cases); i++) {
 		char text[512], want[600];
@@ -735,6 +745,76 @@ TEST(metadata_numbers_checked_where_read)
 			"time_s,x\n0,1\n");
 	CHECK_INT(table_read(test_tmp_path("cross.csv"), NULL, &t, &err), AD_ERR_FORMAT);
 	CHECK(strstr(err.msg, "range_min 5 is not below range_max 5") != NULL);
+	/* the chamber channel is a pressure (the rig file's rule) */
+	test_write_file(test_tmp_path("cross.csv"),
+			"# aerodaq-run: 1\n# channel.t.quantity: force\n# channel.t.role: chamber\n"
+			"time_s,x\n0,1\n");
+	CHECK_INT(table_read(test_tmp_path("cross.csv"), NULL, &t, &err), AD_ERR_FORMAT);
+	CHECK_MSG(strstr(err.msg, "channel.t.role: chamber is a pressure channel's, not a force one's") != NULL,
+		  "%s", err.msg);
+}
+
+/*
+ * The custom-motor keys through the key table: a chamber channel's role
+ * and reference written from the description and typed back; the run's
+ * ambient pressure and motor kept as text, each checked where it is read.
+ */
+TEST(chamber_keys_written_and_read)
+{
+	struct runfile_channel d;
+	struct runfile_column cols[] = { { "time_s", 3 }, { "pc_pa", 1 } };
+	struct runfile_writer *w = NULL;
+	struct ad_error err = TEST_ERROR;
+	struct ad_table *t = NULL;
+	const struct runfile_channel *ch;
+	const char *p = test_tmp_path("chamber-keys.csv");
+	double row[2] = { 0, 101325 };
+
+	memset(&d, 0, sizeof(d));
+	ad_strlcpy(d.name, "pc", sizeof(d.name));
+	ad_strlcpy(d.quantity, "pressure", sizeof(d.quantity));
+	ad_strlcpy(d.unit, "Pa", sizeof(d.unit));
+	ad_strlcpy(d.column, "pc_pa", sizeof(d.column));
+	ad_strlcpy(d.role, "chamber", sizeof(d.role));
+	ad_strlcpy(d.pressure_reference, "absolute", sizeof(d.pressure_reference));
+	d.have = RUNFILE_HAVE_QUANTITY | RUNFILE_HAVE_UNIT | RUNFILE_HAVE_COLUMN | RUNFILE_HAVE_ROLE |
+		 RUNFILE_HAVE_PRESSURE_REFERENCE;
+	unlink(p);
+	CHECK_INT(runfile_create(p, 0, &w, &err), 0);
+	if (!w)
+		return;
+	CHECK_INT(runfile_meta(w, "rate_hz", "1000"), 0);
+	CHECK_INT(runfile_meta(w, "ambient_pa", "95000"), 0);
+	CHECK_INT(runfile_meta(w, "motor.grain", "bates:44,18,72,2"), 0);
+	CHECK(runfile_meta(w, "motor.throat_mm", "-9") != 0);	/* refused: never written */
+	CHECK_INT(runfile_write_channel(w, &d, &err), 0);
+	{
+		struct runfile_channel bad = d;
+		ad_strlcpy(bad.name, "f", sizeof(bad.name));
+		ad_strlcpy(bad.quantity, "force", sizeof(bad.quantity));
+		ad_strlcpy(bad.unit, "N", sizeof(bad.unit));
+		bad.have &= ~(unsigned)RUNFILE_HAVE_COLUMN;
+		CHECK_INT(runfile_write_channel(w, &bad, &err), AD_ERR_ARG);
+		CHECK(strstr(err.msg, "chamber is a pressure channel's") != NULL);
+	}
+	CHECK_INT(runfile_begin_data(w, 2, cols, &err), 0);
+	CHECK_INT(runfile_write_rows(w, row, 1, &err), 0);
+	CHECK_INT(runfile_finish(w, 1, NULL, &err), 0);
+	CHECK_MSG(table_read(p, NULL, &t, &err) == 0, "%s", err.msg);
+	if (!t)
+		return;
+	ch = runfile_channel_named(t, "pc");
+	CHECK(ch != NULL);
+	if (ch) {
+		CHECK((ch->have & RUNFILE_HAVE_ROLE) && (ch->have & RUNFILE_HAVE_PRESSURE_REFERENCE));
+		CHECK_STR(ch->role, "chamber");
+		CHECK_STR(ch->pressure_reference, "absolute");
+	}
+	CHECK(runfile_channel_named(t, "f") == NULL);
+	CHECK_STR(table_meta(t, "ambient_pa"), "95000");
+	CHECK_STR(table_meta(t, "motor.grain"), "bates:44,18,72,2");
+	CHECK(table_meta(t, "motor.throat_mm") == NULL);
+	table_free(t);
 }
 
 /* The run's free text is "notes"; files of older versions (swing) wrote "note". */

@@ -181,6 +181,25 @@ TEST(shared_arrays_only_two_columns)
 	series_free(&s);	/* twice is harmless */
 }
 
+/* Further columns, as they are in the file, in the same pass; a missing one is skipped. */
+TEST(extra_columns_as_in_the_file)
+{
+	struct series s;
+	struct ad_error err = TEST_ERROR;
+	const char *extra[] = { "temp_c", "1", "missing" };
+	struct series_opts o = { .extra_columns = extra, .n_extra_columns = 3 };
+
+	CHECK_INT(load("foreign/semicolon-us.csv", &o, &s, &err), 0);
+	CHECK(s.table->cols[3] != NULL && s.table->cols[0] != NULL);
+	if (s.table->cols[3] && s.table->cols[0]) {
+		CHECK_NEAR(s.table->cols[3][2], 21, 0);	/* degC as written */
+		CHECK_NEAR(s.table->cols[0][3], 3, 0);
+	}
+	CHECK(s.t_s == s.table->cols[1]);
+	CHECK_NEAR(s.v[3], 4.0, 0);
+	series_free(&s);
+}
+
 TEST(median_rate_with_gap)
 {
 	struct series s;
